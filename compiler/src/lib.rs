@@ -1,0 +1,1 @@
+//! wbc compiler: reads a URDF and a task spec and emits a runtime program.

@@ -1,0 +1,1 @@
+//! wbc-sim: closed-loop validation of wbc controllers in MuJoCo.
