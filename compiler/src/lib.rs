@@ -1,1 +1,3 @@
 //! wbc compiler: reads a URDF and a task spec and emits a runtime program.
+
+pub mod urdf;
