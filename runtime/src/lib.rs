@@ -1,6 +1,9 @@
 //! wbc runtime: executes a compiled program every control tick, allocation-free.
 //!
-//! See [`model`] for the `q`/`v` conventions and the joint order.
+//! See [`model`] for the `q`/`v` conventions and the joint order, [`dynamics`] for the
+//! rigid-body algorithms and [`configuration`] for integration on the configuration space.
 
+pub mod configuration;
+pub mod dynamics;
 pub mod model;
 pub mod spatial;

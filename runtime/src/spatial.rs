@@ -126,8 +126,7 @@ impl Motion {
         self.lin.dot(&f.lin) + self.ang.dot(&f.ang)
     }
 
-    /// `self · s` where `s` is read as a force: used for symmetric products of two motions through
-    /// an inertia, never mixes units in the callers.
+    /// `s · self`, the motion scaled by a joint rate or acceleration.
     #[inline(always)]
     pub fn scaled(&self, s: f64) -> Motion {
         Motion {
@@ -279,13 +278,67 @@ pub fn skew(v: &V3) -> M3 {
     M3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
-/// Rotation log map: axis-angle vector `θ u` of `r` (stable near 0 and π).
+/// Rotation log map: axis-angle vector `θ u` of `r`, accurate near 0 (no `acos`) and near π.
 pub fn log3(r: &M3) -> V3 {
-    let rot = nalgebra::Rotation3::from_matrix_unchecked(*r);
-    rot.scaled_axis()
+    // Skew part gives sin θ · u, the trace gives cos θ.
+    let w = V3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    ) * 0.5;
+    let s = w.norm();
+    let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let th = s.atan2(c);
+    if c > 0.0 || s > 1e-3 {
+        return if s < 1e-300 { w } else { w * (th / s) };
+    }
+    // Near π: u uᵀ = (sym(R) − c I) / (1 − c); take the best-conditioned column.
+    let b = (r + r.transpose()) * 0.5 - M3::identity() * c;
+    let k = (0..3)
+        .max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)]))
+        .unwrap_or(0);
+    let mut u = b.column(k) / b[(k, k)].max(1e-300).sqrt();
+    u /= u.norm();
+    if u.dot(&w) < 0.0 {
+        u = -u;
+    }
+    u * th
 }
 
 /// Rotation exp map of an axis-angle vector.
 pub fn exp3(w: &V3) -> M3 {
     *nalgebra::Rotation3::new(*w).matrix()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log3_inverts_exp3_from_tiny_to_near_pi() {
+        for &th in &[
+            0.0,
+            1e-12,
+            1e-7,
+            1e-3,
+            0.5,
+            2.0,
+            3.0,
+            3.14159,
+            std::f64::consts::PI - 1e-9,
+        ] {
+            for axis in [
+                V3::new(1.0, 2.0, -0.5),
+                V3::new(0.0, 0.0, 1.0),
+                V3::new(-1.0, 0.1, 0.1),
+            ] {
+                let w = axis.normalize() * th;
+                let back = log3(&exp3(&w));
+                assert!(
+                    (back - w).norm() <= 1e-9 * th.max(1e-3),
+                    "θ={th}: {back} vs {w}"
+                );
+            }
+        }
+    }
 }
