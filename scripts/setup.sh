@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Provisions what the workspace needs beyond Rust, from the repository root:
+#   .deps/py           example-robot-data 6.0.0 (robot URDFs and meshes) and mujoco 3.17.0 (its
+#                      wheel ships libmujoco), installed with pip --target;
+#   .deps/mujoco/lib   libmujoco.so and libmujoco.so.3.17.0 symlinks to the wheel's library, the
+#                      folder that .cargo/config.toml gives mujoco-rs as MUJOCO_DYNAMIC_LINK_DIR.
+# Idempotent; prints nothing unless something fails.
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+PY_DIR=.deps/py
+MJ_VERSION=3.17.0
+ERD_VERSION=6.0.0
+LIB_DIR=.deps/mujoco/lib
+
+python=${PYTHON:-python3}
+command -v "$python" >/dev/null || python=python
+
+missing=()
+[[ -f $PY_DIR/example_robot_data-$ERD_VERSION.dist-info/METADATA &&
+   -d $PY_DIR/cmeel.prefix/share/example-robot-data/robots ]] ||
+    missing+=("example-robot-data==$ERD_VERSION")
+[[ -f $PY_DIR/mujoco-$MJ_VERSION.dist-info/METADATA &&
+   -f $PY_DIR/mujoco/libmujoco.so.$MJ_VERSION ]] ||
+    missing+=("mujoco==$MJ_VERSION")
+
+if ((${#missing[@]})); then
+    mkdir -p "$PY_DIR"
+    log=$(mktemp)
+    # --upgrade replaces a partial earlier install of the same package instead of skipping it.
+    if ! PIP_ROOT_USER_ACTION=ignore "$python" -m pip install --quiet --disable-pip-version-check \
+        --no-warn-script-location --upgrade --target "$PY_DIR" --no-deps "${missing[@]}" \
+        >"$log" 2>&1; then
+        cat "$log" >&2
+        rm -f "$log"
+        echo "setup.sh: pip install ${missing[*]} failed" >&2
+        exit 1
+    fi
+    rm -f "$log"
+fi
+
+# Relative links, so that the clone can move.
+mkdir -p "$LIB_DIR"
+target=../../py/mujoco/libmujoco.so.$MJ_VERSION
+for name in libmujoco.so "libmujoco.so.$MJ_VERSION"; do
+    if [[ $(readlink "$LIB_DIR/$name" 2>/dev/null) != "$target" ]]; then
+        ln -sfn "$target" "$LIB_DIR/$name"
+    fi
+done
+if [[ ! -f $LIB_DIR/libmujoco.so ]]; then
+    echo "setup.sh: $LIB_DIR/libmujoco.so does not resolve to a file" >&2
+    exit 1
+fi
