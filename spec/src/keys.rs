@@ -1,0 +1,112 @@
+//! The keys the data model knows, per table; the parser reports every other key.
+//!
+//! Table paths use dots; `""` is the top level. Arrays of tables (`[[contact]]`) use the array
+//! name. Open maps whose keys are joint patterns (`limits.torque`, `task.reference.posture`) are
+//! not listed: any key is allowed there.
+
+/// Top-level keys.
+pub const TOP: &[&str] = &[
+    "stack",
+    "robot",
+    "controller",
+    "contact",
+    "task",
+    "limits",
+    "thermal",
+];
+/// Keys of `[robot]`.
+pub const ROBOT: &[&str] = &["urdf", "floating_base", "controlled_joints"];
+/// Keys of `[controller]`.
+pub const CONTROLLER: &[&str] = &["formulation", "dt", "solver"];
+/// Keys of `[controller.solver]`.
+pub const SOLVER: &[&str] = &["backend", "max_iterations", "tolerance"];
+/// Keys of each `[[contact]]`.
+pub const CONTACT: &[&str] = &[
+    "name",
+    "frame",
+    "model",
+    "mu",
+    "cone",
+    "half_size",
+    "corners",
+    "fmin",
+    "fmax",
+    "normal",
+    "between",
+    "active",
+];
+/// Keys of each `[[task]]`.
+pub const TASK: &[&str] = &[
+    "name",
+    "kind",
+    "weight",
+    "kp",
+    "kd",
+    "frame",
+    "joints",
+    "mask",
+    "reference",
+    "priority",
+];
+/// Keys of `[task.reference]`.
+pub const REFERENCE: &[&str] = &[
+    "position",
+    "rpy",
+    "quaternion_wxyz",
+    "posture",
+    "angular_momentum",
+];
+/// Keys of `[limits]`.
+pub const LIMITS: &[&str] = &[
+    "torque",
+    "position",
+    "velocity",
+    "horizon",
+    "regularization",
+];
+/// Keys of `[limits.regularization]`.
+pub const REGULARIZATION: &[&str] = &["acceleration", "torque", "wrench"];
+/// Keys of `[thermal]`.
+pub const THERMAL: &[&str] = &["t_air", "motor", "minimax", "weighted", "margin"];
+/// Keys of each `[[thermal.motor]]`.
+pub const MOTOR: &[&str] = &[
+    "joints", "source", "t_max", "t_air", "c1", "c2", "r1", "r2", "re", "k",
+];
+/// Keys of `[thermal.minimax]` and `[thermal.weighted]`.
+pub const LOAD_TERM: &[&str] = &["weight", "priority"];
+/// Keys of `[thermal.margin]`.
+pub const MARGIN: &[&str] = &["threshold", "max_scale"];
+
+/// Every table of the data model with its keys.
+pub const TABLES: &[(&str, &[&str])] = &[
+    ("", TOP),
+    ("robot", ROBOT),
+    ("controller", CONTROLLER),
+    ("controller.solver", SOLVER),
+    ("contact", CONTACT),
+    ("task", TASK),
+    ("task.reference", REFERENCE),
+    ("limits", LIMITS),
+    ("limits.regularization", REGULARIZATION),
+    ("thermal", THERMAL),
+    ("thermal.motor", MOTOR),
+    ("thermal.minimax", LOAD_TERM),
+    ("thermal.weighted", LOAD_TERM),
+    ("thermal.margin", MARGIN),
+];
+
+/// Every key of the data model as a dotted path (`"contact.mu"`, `"stack"`).
+pub fn all_paths() -> Vec<String> {
+    TABLES
+        .iter()
+        .flat_map(|(table, keys)| {
+            keys.iter().map(move |k| {
+                if table.is_empty() {
+                    (*k).to_string()
+                } else {
+                    format!("{table}.{k}")
+                }
+            })
+        })
+        .collect()
+}
