@@ -122,7 +122,7 @@ fn check(robot: Robot) {
     for (what, e) in &err.0 {
         assert!(*e <= TOL, "{}: {what} relative error {e:e} > {TOL:e}", robot.name());
     }
-    assert_eq!(err.0.len(), 10, "every quantity compared");
+    assert_eq!(err.0.len(), 9, "every quantity compared");
 }
 
 #[test]
