@@ -1,0 +1,296 @@
+//! The compiled program: everything the runtime needs, with every name already resolved to an
+//! index. Written by `wbc-compile` (serde, versioned), read by [`crate::controller`] without
+//! further parsing. The runtime never looks at TOML or URDF.
+//!
+//! # QP variables (inverse-dynamics formulation, METHOD.md §5)
+//!
+//! `x = [v̇ (nv) ; w_0 ; w_1 ; …]` where `w_i` is contact `i`'s force vector: 6 components
+//! `(f, n)` in the contact frame for a wrench cone, `3 k` components (one 3D force per corner, in
+//! the contact frame) for four forces, 3 for a point contact. Torques are eliminated through
+//! the actuated rows of the dynamics, `τ = M_a v̇ + n_a − J_aᵀ w` (fewer variables, and the
+//! torque-limit rows are the only place they appear).
+
+use crate::model::Model;
+use crate::spatial::V3;
+use serde::{Deserialize, Serialize};
+use std::ops::Range;
+
+/// Version of the program format; the runtime refuses other versions.
+pub const PROGRAM_VERSION: u32 = 1;
+
+/// How tasks become joint torques.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Formulation {
+    /// Whole-body inverse-dynamics QP with strict priority levels (METHOD.md §5).
+    InverseDynamics,
+    /// Pseudoinverse + null-space projection baseline (METHOD.md §3).
+    Nullspace,
+}
+
+/// Which QP backend solves each level.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Backend {
+    /// Warm-started dense active set on faer (linear cones only).
+    Dense,
+    /// clarabel interior point (second-order cones allowed).
+    Clarabel,
+}
+
+/// Solver settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SolverSettings {
+    /// Backend used on every level.
+    pub backend: Backend,
+    /// Iteration cap per level.
+    pub max_iterations: u32,
+    /// Feasibility/optimality tolerance.
+    pub tolerance: f64,
+}
+
+/// Force model of a contact.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ContactModel {
+    /// One 6D wrench with the contact wrench cone of a rectangular sole (METHOD.md §4).
+    WrenchCone {
+        /// Sole half-sizes `(dx, dy)` (m).
+        half_size: [f64; 2],
+    },
+    /// One 3D force per corner (corners in the contact frame, m).
+    FourForces {
+        /// Corner points in the contact frame.
+        corners: Vec<V3>,
+    },
+    /// A single 3D force at the frame origin.
+    Point,
+}
+
+/// Friction cone shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Cone {
+    /// Inner linear pyramid `|f_t,x|, |f_t,y| ≤ μ/√2 · f_n` (conservative, 4 rows).
+    Pyramid,
+    /// Exact second-order cone `‖f_t‖ ≤ μ f_n` (clarabel backend).
+    Exact,
+}
+
+/// A contact, resolved.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactProgram {
+    /// Spec name (handles are resolved from it).
+    pub name: String,
+    /// Frame where the contact acts; its `z` axis is the contact normal unless `normal` is set.
+    pub frame: usize,
+    /// For self-contacts (`between`): the other link's frame; the wrench acts equal and opposite
+    /// on it and the contact Jacobian is the relative one.
+    pub other_frame: Option<usize>,
+    /// Contact normal in the frame (unit); `None` = frame `z`.
+    pub normal: Option<V3>,
+    /// Force model.
+    pub model: ContactModel,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Cone shape.
+    pub cone: Cone,
+    /// Minimum normal force (N) while active.
+    pub fmin: f64,
+    /// Maximum normal force (N); infinite when unbounded.
+    pub fmax: f64,
+    /// Active at start.
+    pub active: bool,
+}
+
+impl ContactProgram {
+    /// Number of force variables.
+    pub fn force_dim(&self) -> usize {
+        match &self.model {
+            ContactModel::WrenchCone { .. } => 6,
+            ContactModel::FourForces { corners } => 3 * corners.len(),
+            ContactModel::Point => 3,
+        }
+    }
+
+    /// Number of kinematic rows (`J_c v̇ = −J̇_c v`): 6 for a sole, 3 for a point.
+    pub fn motion_dim(&self) -> usize {
+        match self.model {
+            ContactModel::Point => 3,
+            _ => 6,
+        }
+    }
+}
+
+/// What a task controls.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum TaskKind {
+    /// Centre of mass position (3 rows, world axes).
+    Com,
+    /// Frame pose: position (world axes) then orientation (log map, world axes); 6 rows.
+    Frame {
+        /// Frame index.
+        frame: usize,
+    },
+    /// Frame origin position (3 rows, world axes).
+    Position {
+        /// Frame index.
+        frame: usize,
+    },
+    /// Frame orientation (3 rows, log map of `R_ref Rᵀ`, world axes).
+    Orientation {
+        /// Frame index.
+        frame: usize,
+    },
+    /// Joint positions (one row per listed joint).
+    Posture {
+        /// Joint indices (`q`/`v` joint order).
+        joints: Vec<usize>,
+    },
+    /// Centroidal angular momentum (3 rows): drives `k_G` to its reference, `kp` acts on it.
+    AngularMomentum,
+}
+
+/// A task, resolved: `J q̈ + J̇ q̇ = a_ref + kp (p_ref − p) + kd (v_ref − v)` on its selected rows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TaskProgram {
+    /// Spec name (handles are resolved from it).
+    pub name: String,
+    /// What it controls.
+    pub kind: TaskKind,
+    /// Selected rows of the task's full dimension (axis mask); all `true` when unmasked.
+    pub mask: Vec<bool>,
+    /// Weight per full-dimension row (within its level).
+    pub weight: Vec<f64>,
+    /// Proportional gain per row.
+    pub kp: Vec<f64>,
+    /// Derivative gain per row.
+    pub kd: Vec<f64>,
+    /// Default position reference: CoM/position `[x y z]`, orientation quaternion `[w x y z]`,
+    /// frame `[x y z w x y z]`, posture one angle per joint, angular momentum `[kx ky kz]`.
+    /// Empty = the value at controller start.
+    pub reference: Vec<f64>,
+}
+
+impl TaskProgram {
+    /// Full dimension before masking.
+    pub fn dim(&self) -> usize {
+        match &self.kind {
+            TaskKind::Frame { .. } => 6,
+            TaskKind::Posture { joints } => joints.len(),
+            _ => 3,
+        }
+    }
+
+    /// Rows actually in the QP.
+    pub fn rows(&self) -> usize {
+        self.mask.iter().filter(|m| **m).count()
+    }
+}
+
+/// One strict priority level: weighted tasks summed in one objective.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LevelProgram {
+    /// `(task index, weight multiplier)` in this level.
+    pub tasks: Vec<(usize, f64)>,
+}
+
+/// Hard limits and regularisation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LimitsProgram {
+    /// Torque lower bound per joint (N m); `−∞` when unbounded.
+    pub torque_lower: Vec<f64>,
+    /// Torque upper bound per joint (N m); `+∞` when unbounded.
+    pub torque_upper: Vec<f64>,
+    /// Joint position bounds turned into acceleration bounds over `horizon`.
+    pub position: bool,
+    /// Joint velocity bounds turned into acceleration bounds over `horizon`.
+    pub velocity: bool,
+    /// Horizon (s) of the acceleration bounds.
+    pub horizon: f64,
+    /// Joint position lower bound per joint (rad or m).
+    pub q_lower: Vec<f64>,
+    /// Joint position upper bound per joint.
+    pub q_upper: Vec<f64>,
+    /// Joint velocity bound per joint.
+    pub v_max: Vec<f64>,
+    /// Regularisation weight on `v̇`.
+    pub reg_acceleration: f64,
+    /// Regularisation weight on `τ`.
+    pub reg_torque: f64,
+    /// Regularisation weight on contact forces.
+    pub reg_wrench: f64,
+}
+
+/// A contiguous block of QP variables.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VarBlock {
+    /// What the block holds (`v̇`, `w:left_foot`, …).
+    pub name: String,
+    /// Column range in `x`.
+    pub cols: Range<usize>,
+}
+
+/// Kind of a row block.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RowKind {
+    /// `A x = b`.
+    Equality,
+    /// `l ≤ C x ≤ u`.
+    Inequality,
+    /// A least-squares objective `‖A x − b‖²`.
+    Objective,
+}
+
+/// A block of QP rows with its exact structural sparsity.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RowBlock {
+    /// What the rows express (`dynamics (floating base)`, `cone:left_foot`, `task:com`, …).
+    pub name: String,
+    /// Equality, inequality or objective.
+    pub kind: RowKind,
+    /// Number of rows.
+    pub rows: usize,
+    /// Columns that can be non-zero (runs of `x` indices), from the kinematic tree.
+    pub cols: Vec<Range<usize>>,
+    /// Structural non-zeros of the block.
+    pub nnz: usize,
+}
+
+/// The QP layout decided by the compiler: variables, the hard constraints shared by every level
+/// and each level's objective rows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Layout {
+    /// Number of variables.
+    pub n: usize,
+    /// Variable blocks in order.
+    pub variables: Vec<VarBlock>,
+    /// Hard constraints (dynamics, contacts, cones, limits).
+    pub constraints: Vec<RowBlock>,
+    /// Objective row blocks per level.
+    pub levels: Vec<Vec<RowBlock>>,
+}
+
+/// A compiled whole-body controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Program {
+    /// Format version ([`PROGRAM_VERSION`]).
+    pub version: u32,
+    /// The robot.
+    pub model: Model,
+    /// Control period (s).
+    pub dt: f64,
+    /// Formulation.
+    pub formulation: Formulation,
+    /// Solver settings.
+    pub solver: SolverSettings,
+    /// Joints commanded by the controller (indices); the others are held by a PD at their
+    /// initial position and their torque is reported but not optimised for.
+    pub controlled: Vec<usize>,
+    /// Contacts.
+    pub contacts: Vec<ContactProgram>,
+    /// Tasks.
+    pub tasks: Vec<TaskProgram>,
+    /// Strict priority levels, highest first.
+    pub levels: Vec<LevelProgram>,
+    /// Limits and regularisation.
+    pub limits: LimitsProgram,
+    /// The QP layout.
+    pub layout: Layout,
+}
