@@ -6,6 +6,10 @@
 
 use std::path::PathBuf;
 
+use wbc_runtime::dynamics::{forward_placements, frame_placement, Data};
+use wbc_runtime::model::Model;
+use wbc_runtime::spatial::V3;
+
 /// A robot model shipped by example-robot-data.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Robot {
@@ -66,4 +70,78 @@ pub fn robots_dir() -> PathBuf {
     }
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../.deps/py/cmeel.prefix/share/example-robot-data/robots")
+}
+
+impl Robot {
+    /// A standing configuration with both soles flat on the ground plane `z = 0`: TALOS's
+    /// `half_sitting` from its SRDF, G1 with slightly bent knees (hip pitch −0.312, knee 0.669,
+    /// ankle pitch −0.363 rad on both legs, elbows 0.6 rad).
+    pub fn standing(self, model: &Model) -> Vec<f64> {
+        let mut q = model.neutral();
+        let set = |q: &mut Vec<f64>, name: &str, value: f64| {
+            if let Some(k) = model.joint_index(name) {
+                q[model.joint_q_index(k)] = value;
+            }
+        };
+        match self {
+            Robot::Talos => {
+                let srdf = robots_dir().join("talos_data/srdf/talos.srdf");
+                let text = std::fs::read_to_string(srdf).unwrap_or_default();
+                for (name, value) in group_state(&text, "half_sitting") {
+                    set(&mut q, &name, value);
+                }
+            }
+            Robot::G1 => {
+                for side in ["left", "right"] {
+                    set(&mut q, &format!("{side}_hip_pitch_joint"), -0.312);
+                    set(&mut q, &format!("{side}_knee_joint"), 0.669);
+                    set(&mut q, &format!("{side}_ankle_pitch_joint"), -0.363);
+                    set(&mut q, &format!("{side}_elbow_joint"), 0.6);
+                }
+            }
+        }
+        // Put the lowest sole on the ground.
+        let mut data = Data::new(model);
+        forward_placements(model, &mut data, &q);
+        let [l, r, ..] = self.end_effectors();
+        let sole_z = |name: &str| {
+            let f = model.frame_index(name).expect("foot frame");
+            let x = frame_placement(model, &data, f);
+            (x.rot * V3::new(0.0, 0.0, self.sole_offset()) + x.trans).z
+        };
+        let z = sole_z(l).min(sole_z(r));
+        q[2] -= z;
+        q
+    }
+
+    /// Height of the sole plane along the foot frame's `z` (m): 0 for TALOS's sole frames,
+    /// −0.035 for G1's ankle-roll frames.
+    pub fn sole_offset(self) -> f64 {
+        match self {
+            Robot::Talos => 0.0,
+            Robot::G1 => -0.035,
+        }
+    }
+}
+
+/// `(joint, value)` pairs of an SRDF `<group_state name=…>` (single-valued joints only).
+fn group_state(srdf: &str, state: &str) -> Vec<(String, f64)> {
+    let Some(start) = srdf.find(&format!("<group_state name=\"{state}\"")) else {
+        return Vec::new();
+    };
+    let body = &srdf[start..];
+    let body = &body[..body.find("</group_state>").unwrap_or(body.len())];
+    let attr = |tag: &str, key: &str| {
+        let k = tag.find(&format!("{key}=\""))? + key.len() + 2;
+        let e = tag[k..].find('"')? + k;
+        Some(tag[k..e].to_string())
+    };
+    body.split("<joint ")
+        .skip(1)
+        .filter_map(|tag| {
+            let value = attr(tag, "value")?;
+            let v: f64 = value.trim().parse().ok()?;
+            Some((attr(tag, "name")?, v))
+        })
+        .collect()
 }

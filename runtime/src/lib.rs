@@ -4,6 +4,9 @@
 //! rigid-body algorithms and [`configuration`] for integration on the configuration space.
 
 pub mod configuration;
+pub mod controller;
 pub mod dynamics;
 pub mod model;
+pub mod program;
+pub mod qp;
 pub mod spatial;

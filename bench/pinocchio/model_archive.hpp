@@ -1,0 +1,60 @@
+// Boost-serialization support for pinocchio::Model (Model::saveToText /
+// Model::loadFromText) without <pinocchio/serialization.hpp>: that umbrella
+// header also pulls in the constraint headers, whose `static_assert(false)` in a
+// template body does not compile with g++ 12. Only the pieces a Model needs.
+#pragma once
+
+#include <boost/archive/text_iarchive.hpp>
+#include <boost/archive/text_oarchive.hpp>
+#include <boost/archive/xml_iarchive.hpp>
+#include <boost/archive/xml_oarchive.hpp>
+#include <boost/archive/binary_iarchive.hpp>
+#include <boost/archive/binary_oarchive.hpp>
+#include <boost/serialization/base_object.hpp>
+#include <boost/serialization/nvp.hpp>
+#include <boost/serialization/array_wrapper.hpp>
+#include <boost/serialization/split_free.hpp>
+#include <boost/serialization/array.hpp>
+#include <boost/serialization/vector.hpp>
+#include <boost/serialization/map.hpp>
+#include <boost/serialization/set.hpp>
+#include <boost/serialization/variant.hpp>
+#include <boost/serialization/utility.hpp>
+#include <boost/serialization/shared_ptr.hpp>
+#include <boost/math/special_functions/nonfinite_num_facets.hpp>
+#include <boost/iostreams/device/array.hpp>
+#include <boost/iostreams/stream.hpp>
+#include <boost/iostreams/stream_buffer.hpp>
+#include <boost/asio/streambuf.hpp>
+#include <boost/blank.hpp>
+#include "pinocchio/container/double-entry-container.hpp"
+#include "pinocchio/container/matrix-stack.hpp"
+#include "pinocchio/src/container/eigen-storage.hxx"
+#include "pinocchio/math.hpp"
+#include "pinocchio/spatial.hpp"
+#include "pinocchio/multibody.hpp"
+#include "pinocchio/multibody/joint.hpp"
+#include "pinocchio/algorithm/fwd.hpp"
+#include "pinocchio/src/serialization/fwd.hxx"
+#include "pinocchio/src/serialization/common.hxx"
+#include "pinocchio/src/serialization/static-buffer.hxx"
+#include "pinocchio/src/serialization/boost-blank.hxx"
+#include "pinocchio/src/serialization/archive.hxx"
+#include "pinocchio/src/serialization/serializable.hxx"
+#include "pinocchio/src/serialization/vector.hxx"
+#include "pinocchio/src/serialization/eigen.hxx"
+#include "pinocchio/src/serialization/matrix-stack.hxx"
+#include "pinocchio/src/serialization/double-entry-container.hxx"
+#include "pinocchio/src/serialization/eigen-storage.hxx"
+#include "pinocchio/src/serialization/symmetric3.hxx"
+#include "pinocchio/src/serialization/se3.hxx"
+#include "pinocchio/src/serialization/motion.hxx"
+#include "pinocchio/src/serialization/force.hxx"
+#include "pinocchio/src/serialization/inertia.hxx"
+#include "pinocchio/src/serialization/joints-motion-subspace.hxx"
+#include "pinocchio/src/serialization/joints-motion.hxx"
+#include "pinocchio/src/serialization/joints-transform.hxx"
+#include "pinocchio/src/serialization/joints-data.hxx"
+#include "pinocchio/src/serialization/joints-model.hxx"
+#include "pinocchio/src/serialization/frame.hxx"
+#include "pinocchio/src/serialization/model.hxx"

@@ -1,0 +1,908 @@
+//! The whole-body inverse-dynamics controller (METHOD.md §5) executing a [`Program`].
+//!
+//! [`Controller::new`] allocates everything once; [`Controller::step`] allocates nothing. Each
+//! tick: the dynamics update, then one QP per strict priority level over
+//! `x = [v̇ ; w]` (see [`crate::program`]):
+//!
+//! ```text
+//! min  Σ_tasks w ‖J v̇ − (a* − J̇ v)‖² + ε_q ‖v̇‖² + ε_w ‖w‖² + ε_τ ‖τ‖²
+//! s.t. M_b v̇ + n_b = Σ J_bᵀ G w            floating-base rows of the dynamics
+//!      J_c v̇ = −J̇_c v                      active contacts do not move
+//!      C_cone w ≤ 0, fmin ≤ f_n ≤ fmax       contact wrench cones (METHOD.md §4)
+//!      τmin ≤ M_a v̇ + n_a − Σ J_aᵀ G w ≤ τmax
+//!      joint position/velocity limits as bounds on v̇
+//!      A_j v̇ = A_j v̇*_{k−1}                 every higher level j keeps its optimum
+//! ```
+//!
+//! An inactive contact keeps its rows: its kinematic rows become `w = 0` and its normal-force
+//! bound `[0, 0]`, so switching never reallocates or rebuilds solver structures.
+//!
+//! # Failure and the safe command
+//!
+//! On any error `step` still writes a defined **safe command** into the output: gravity
+//! compensation with joint damping, `τ = g_a(q) − d · q̇_a` clamped to the torque limits
+//! (`d` = [`SAFE_DAMPING`]); when the state itself is not finite, `τ = 0`. The returned
+//! [`StepError`] names the level and the constraint block involved. A solution that violates a
+//! hard constraint by more than [`HARD_TOLERANCE`] is never returned as a success.
+
+mod contact;
+mod error;
+mod task;
+
+pub use error::{Block, RowRef, StateField, StepError};
+
+use crate::dynamics::{self, Data, Reference};
+use crate::model::Root;
+use crate::program::{Backend, Program, PROGRAM_VERSION};
+use crate::qp::{
+    ClarabelBackend, ClarabelOptions, ConstraintRef, DenseBackend, DenseOptions, QpBackend,
+    QpProblem,
+};
+use contact::ContactRows;
+use task::TaskRows;
+
+/// Joint damping of the safe command (N m s/rad).
+pub const SAFE_DAMPING: f64 = 1.0;
+/// Largest accepted violation of a hard constraint by a returned solution.
+pub const HARD_TOLERANCE: f64 = 1e-6;
+/// Minimal diagonal added to every level's Hessian so each QP is strictly convex.
+const MIN_REGULARIZATION: f64 = 1e-9;
+
+/// Handle to a task, resolved once by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TaskHandle(usize);
+
+/// Handle to a contact, resolved once by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ContactHandle(usize);
+
+/// What one tick produced.
+#[derive(Clone, Debug)]
+pub struct Command {
+    /// Joint torques (nj), the command to send.
+    pub tau: Vec<f64>,
+    /// Accelerations `v̇` of the solution (nv).
+    pub vdot: Vec<f64>,
+    /// Contact force variables of the solution, contact after contact.
+    pub forces: Vec<f64>,
+    /// Whether `tau` is the safe command (the tick failed).
+    pub safe: bool,
+}
+
+/// Statistics of a successful tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TickInfo {
+    /// QP iterations summed over levels.
+    pub iterations: usize,
+    /// Levels solved.
+    pub levels: usize,
+    /// Largest violation of a hard constraint by the solution.
+    pub worst_violation: f64,
+}
+
+/// Offsets of the hard constraint blocks in every level's QP.
+#[derive(Clone, Debug, Default)]
+struct RowMap {
+    /// Floating-base dynamics equality rows (0 or 6).
+    fb: usize,
+    /// First equality row of each contact.
+    contact_eq: Vec<usize>,
+    /// Hard equality rows.
+    eq: usize,
+    /// First inequality row of each contact's cone.
+    cone: Vec<usize>,
+    /// First torque-limit row.
+    torque: usize,
+    /// First joint-limit row (rows follow the joints), if any.
+    joint_limits: Option<usize>,
+    /// Hard inequality rows.
+    ineq: usize,
+    /// First second-order cone of each contact.
+    soc: Vec<usize>,
+}
+
+struct Level {
+    qp: QpProblem,
+    backend: Box<dyn QpBackend + Send>,
+    x: Vec<f64>,
+    /// Equality rows inherited from higher levels: `(task, task row)`.
+    inherited: Vec<(usize, usize)>,
+}
+
+/// A whole-body controller instantiated from a [`Program`].
+pub struct Controller {
+    program: Program,
+    data: Data,
+    contacts: Vec<ContactRows>,
+    tasks: Vec<TaskRows>,
+    levels: Vec<Level>,
+    rows: RowMap,
+    n: usize,
+    /// Local frame Jacobian of each contact (6 × nv).
+    cjac: Vec<Vec<f64>>,
+    /// `K = Gᵀ J_c` per contact (d × nv, column-major): generalized force map of its forces.
+    kmat: Vec<Vec<f64>>,
+    /// `T = [M_a, −K_aᵀ]` (nj × n, column-major): torques as a function of `x`.
+    tmat: Vec<f64>,
+    /// `Tᵀ T` (n × n, column-major), shared by the levels' torque regularisation.
+    tt: Vec<f64>,
+    initialized: bool,
+}
+
+/// Why a program cannot be instantiated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ProgramError {
+    /// The program was written by another format version.
+    Version {
+        /// Version found.
+        found: u32,
+    },
+    /// A feature the runtime does not execute yet.
+    Unsupported(&'static str),
+}
+
+impl std::fmt::Display for ProgramError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ProgramError::Version { found } => write!(
+                f,
+                "program format version {found}, this runtime reads {PROGRAM_VERSION}"
+            ),
+            ProgramError::Unsupported(s) => write!(f, "unsupported program feature: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for ProgramError {}
+
+impl Controller {
+    /// Instantiates `program`, allocating every buffer of every level.
+    pub fn new(program: &Program) -> Result<Controller, ProgramError> {
+        if program.version != PROGRAM_VERSION {
+            return Err(ProgramError::Version {
+                found: program.version,
+            });
+        }
+        if program.contacts.iter().any(|c| c.other_frame.is_some()) {
+            return Err(ProgramError::Unsupported(
+                "self-collision (`between`) contacts",
+            ));
+        }
+        let model = &program.model;
+        let nv = model.nv();
+        let nj = model.nj();
+        let mut offset = nv;
+        let contacts: Vec<ContactRows> = program
+            .contacts
+            .iter()
+            .map(|c| {
+                let r = ContactRows::new(c, offset);
+                offset += r.d;
+                r
+            })
+            .collect();
+        let n = offset;
+        // Hard rows.
+        let mut rows = RowMap {
+            fb: if model.root == Root::FreeFlyer { 6 } else { 0 },
+            ..RowMap::default()
+        };
+        let mut eq = rows.fb;
+        for c in &contacts {
+            rows.contact_eq.push(eq);
+            eq += c.motion_rows;
+        }
+        rows.eq = eq;
+        let mut ineq = 0;
+        let mut soc = 0;
+        let mut cone_dims = Vec::new();
+        for c in &contacts {
+            rows.cone.push(ineq);
+            ineq += c.cone_rows;
+            rows.soc.push(soc);
+            soc += c.soc.len();
+            cone_dims.extend(std::iter::repeat_n(3, c.soc.len()));
+        }
+        rows.torque = ineq;
+        ineq += nj;
+        if program.limits.position || program.limits.velocity {
+            rows.joint_limits = Some(ineq);
+            ineq += nj;
+        }
+        rows.ineq = ineq;
+
+        let tasks: Vec<TaskRows> = program
+            .tasks
+            .iter()
+            .map(|t| TaskRows::new(model, t))
+            .collect();
+        let mut levels = Vec::new();
+        let mut inherited: Vec<(usize, usize)> = Vec::new();
+        for level in &program.levels {
+            let m_eq = rows.eq + inherited.len();
+            let qp = QpProblem::with_cones(n, m_eq, rows.ineq, &cone_dims);
+            let backend: Box<dyn QpBackend + Send> = match program.solver.backend {
+                Backend::Dense => Box::new(DenseBackend::for_problem(
+                    &qp,
+                    DenseOptions {
+                        max_iter: program.solver.max_iterations as usize,
+                        ..DenseOptions::default()
+                    },
+                )),
+                Backend::Clarabel => Box::new(ClarabelBackend::new(
+                    &qp,
+                    ClarabelOptions {
+                        max_iter: program.solver.max_iterations,
+                        ..ClarabelOptions::default()
+                    },
+                )),
+            };
+            levels.push(Level {
+                qp,
+                backend,
+                x: vec![0.0; n],
+                inherited: inherited.clone(),
+            });
+            for &(t, _) in &level.tasks {
+                let task = &program.tasks[t];
+                let mut r = 0;
+                for (i, m) in task.mask.iter().enumerate() {
+                    if *m {
+                        inherited.push((t, i));
+                        r += 1;
+                    }
+                }
+                debug_assert_eq!(r, task.rows());
+            }
+        }
+        Ok(Controller {
+            data: Data::new(model),
+            cjac: vec![vec![0.0; 6 * nv]; contacts.len()],
+            kmat: contacts.iter().map(|c| vec![0.0; c.d * nv]).collect(),
+            tmat: vec![0.0; nj * n],
+            tt: vec![0.0; n * n],
+            contacts,
+            tasks,
+            levels,
+            rows,
+            n,
+            program: program.clone(),
+            initialized: false,
+        })
+    }
+
+    /// The program this controller executes.
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// Dynamics data of the last tick.
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
+    /// Number of QP variables.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// A command buffer sized for this controller.
+    pub fn command(&self) -> Command {
+        let nv = self.program.model.nv();
+        Command {
+            tau: vec![0.0; self.program.model.nj()],
+            vdot: vec![0.0; nv],
+            forces: vec![0.0; self.n - nv],
+            safe: true,
+        }
+    }
+
+    /// The task named `name`.
+    pub fn task(&self, name: &str) -> Option<TaskHandle> {
+        self.program
+            .tasks
+            .iter()
+            .position(|t| t.name == name)
+            .map(TaskHandle)
+    }
+
+    /// The contact named `name`.
+    pub fn contact(&self, name: &str) -> Option<ContactHandle> {
+        self.program
+            .contacts
+            .iter()
+            .position(|c| c.name == name)
+            .map(ContactHandle)
+    }
+
+    /// Sets a task's reference: position (CoM/position 3, orientation quaternion `[w x y z]`,
+    /// frame 7, posture one angle per joint, angular momentum 3), velocity and feedforward
+    /// acceleration (task dimension each). Returns `false` (and changes nothing) on a length
+    /// mismatch or a non-finite value.
+    pub fn set_reference(&mut self, h: TaskHandle, pos: &[f64], vel: &[f64], acc: &[f64]) -> bool {
+        let t = &mut self.tasks[h.0];
+        let ok = pos.len() == t.pos.len()
+            && vel.len() == t.dim
+            && acc.len() == t.dim
+            && pos.iter().chain(vel).chain(acc).all(|x| x.is_finite());
+        if ok {
+            t.pos.copy_from_slice(pos);
+            t.vel.copy_from_slice(vel);
+            t.acc.copy_from_slice(acc);
+            t.has_pos = true;
+        }
+        ok
+    }
+
+    /// Current position reference of a task.
+    pub fn reference(&self, h: TaskHandle) -> &[f64] {
+        &self.tasks[h.0].pos
+    }
+
+    /// Current error `p_ref − p` of a task (full dimension), as of the last tick.
+    pub fn task_error(&self, h: TaskHandle) -> &[f64] {
+        &self.tasks[h.0].error
+    }
+
+    /// Activates or releases a contact from the next tick on (no allocation).
+    pub fn set_contact_active(&mut self, h: ContactHandle, active: bool) {
+        self.contacts[h.0].active = active;
+    }
+
+    /// Whether a contact is active.
+    pub fn contact_active(&self, h: ContactHandle) -> bool {
+        self.contacts[h.0].active
+    }
+
+    /// Force variables of a contact in `cmd` (normal frame).
+    pub fn contact_forces<'c>(&self, h: ContactHandle, cmd: &'c Command) -> &'c [f64] {
+        let c = &self.contacts[h.0];
+        let nv = self.program.model.nv();
+        &cmd.forces[c.offset - nv..c.offset - nv + c.d]
+    }
+
+    /// Net wrench `(f, n)` of a contact in its contact frame from `cmd`.
+    pub fn contact_wrench(&self, h: ContactHandle, cmd: &Command) -> [f64; 6] {
+        let c = &self.contacts[h.0];
+        let w = self.contact_forces(h, cmd);
+        let mut out = [0.0; 6];
+        for (k, wk) in w.iter().enumerate() {
+            for (r, o) in out.iter_mut().enumerate() {
+                *o += c.g_col(k)[r] * wk;
+            }
+        }
+        out
+    }
+
+    /// Runs one control tick at state `(q, v)` and writes the torques into `cmd`.
+    pub fn step(&mut self, q: &[f64], v: &[f64], cmd: &mut Command) -> Result<TickInfo, StepError> {
+        let model = &self.program.model;
+        let (nq, nv) = (model.nq(), model.nv());
+        if q.len() != nq || v.len() != nv || cmd.tau.len() != model.nj() {
+            self.zero_command(cmd);
+            return Err(StepError::StateSize {
+                expected_q: nq,
+                expected_v: nv,
+                got_q: q.len(),
+                got_v: v.len(),
+            });
+        }
+        if let Some(i) = q.iter().position(|x| !x.is_finite()) {
+            self.zero_command(cmd);
+            return Err(StepError::NonFiniteState {
+                field: StateField::Q,
+                index: i,
+            });
+        }
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            self.zero_command(cmd);
+            return Err(StepError::NonFiniteState {
+                field: StateField::V,
+                index: i,
+            });
+        }
+        dynamics::compute_all(model, &mut self.data, q, v);
+        if !self.initialized {
+            for (t, tp) in self.tasks.iter_mut().zip(&self.program.tasks) {
+                if !t.has_pos {
+                    t.capture(model, &self.data, tp, q);
+                }
+            }
+            self.initialized = true;
+        }
+        match self.solve(q, v, cmd) {
+            Ok(info) => Ok(info),
+            Err(e) => {
+                self.safe_command(v, cmd);
+                Err(e)
+            }
+        }
+    }
+
+    fn zero_command(&self, cmd: &mut Command) {
+        cmd.tau.fill(0.0);
+        cmd.vdot.fill(0.0);
+        cmd.forces.fill(0.0);
+        cmd.safe = true;
+    }
+
+    /// `τ = g_a(q) − d q̇_a`, clamped to the torque limits (the state is finite here).
+    fn safe_command(&self, v: &[f64], cmd: &mut Command) {
+        let model = &self.program.model;
+        let lim = &self.program.limits;
+        for k in 0..model.nj() {
+            let i = model.joint_v_index(k);
+            let t = self.data.gravity[i] - SAFE_DAMPING * v[i];
+            cmd.tau[k] = if t.is_finite() {
+                t.clamp(lim.torque_lower[k], lim.torque_upper[k])
+            } else {
+                0.0
+            };
+        }
+        cmd.vdot.fill(0.0);
+        cmd.forces.fill(0.0);
+        cmd.safe = true;
+    }
+
+    /// Contact Jacobians, drifts and the hard rows into level 0's QP.
+    fn assemble_hard(&mut self, q: &[f64], v: &[f64]) {
+        let _ = q;
+        let model = &self.program.model;
+        let data = &self.data;
+        let nv = model.nv();
+        let nj = model.nj();
+        let n = self.n;
+        let bnv = model.base_nv();
+        let rows = &self.rows;
+        let qp = &mut self.levels[0].qp;
+        // Contact Jacobians and K = Gᵀ J.
+        for (ci, c) in self.contacts.iter().enumerate() {
+            let frame = self.program.contacts[ci].frame;
+            let jac = &mut self.cjac[ci];
+            dynamics::frame_jacobian(model, data, frame, Reference::Local, jac);
+            let k = &mut self.kmat[ci];
+            for col in 0..nv {
+                let jc = &jac[6 * col..6 * col + 6];
+                for f in 0..c.d {
+                    let gk = c.g_col(f);
+                    k[col * c.d + f] = (0..6).map(|r| gk[r] * jc[r]).sum();
+                }
+            }
+        }
+        // T = [M_a, −K_aᵀ] (torques as a function of x).
+        for col in 0..nv {
+            for j in 0..nj {
+                self.tmat[col * nj + j] = data.mass_matrix[col * nv + bnv + j];
+            }
+        }
+        for (ci, c) in self.contacts.iter().enumerate() {
+            let k = &self.kmat[ci];
+            for f in 0..c.d {
+                for j in 0..nj {
+                    self.tmat[(c.offset + f) * nj + j] = -k[(bnv + j) * c.d + f];
+                }
+            }
+        }
+        {
+            let mut a = qp.a_mut();
+            // Floating-base rows: M_b v̇ − K_bᵀ w = −n_b.
+            for r in 0..rows.fb {
+                for col in 0..nv {
+                    a[(r, col)] = data.mass_matrix[col * nv + r];
+                }
+                for (ci, c) in self.contacts.iter().enumerate() {
+                    for f in 0..c.d {
+                        a[(r, c.offset + f)] = -self.kmat[ci][r * c.d + f];
+                    }
+                }
+            }
+            // Contact rows: J_c v̇ = −J̇_c v while active, w = 0 (or G w = 0) while released.
+            for (ci, c) in self.contacts.iter().enumerate() {
+                let r0 = rows.contact_eq[ci];
+                for r in 0..c.motion_rows {
+                    for col in 0..n {
+                        a[(r0 + r, col)] = 0.0;
+                    }
+                    if c.active {
+                        for col in 0..nv {
+                            a[(r0 + r, col)] = self.cjac[ci][6 * col + r];
+                        }
+                    } else {
+                        for f in 0..c.d {
+                            a[(r0 + r, c.offset + f)] = if c.d == c.motion_rows {
+                                if f == r {
+                                    1.0
+                                } else {
+                                    0.0
+                                }
+                            } else {
+                                c.g_col(f)[r]
+                            };
+                        }
+                    }
+                }
+            }
+        }
+        {
+            let b = qp.b_mut();
+            for r in 0..rows.fb {
+                b[r] = -data.nonlinear[r];
+            }
+            for (ci, c) in self.contacts.iter().enumerate() {
+                let frame = self.program.contacts[ci].frame;
+                let drift = dynamics::frame_drift(model, data, frame, Reference::Local);
+                let r0 = rows.contact_eq[ci];
+                for r in 0..c.motion_rows {
+                    b[r0 + r] = if c.active {
+                        -(if r < 3 {
+                            drift.lin[r]
+                        } else {
+                            drift.ang[r - 3]
+                        })
+                    } else {
+                        0.0
+                    };
+                }
+            }
+        }
+        {
+            let mut cm = qp.c_mut();
+            for (ci, c) in self.contacts.iter().enumerate() {
+                let r0 = rows.cone[ci];
+                for r in 0..c.cone_rows {
+                    for f in 0..c.d {
+                        cm[(r0 + r, c.offset + f)] = c.cone[r * c.d + f];
+                    }
+                }
+            }
+            for j in 0..nj {
+                for col in 0..n {
+                    cm[(rows.torque + j, col)] = self.tmat[col * nj + j];
+                }
+            }
+            if let Some(r0) = rows.joint_limits {
+                for j in 0..nj {
+                    cm[(r0 + j, bnv + j)] = 1.0;
+                }
+            }
+        }
+        {
+            let lim = &self.program.limits;
+            let (l, u) = qp.bounds_mut();
+            for (ci, c) in self.contacts.iter().enumerate() {
+                for r in 0..c.cone_rows {
+                    let (lo, hi) = c.cone_bounds(r);
+                    l[rows.cone[ci] + r] = lo;
+                    u[rows.cone[ci] + r] = hi;
+                }
+            }
+            for j in 0..nj {
+                let na = data.nonlinear[bnv + j];
+                l[rows.torque + j] = lim.torque_lower[j] - na;
+                u[rows.torque + j] = lim.torque_upper[j] - na;
+            }
+            if let Some(r0) = rows.joint_limits {
+                for j in 0..nj {
+                    let (lo, hi) =
+                        joint_acceleration_bounds(lim, j, q[model.joint_q_index(j)], v[bnv + j]);
+                    l[r0 + j] = lo;
+                    u[r0 + j] = hi;
+                }
+            }
+        }
+        // Exact friction cones: (μ f_z, f_x, f_y) in the second-order cone.
+        if !qp.cone_dims().is_empty() {
+            let mut k = qp.cone_k_mut();
+            for (ci, c) in self.contacts.iter().enumerate() {
+                for (s, &fx) in c.soc.iter().enumerate() {
+                    let r0 = 3 * (rows.soc[ci] + s);
+                    let col = c.offset + fx;
+                    k[(r0, col + 2)] = c.mu;
+                    k[(r0 + 1, col)] = 1.0;
+                    k[(r0 + 2, col + 1)] = 1.0;
+                }
+            }
+        }
+        // Tᵀ T for the torque regularisation.
+        if self.program.limits.reg_torque > 0.0 {
+            for i in 0..n {
+                for jx in i..n {
+                    let s: f64 = (0..nj)
+                        .map(|r| self.tmat[i * nj + r] * self.tmat[jx * nj + r])
+                        .sum();
+                    self.tt[i * n + jx] = s;
+                    self.tt[jx * n + i] = s;
+                }
+            }
+        }
+    }
+
+    fn solve(&mut self, q: &[f64], v: &[f64], cmd: &mut Command) -> Result<TickInfo, StepError> {
+        self.assemble_hard(q, v);
+        let model = &self.program.model;
+        for (t, tp) in self.tasks.iter_mut().zip(&self.program.tasks) {
+            t.update(model, &self.data, tp, q, v);
+        }
+        let n = self.n;
+        let nv = model.nv();
+        let mut info = TickInfo::default();
+        for k in 0..self.levels.len() {
+            let (before, rest) = self.levels.split_at_mut(k);
+            let level = &mut rest[0];
+            if k > 0 {
+                copy_hard_rows(&before[0].qp, &mut level.qp, self.rows.eq);
+                // Higher levels keep their optimum: A_j x = A_j x*_{k−1}.
+                let prev = &before[k - 1].x;
+                for (i, &(t, r)) in level.inherited.iter().enumerate() {
+                    let task = &self.tasks[t];
+                    let row = self.rows.eq + i;
+                    let mut a = level.qp.a_mut();
+                    for col in 0..n {
+                        a[(row, col)] = 0.0;
+                    }
+                    let mut bval = 0.0;
+                    for &col in &task.support {
+                        let aj = task.j(r, col);
+                        a[(row, col)] = aj;
+                        bval += aj * prev[col];
+                    }
+                    level.qp.b_mut()[row] = bval;
+                }
+            }
+            // Objective of this level.
+            {
+                let lim = &self.program.limits;
+                let mut h = level.qp.h_mut();
+                for j in 0..n {
+                    for i in 0..n {
+                        h[(i, j)] = if lim.reg_torque > 0.0 {
+                            lim.reg_torque * self.tt[j * n + i]
+                        } else {
+                            0.0
+                        };
+                    }
+                }
+                for i in 0..n {
+                    let reg = if i < nv {
+                        lim.reg_acceleration
+                    } else {
+                        lim.reg_wrench
+                    };
+                    h[(i, i)] += reg.max(MIN_REGULARIZATION);
+                }
+                for &(t, mult) in &self.program.levels[k].tasks {
+                    let tp = &self.program.tasks[t];
+                    let task = &self.tasks[t];
+                    for r in 0..task.dim {
+                        if !tp.mask[r] {
+                            continue;
+                        }
+                        let w = mult * tp.weight[r];
+                        for &ci in &task.support {
+                            let a = w * task.j(r, ci);
+                            if a == 0.0 {
+                                continue;
+                            }
+                            for &cj in &task.support {
+                                h[(ci, cj)] += a * task.j(r, cj);
+                            }
+                        }
+                    }
+                }
+            }
+            {
+                let g = level.qp.g_mut();
+                g.fill(0.0);
+                if self.program.limits.reg_torque > 0.0 {
+                    // ε_τ ‖T x + n_a‖²: linear term ε_τ Tᵀ n_a.
+                    let nj = model.nj();
+                    let bnv = model.base_nv();
+                    for (col, gc) in g.iter_mut().enumerate() {
+                        let s: f64 = (0..nj)
+                            .map(|r| self.tmat[col * nj + r] * self.data.nonlinear[bnv + r])
+                            .sum();
+                        *gc += self.program.limits.reg_torque * s;
+                    }
+                }
+                for &(t, mult) in &self.program.levels[k].tasks {
+                    let tp = &self.program.tasks[t];
+                    let task = &self.tasks[t];
+                    for r in 0..task.dim {
+                        if !tp.mask[r] {
+                            continue;
+                        }
+                        let w = mult * tp.weight[r];
+                        for &c in &task.support {
+                            g[c] -= w * task.j(r, c) * task.rhs[r];
+                        }
+                    }
+                }
+            }
+            match level.backend.solve(&level.qp, &mut level.x) {
+                Ok(si) => {
+                    info.iterations += si.iterations;
+                    info.levels += 1;
+                }
+                Err(error) => {
+                    let culprit = level.backend.conflicts().first().copied().or(match error {
+                        crate::qp::QpError::Infeasible { constraint } => constraint,
+                        crate::qp::QpError::Numerical(crate::qp::Numerical::ResidualTooLarge {
+                            worst,
+                            ..
+                        }) => Some(worst),
+                        _ => None,
+                    });
+                    return Err(StepError::Solver {
+                        level: k,
+                        error,
+                        culprit: culprit.map(|c| self.rows.locate(c, &level.inherited)),
+                    });
+                }
+            }
+        }
+        let x = &self.levels[self.levels.len() - 1].x;
+        // Hard constraints of the returned solution, checked independently of the solver.
+        let (worst, at) = self.levels[0].qp.worst_violation(x);
+        info.worst_violation = worst;
+        if !(worst <= HARD_TOLERANCE) {
+            return Err(StepError::ConstraintViolated {
+                at: at.map(|c| self.rows.locate(c, &[])),
+                violation: worst,
+            });
+        }
+        // τ = T x + n_a.
+        let nj = model.nj();
+        let bnv = model.base_nv();
+        for j in 0..nj {
+            let mut t = self.data.nonlinear[bnv + j];
+            for col in 0..n {
+                t += self.tmat[col * nj + j] * x[col];
+            }
+            if !t.is_finite() {
+                return Err(StepError::NonFiniteOutput { joint: j });
+            }
+            cmd.tau[j] = t;
+        }
+        cmd.vdot.copy_from_slice(&x[..nv]);
+        cmd.forces.copy_from_slice(&x[nv..]);
+        cmd.safe = false;
+        Ok(info)
+    }
+
+    /// Human-readable description of an error, with block and task names (allocates: for logs).
+    pub fn describe(&self, e: &StepError) -> String {
+        e.describe(&self.program)
+    }
+}
+
+/// Copies the hard constraint rows (first `eq` equality rows, all inequality and cone rows).
+fn copy_hard_rows(src: &QpProblem, dst: &mut QpProblem, eq: usize) {
+    let n = src.n();
+    {
+        let a = src.a();
+        let mut d = dst.a_mut();
+        for col in 0..n {
+            for r in 0..eq {
+                d[(r, col)] = a[(r, col)];
+            }
+        }
+    }
+    dst.b_mut()[..eq].copy_from_slice(&src.b()[..eq]);
+    {
+        let c = src.c();
+        let mut d = dst.c_mut();
+        for col in 0..n {
+            for r in 0..src.m_in() {
+                d[(r, col)] = c[(r, col)];
+            }
+        }
+    }
+    {
+        let (l, u) = dst.bounds_mut();
+        l.copy_from_slice(src.l());
+        u.copy_from_slice(src.u());
+    }
+    if src.m_cone() > 0 {
+        let k = src.cone_k();
+        let mut d = dst.cone_k_mut();
+        for col in 0..n {
+            for r in 0..src.m_cone() {
+                d[(r, col)] = k[(r, col)];
+            }
+        }
+        dst.cone_d_mut().copy_from_slice(src.cone_d());
+    }
+}
+
+/// Acceleration bounds of joint `j` from its position and velocity limits over the horizon:
+/// `q + v h + ½ a h² ∈ [q_min, q_max]` and `v + a h ∈ [−v_max, v_max]`. When the state is already
+/// outside (the interval is empty) the bound that pushes back wins.
+fn joint_acceleration_bounds(
+    lim: &crate::program::LimitsProgram,
+    j: usize,
+    q: f64,
+    v: f64,
+) -> (f64, f64) {
+    let h = lim.horizon;
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    if lim.position {
+        if lim.q_lower[j].is_finite() {
+            lo = lo.max(2.0 * (lim.q_lower[j] - q - v * h) / (h * h));
+        }
+        if lim.q_upper[j].is_finite() {
+            hi = hi.min(2.0 * (lim.q_upper[j] - q - v * h) / (h * h));
+        }
+    }
+    if lim.velocity && lim.v_max[j].is_finite() {
+        lo = lo.max((-lim.v_max[j] - v) / h);
+        hi = hi.min((lim.v_max[j] - v) / h);
+    }
+    if lo > hi {
+        // Outside the limits: allow exactly the acceleration that moves back inside fastest.
+        if q > lim.q_upper[j] || v > 0.0 {
+            (hi, hi)
+        } else {
+            (lo, lo)
+        }
+    } else {
+        (lo, hi)
+    }
+}
+
+impl RowMap {
+    /// Maps a QP constraint of a level to the program block it belongs to.
+    fn locate(&self, c: ConstraintRef, inherited: &[(usize, usize)]) -> RowRef {
+        let find = |starts: &[usize], i: usize| {
+            starts
+                .iter()
+                .rposition(|&s| s <= i)
+                .map(|k| (k, i - starts[k]))
+        };
+        match c {
+            ConstraintRef::Eq(i) if i < self.fb => RowRef {
+                block: Block::Dynamics,
+                row: i,
+            },
+            ConstraintRef::Eq(i) if i < self.eq => {
+                let (k, r) = find(&self.contact_eq, i).unwrap_or((0, 0));
+                RowRef {
+                    block: Block::ContactKinematics(k),
+                    row: r,
+                }
+            }
+            ConstraintRef::Eq(i) => {
+                let (t, r) = inherited.get(i - self.eq).copied().unwrap_or((0, 0));
+                RowRef {
+                    block: Block::HigherLevelTask(t),
+                    row: r,
+                }
+            }
+            ConstraintRef::Lower(i) | ConstraintRef::Upper(i) => {
+                if i < self.torque {
+                    let (k, r) = find(&self.cone, i).unwrap_or((0, 0));
+                    RowRef {
+                        block: Block::Cone(k),
+                        row: r,
+                    }
+                } else if self.joint_limits.is_none_or(|j| i < j) {
+                    RowRef {
+                        block: Block::TorqueLimits,
+                        row: i - self.torque,
+                    }
+                } else {
+                    RowRef {
+                        block: Block::JointLimits,
+                        row: i - self.joint_limits.unwrap_or(0),
+                    }
+                }
+            }
+            ConstraintRef::Cone(k) => {
+                let (ci, s) = find(&self.soc, k).unwrap_or((0, 0));
+                RowRef {
+                    block: Block::FrictionCone(ci),
+                    row: s,
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,628 @@
+//! Small dense kernels over column-major faer storage, dispatched at run time to AVX2 + FMA
+//! code where the CPU has it (the crate is built for baseline x86-64, so plain loops would run
+//! as SSE2 without FMA).
+//!
+//! Why not faer's own routines at these sizes (n ≈ 60): its Cholesky and multi-right-hand-side
+//! triangular solves hand blocks above 16³ to a gemm that allocates a 4 MiB per-thread packing
+//! buffer on first use (so a solve on a fresh thread would allocate), and its per-call dispatch
+//! dominates at this size (a 62 × 62 triangular solve of one vector took ~2.5 µs, against
+//! ~0.2 µs here). Every kernel here is allocation-free.
+
+use faer::{MatMut, MatRef};
+
+/// Multiply-add flavour: fused where the CPU has FMA, plain otherwise.
+trait Arith {
+    fn madd(a: f64, b: f64, c: f64) -> f64;
+}
+
+/// Fused multiply-add (only used inside `avx2,fma` functions).
+struct Fma;
+impl Arith for Fma {
+    #[inline(always)]
+    fn madd(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+}
+
+/// Separate multiply and add (portable).
+struct Plain;
+impl Arith for Plain {
+    #[inline(always)]
+    fn madd(a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn has_avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
+
+/// Defines a public kernel that runs `$imp::<Fma>` compiled for AVX2 + FMA when available,
+/// `$imp::<Plain>` otherwise.
+macro_rules! kernel {
+    ($(#[$doc:meta])* fn $name:ident => $imp:ident ( $($arg:ident : $ty:ty),* ) $(-> $ret:ty)?) => {
+        $(#[$doc])*
+        #[inline]
+        pub(crate) fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn fast($($arg: $ty),*) $(-> $ret)? {
+                    $imp::<Fma>($($arg),*)
+                }
+                if has_avx2_fma() {
+                    // SAFETY: the CPU supports AVX2 and FMA (checked at run time above).
+                    return unsafe { fast($($arg),*) };
+                }
+            }
+            $imp::<Plain>($($arg),*)
+        }
+    };
+}
+
+/// Column `j` of a column-major view as a slice.
+#[inline(always)]
+fn col(m: MatRef<'_, f64>, j: usize) -> &[f64] {
+    m.col(j)
+        .try_as_col_major()
+        .expect("column-major storage")
+        .as_slice()
+}
+
+#[inline(always)]
+fn dot_imp<A: Arith>(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 8];
+    let (ca, ra) = a.split_at(n - n % 8);
+    let (cb, rb) = b.split_at(n - n % 8);
+    for (x, y) in ca.chunks_exact(8).zip(cb.chunks_exact(8)) {
+        for k in 0..8 {
+            acc[k] = A::madd(x[k], y[k], acc[k]);
+        }
+    }
+    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for (x, y) in ra.iter().zip(rb) {
+        s = A::madd(*x, *y, s);
+    }
+    s
+}
+
+/// `aᵀ b` over the common length.
+#[inline]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::dot(a, b) };
+    }
+    dot_imp::<Plain>(a, b)
+}
+
+#[inline(always)]
+fn axpy_imp<A: Arith>(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, &xi) in y.iter_mut().zip(x) {
+        *yi = A::madd(alpha, xi, *yi);
+    }
+}
+
+kernel!(
+    /// `y += alpha · x` over the common length.
+    fn axpy => axpy_imp(alpha: f64, x: &[f64], y: &mut [f64])
+);
+
+#[inline(always)]
+fn gemv_n_imp<A: Arith>(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64) {
+    let rows = y.len();
+    let q = m.ncols();
+    let mut j = 0;
+    while j + 4 <= q {
+        let (a0, a1, a2, a3) = (
+            &col(m, j)[..rows],
+            &col(m, j + 1)[..rows],
+            &col(m, j + 2)[..rows],
+            &col(m, j + 3)[..rows],
+        );
+        let (c0, c1, c2, c3) = (
+            alpha * x[j],
+            alpha * x[j + 1],
+            alpha * x[j + 2],
+            alpha * x[j + 3],
+        );
+        for i in 0..rows {
+            let t = A::madd(c3, a3[i], A::madd(c2, a2[i], y[i]));
+            y[i] = A::madd(c1, a1[i], A::madd(c0, a0[i], t));
+        }
+        j += 4;
+    }
+    while j < q {
+        axpy_imp::<A>(alpha * x[j], &col(m, j)[..rows], y);
+        j += 1;
+    }
+}
+
+kernel!(
+    /// `y += alpha · M x` for a column-major `M` (`y.len()` rows, `x.len() = M.ncols()`).
+    fn gemv_n => gemv_n_imp(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64)
+);
+
+#[inline(always)]
+fn gemv_t_imp<A: Arith>(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64, add: bool) {
+    for (j, yj) in y.iter_mut().enumerate() {
+        let d = alpha * dot_imp::<A>(col(m, j), x);
+        *yj = if add { *yj + d } else { d };
+    }
+}
+
+/// `y = alpha · Mᵀ x` (`add`: `y += …`) for a column-major `M` (`y.len()` columns used).
+#[inline]
+pub(crate) fn gemv_t(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64, add: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::gemv_t(y, m, x, alpha, add) };
+    }
+    gemv_t_imp::<Plain>(y, m, x, alpha, add)
+}
+
+#[inline(always)]
+fn rot_imp<A: Arith>(c: f64, s: f64, x: &mut [f64], y: &mut [f64]) {
+    for (xi, yi) in x.iter_mut().zip(y.iter_mut()) {
+        let (a, b) = (*xi, *yi);
+        *xi = A::madd(c, a, s * b);
+        *yi = A::madd(c, b, -(s * a));
+    }
+}
+
+kernel!(
+    /// Plane rotation `(x, y) ← (c x + s y, −s x + c y)`.
+    fn rot => rot_imp(c: f64, s: f64, x: &mut [f64], y: &mut [f64])
+);
+
+#[inline(always)]
+fn all_finite_imp<A: Arith>(v: &[f64]) -> bool {
+    // x · 0 is NaN exactly for ±∞ and NaN; summing keeps the NaN.
+    let mut acc = [0.0f64; 8];
+    let (c, r) = v.split_at(v.len() - v.len() % 8);
+    for x in c.chunks_exact(8) {
+        for k in 0..8 {
+            acc[k] = A::madd(x[k], 0.0, acc[k]);
+        }
+    }
+    let mut s = acc.iter().sum::<f64>();
+    for &x in r {
+        s += x * 0.0;
+    }
+    s == 0.0
+}
+
+/// True if every entry is finite.
+#[inline]
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::all_finite(v) };
+    }
+    all_finite_imp::<Plain>(v)
+}
+
+#[inline(always)]
+fn trsv_lower_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
+    let n = x.len();
+    for k in 0..n {
+        let ck = col(l, k);
+        let xk = x[k] / ck[k];
+        x[k] = xk;
+        axpy_imp::<A>(-xk, &ck[k + 1..n], &mut x[k + 1..]);
+    }
+}
+
+kernel!(
+    /// `x ← L⁻¹ x` for the lower triangle of a column-major `L` (`n = x.len()`).
+    fn trsv_lower => trsv_lower_imp(l: MatRef<'_, f64>, x: &mut [f64])
+);
+
+#[inline(always)]
+fn trsv_lower_t_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
+    let n = x.len();
+    for k in (0..n).rev() {
+        let ck = col(l, k);
+        let s = x[k] - dot_imp::<A>(&ck[k + 1..n], &x[k + 1..]);
+        x[k] = s / ck[k];
+    }
+}
+
+kernel!(
+    /// `x ← L⁻ᵀ x` for the lower triangle of a column-major `L` (`n = x.len()`).
+    fn trsv_lower_t => trsv_lower_t_imp(l: MatRef<'_, f64>, x: &mut [f64])
+);
+
+#[inline(always)]
+fn bordered_cholesky_imp<A: Arith>(
+    mut t: MatMut<'_, f64>,
+    n: usize,
+    reg: f64,
+    lrow: &mut [f64],
+) -> Result<(), usize> {
+    let rows = t.nrows();
+    for j in 0..n {
+        let diag = t[(j, j)] + reg;
+        t[(j, j)] = diag;
+        for (k, lk) in lrow.iter_mut().enumerate().take(j) {
+            *lk = t[(j, k)];
+        }
+        let (left, mut right) = t.as_mut().split_at_col_mut(j);
+        let dst = right
+            .as_mut()
+            .col_mut(0)
+            .try_as_col_major_mut()
+            .expect("column-major storage")
+            .as_slice_mut();
+        gemv_n_imp::<A>(
+            &mut dst[j..rows],
+            left.as_ref().subrows(j, rows - j),
+            &lrow[..j],
+            -1.0,
+        );
+        let d = dst[j];
+        // Also rejects NaN and pivots lost to cancellation.
+        if !(d > 1e-14 * diag.abs()) {
+            return Err(j);
+        }
+        let s = d.sqrt();
+        dst[j] = s;
+        let inv = 1.0 / s;
+        for v in &mut dst[j + 1..rows] {
+            *v *= inv;
+        }
+    }
+    Ok(())
+}
+
+/// Left-looking Cholesky of the top `n × n` block of the tall column-major `T` (adding `reg`
+/// to its diagonal), carried through the rows below: on success the top block's lower triangle
+/// is `L` and the rows below hold `B L⁻ᵀ` (the strict upper triangle of the top block is
+/// scratch). `Err(j)`: pivot `j` is not positive. `lrow` needs `4 n` entries.
+#[inline]
+pub(crate) fn bordered_cholesky(
+    t: MatMut<'_, f64>,
+    n: usize,
+    reg: f64,
+    lrow: &mut [f64],
+) -> Result<(), usize> {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::bordered_cholesky(t, n, reg, lrow) };
+    }
+    bordered_cholesky_imp::<Plain>(t, n, reg, lrow)
+}
+
+/// Reductions written with AVX2/FMA intrinsics (the auto-vectoriser keeps them 2-wide).
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use super::col;
+    use core::arch::x86_64::*;
+    use faer::MatRef;
+
+    #[inline(always)]
+    unsafe fn hsum(v: __m256d) -> f64 {
+        let lo = _mm256_castpd256_pd128(v);
+        let hi = _mm256_extractf128_pd::<1>(v);
+        let s = _mm_add_pd(lo, hi);
+        _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
+    }
+
+    /// `aᵀ b`. Safety: AVX2 and FMA available.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn dot(a: &[f64], b: &[f64]) -> f64 {
+        let n = a.len().min(b.len());
+        let (pa, pb) = (a.as_ptr(), b.as_ptr());
+        let mut acc = [_mm256_setzero_pd(); 4];
+        let mut i = 0;
+        // SAFETY (all loads): i + width ≤ n ≤ both lengths.
+        while i + 16 <= n {
+            for (k, s) in acc.iter_mut().enumerate() {
+                let (x, y) = unsafe {
+                    (
+                        _mm256_loadu_pd(pa.add(i + 4 * k)),
+                        _mm256_loadu_pd(pb.add(i + 4 * k)),
+                    )
+                };
+                *s = _mm256_fmadd_pd(x, y, *s);
+            }
+            i += 16;
+        }
+        while i + 4 <= n {
+            let (x, y) = unsafe { (_mm256_loadu_pd(pa.add(i)), _mm256_loadu_pd(pb.add(i))) };
+            acc[0] = _mm256_fmadd_pd(x, y, acc[0]);
+            i += 4;
+        }
+        let v = _mm256_add_pd(_mm256_add_pd(acc[0], acc[1]), _mm256_add_pd(acc[2], acc[3]));
+        let mut s = unsafe { hsum(v) };
+        while i < n {
+            s = a[i].mul_add(b[i], s);
+            i += 1;
+        }
+        s
+    }
+
+    /// `y = alpha Mᵀ x` (or `+=`), four columns per pass over `x`. Safety: AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn gemv_t(
+        y: &mut [f64],
+        m: MatRef<'_, f64>,
+        x: &[f64],
+        alpha: f64,
+        add: bool,
+    ) {
+        let q = y.len();
+        let mut j = 0;
+        while j + 4 <= q {
+            let cols = [col(m, j), col(m, j + 1), col(m, j + 2), col(m, j + 3)];
+            let n = x.len().min(cols.iter().map(|c| c.len()).min().unwrap_or(0));
+            let mut acc = [_mm256_setzero_pd(); 4];
+            let px = x.as_ptr();
+            let mut i = 0;
+            while i + 4 <= n {
+                // SAFETY: i + 4 ≤ n ≤ every length.
+                let xv = unsafe { _mm256_loadu_pd(px.add(i)) };
+                for (s, c) in acc.iter_mut().zip(&cols) {
+                    let cv = unsafe { _mm256_loadu_pd(c.as_ptr().add(i)) };
+                    *s = _mm256_fmadd_pd(cv, xv, *s);
+                }
+                i += 4;
+            }
+            for (k, c) in cols.iter().enumerate() {
+                let mut s = unsafe { hsum(acc[k]) };
+                for r in i..n {
+                    s = c[r].mul_add(x[r], s);
+                }
+                let d = alpha * s;
+                y[j + k] = if add { y[j + k] + d } else { d };
+            }
+            j += 4;
+        }
+        while j < q {
+            let d = alpha * unsafe { dot(col(m, j), x) };
+            y[j] = if add { y[j] + d } else { d };
+            j += 1;
+        }
+    }
+
+    /// `P[:, c] −= A · w[c·k .. (c+1)·k]` for the four panel columns `c` (`A` is `r × k`),
+    /// register-blocked over 8 rows × 4 columns. Safety: AVX2 and FMA available.
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn panel_update(p: [&mut [f64]; 4], a: MatRef<'_, f64>, w: &[f64]) {
+        let r = p[0].len();
+        let k = a.ncols();
+        let cols: [*mut f64; 4] = [
+            p[0].as_mut_ptr(),
+            p[1].as_mut_ptr(),
+            p[2].as_mut_ptr(),
+            p[3].as_mut_ptr(),
+        ];
+        let pw = w.as_ptr();
+        let mut i = 0;
+        while i + 8 <= r {
+            let mut acc = [_mm256_setzero_pd(); 8];
+            for kk in 0..k {
+                let ak = col(a, kk).as_ptr();
+                // SAFETY: i + 8 ≤ r ≤ column length; c·k + kk < 4k = w.len().
+                let (a0, a1) =
+                    unsafe { (_mm256_loadu_pd(ak.add(i)), _mm256_loadu_pd(ak.add(i + 4))) };
+                for c in 0..4 {
+                    let wv = unsafe { _mm256_broadcast_sd(&*pw.add(c * k + kk)) };
+                    acc[c] = _mm256_fmadd_pd(a0, wv, acc[c]);
+                    acc[4 + c] = _mm256_fmadd_pd(a1, wv, acc[4 + c]);
+                }
+            }
+            for c in 0..4 {
+                // SAFETY: i + 8 ≤ r = length of every panel column.
+                unsafe {
+                    let d = cols[c].add(i);
+                    _mm256_storeu_pd(d, _mm256_sub_pd(_mm256_loadu_pd(d), acc[c]));
+                    let d = cols[c].add(i + 4);
+                    _mm256_storeu_pd(d, _mm256_sub_pd(_mm256_loadu_pd(d), acc[4 + c]));
+                }
+            }
+            i += 8;
+        }
+        while i < r {
+            let mut acc = [0.0f64; 4];
+            for kk in 0..k {
+                let av = col(a, kk)[i];
+                for (c, s) in acc.iter_mut().enumerate() {
+                    *s = av.mul_add(w[c * k + kk], *s);
+                }
+            }
+            for c in 0..4 {
+                // SAFETY: i < r.
+                unsafe { *cols[c].add(i) -= acc[c] };
+            }
+            i += 1;
+        }
+    }
+
+    /// Blocked (4-column panels) version of `bordered_cholesky_imp`. Safety: AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn bordered_cholesky(
+        mut t: faer::MatMut<'_, f64>,
+        n: usize,
+        reg: f64,
+        w: &mut [f64],
+    ) -> Result<(), usize> {
+        let rows = t.nrows();
+        let mut j0 = 0;
+        while j0 < n {
+            let b = (n - j0).min(4);
+            let diag: [f64; 4] = core::array::from_fn(|c| {
+                if c < b {
+                    t[(j0 + c, j0 + c)] + reg
+                } else {
+                    0.0
+                }
+            });
+            for c in 0..b {
+                t[(j0 + c, j0 + c)] = diag[c];
+            }
+            // Left-looking update of the whole panel from the columns before it.
+            if j0 > 0 {
+                for c in 0..4 {
+                    for kk in 0..j0 {
+                        w[c * j0 + kk] = if c < b { t[(j0 + c, kk)] } else { 0.0 };
+                    }
+                }
+                let (left, right) = t.as_mut().split_at_col_mut(j0);
+                let a = left.as_ref().subrows(j0, rows - j0);
+                let mut right = right.subrows_mut(j0, rows - j0);
+                let mut scratch = [0.0f64; 0];
+                let mut pcols: [&mut [f64]; 4] = [&mut [], &mut [], &mut [], &mut []];
+                let mut rest = right.as_mut();
+                for (c, slot) in pcols.iter_mut().enumerate().take(b) {
+                    let (this, tail) = rest.split_at_col_mut(1);
+                    let _ = c;
+                    *slot = this
+                        .col_mut(0)
+                        .try_as_col_major_mut()
+                        .expect("column-major storage")
+                        .as_slice_mut();
+                    rest = tail;
+                }
+                if b == 4 {
+                    unsafe { panel_update(pcols, a, &w[..4 * j0]) };
+                } else {
+                    for (c, pc) in pcols.iter_mut().enumerate().take(b) {
+                        super::gemv_n_imp::<super::Fma>(pc, a, &w[c * j0..(c + 1) * j0], -1.0);
+                    }
+                }
+                let _ = &mut scratch;
+            }
+            // Unblocked factorization inside the panel.
+            for c in 0..b {
+                let j = j0 + c;
+                for c2 in 0..c {
+                    let l = t[(j, j0 + c2)];
+                    let (left, mut right) = t.as_mut().split_at_col_mut(j);
+                    let src = col(left.as_ref(), j0 + c2);
+                    let dst = right
+                        .as_mut()
+                        .col_mut(0)
+                        .try_as_col_major_mut()
+                        .expect("column-major storage")
+                        .as_slice_mut();
+                    super::axpy_imp::<super::Fma>(-l, &src[j..rows], &mut dst[j..rows]);
+                }
+                let dst = t
+                    .as_mut()
+                    .col_mut(j)
+                    .try_as_col_major_mut()
+                    .expect("column-major storage")
+                    .as_slice_mut();
+                let d = dst[j];
+                // Also rejects NaN and pivots lost to cancellation.
+                if !(d > 1e-14 * diag[c].abs()) {
+                    return Err(j);
+                }
+                let s = d.sqrt();
+                dst[j] = s;
+                let inv = 1.0 / s;
+                for v in &mut dst[j + 1..rows] {
+                    *v *= inv;
+                }
+            }
+            j0 += b;
+        }
+        Ok(())
+    }
+
+    /// True if every entry is finite (`x · 0` is NaN exactly for ±∞ and NaN). Safety: AVX2.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn all_finite(v: &[f64]) -> bool {
+        let n = v.len();
+        let p = v.as_ptr();
+        let zero = _mm256_setzero_pd();
+        let mut acc = [zero; 2];
+        let mut i = 0;
+        while i + 8 <= n {
+            // SAFETY: i + 8 ≤ n.
+            let (a, b) = unsafe { (_mm256_loadu_pd(p.add(i)), _mm256_loadu_pd(p.add(i + 4))) };
+            acc[0] = _mm256_add_pd(acc[0], _mm256_mul_pd(a, zero));
+            acc[1] = _mm256_add_pd(acc[1], _mm256_mul_pd(b, zero));
+            i += 8;
+        }
+        let mut s = unsafe { hsum(_mm256_add_pd(acc[0], acc[1])) };
+        while i < n {
+            s += v[i] * 0.0;
+            i += 1;
+        }
+        s == 0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    #[test]
+    fn kernels_match_naive() {
+        let n = 13;
+        let m = Mat::<f64>::from_fn(n, 6, |i, j| ((i * 31 + j * 17) % 11) as f64 - 5.0);
+        let x: Vec<f64> = (0..6).map(|j| j as f64 * 0.5 - 1.0).collect();
+        let mut y = vec![1.0; n];
+        gemv_n(&mut y, m.as_ref(), &x, 2.0);
+        for i in 0..n {
+            let e: f64 = 1.0 + 2.0 * (0..6).map(|j| m[(i, j)] * x[j]).sum::<f64>();
+            assert!((y[i] - e).abs() < 1e-12);
+        }
+        let mut z = vec![0.0; 6];
+        gemv_t(&mut z, m.as_ref(), &y, 1.0, false);
+        for j in 0..6 {
+            let e: f64 = (0..n).map(|i| m[(i, j)] * y[i]).sum();
+            assert!((z[j] - e).abs() < 1e-9);
+        }
+        assert!(all_finite(&y) && !all_finite(&[1.0, f64::NAN]) && !all_finite(&[f64::INFINITY]));
+        // Bordered Cholesky: T = [H; B] with H = MᵀM + I.
+        let k = 6;
+        let mut t = Mat::<f64>::zeros(k + 2, k);
+        for i in 0..k {
+            for j in 0..k {
+                t[(i, j)] = (0..n).map(|r| m[(r, i)] * m[(r, j)]).sum::<f64>();
+            }
+            t[(k, i)] = i as f64;
+            t[(k + 1, i)] = 1.0;
+        }
+        let h = t.clone();
+        let mut lrow = vec![0.0; k];
+        bordered_cholesky(t.as_mut(), k, 1.0, &mut lrow).unwrap();
+        for i in 0..k {
+            for j in 0..=i {
+                let s: f64 = (0..=j).map(|p| t[(i, p)] * t[(j, p)]).sum();
+                let e = h[(i, j)] + if i == j { 1.0 } else { 0.0 };
+                assert!((s - e).abs() < 1e-9 * (1.0 + e.abs()));
+            }
+        }
+        // Row k holds b L⁻ᵀ: (b L⁻ᵀ) Lᵀ = b.
+        for r in k..k + 2 {
+            for j in 0..k {
+                let s: f64 = (0..=j).map(|p| t[(r, p)] * t[(j, p)]).sum();
+                assert!((s - h[(r, j)]).abs() < 1e-9);
+            }
+        }
+        let mut v: Vec<f64> = (0..k).map(|i| i as f64 + 1.0).collect();
+        let v0 = v.clone();
+        trsv_lower(t.as_ref().subrows(0, k), &mut v);
+        trsv_lower_t(t.as_ref().subrows(0, k), &mut v);
+        // Now v = (H + I)⁻¹ v0.
+        for i in 0..k {
+            let s: f64 = (0..k)
+                .map(|j| (h[(i, j)] + if i == j { 1.0 } else { 0.0 }) * v[j])
+                .sum();
+            assert!((s - v0[i]).abs() < 1e-9);
+        }
+    }
+}
