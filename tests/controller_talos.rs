@@ -8,12 +8,7 @@ use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::Controller;
 use wbc_runtime::program::{Backend, Cone};
 
-fn standing_tick(
-    robot: Robot,
-    feet: Feet,
-    cone: Cone,
-    backend: Backend,
-) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+fn standing_tick(robot: Robot, feet: Feet, cone: Cone, backend: Backend) {
     let p = standing_program(robot, feet, cone, backend, false);
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
@@ -34,27 +29,227 @@ fn standing_tick(
         "Σfz {fz} vs weight {weight}"
     );
     assert!(cmd.tau.iter().all(|t| t.is_finite()));
-    (cmd.vdot.clone(), cmd.forces.clone(), cmd.tau.clone())
 }
 
 #[test]
-fn standing_tick_balances_gravity_and_dense_matches_clarabel() {
+fn standing_tick_balances_gravity() {
     for robot in Robot::ALL {
         for feet in [Feet::Wrench, Feet::FourForces] {
-            let (vd, f, t) = standing_tick(robot, feet, Cone::Pyramid, Backend::Dense);
-            let (vd2, f2, t2) = standing_tick(robot, feet, Cone::Pyramid, Backend::Clarabel);
-            let d = |a: &[f64], b: &[f64]| {
-                a.iter()
-                    .zip(b)
-                    .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
-            };
-            println!(
-                "  dense vs clarabel: |Δv̇| {:.1e} |Δw| {:.1e} |Δτ| {:.1e}",
-                d(&vd, &vd2),
-                d(&f, &f2),
-                d(&t, &t2)
-            );
+            for backend in [Backend::Dense, Backend::Clarabel] {
+                standing_tick(robot, feet, Cone::Pyramid, backend);
+            }
         }
         standing_tick(robot, Feet::Wrench, Cone::Exact, Backend::Clarabel);
     }
+}
+
+/// One tick with the CoM target moved by `shift` (far enough, the CoP rows become active).
+fn shifted_tick(feet: Feet, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec<f64>, f64, usize) {
+    let robot = Robot::Talos;
+    let mut p = standing_program(robot, feet, Cone::Pyramid, backend, false);
+    // Better-conditioned regularisation than the defaults (1e-6, 1e-8), under which the
+    // internal-force directions are nearly flat for an interior-point method.
+    p.limits.reg_acceleration = 1e-3;
+    p.limits.reg_wrench = 1e-4;
+    let q = robot.standing(&p.model);
+    let v = vec![0.0; p.model.nv()];
+    let mut c = Controller::new(&p).unwrap();
+    let mut cmd = c.command();
+    c.step(&q, &v, &mut cmd).unwrap();
+    let com = c.task("com").unwrap();
+    let r = c.reference(com).to_vec();
+    c.set_reference(
+        com,
+        &[r[0] + shift[0], r[1] + shift[1], r[2] + shift[2]],
+        &[0.0; 3],
+        &[0.0; 3],
+    );
+    let info = c
+        .step(&q, &v, &mut cmd)
+        .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
+    let mut x = cmd.vdot.clone();
+    x.extend(&cmd.forces);
+    let objective = c.level_problem(0).objective(&x);
+    (cmd.vdot.clone(), cmd.forces.clone(), objective, info.active)
+}
+
+#[test]
+fn dense_backend_matches_clarabel_with_and_without_active_inequalities() {
+    for feet in [Feet::Wrench, Feet::FourForces] {
+        for (case, shift) in [
+            ("nominal", [0.0, 0.0, 0.0]),
+            ("CoM far out", [0.0, 0.6, -0.1]),
+        ] {
+            let (ad, fd, od, active) = shifted_tick(feet, Backend::Dense, shift);
+            let (ac, fc, oc, _) = shifted_tick(feet, Backend::Clarabel, shift);
+            let (dw, da) = (max_diff(&fd, &fc), max_diff(&ad, &ac));
+            let scale = fd.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+            println!(
+                "TALOS {feet:?} {case}: {active} active inequalities; max |Δw| = {dw:.2e} N (scale {scale:.0} N), max |Δv̇| = {da:.2e}, objective dense {od:.12e} clarabel {oc:.12e}"
+            );
+            // Forces agree to 1e-6 of their scale. Accelerations of weakly weighted, light
+            // joints (the grippers) are where clarabel, stopping at its duality-gap tolerance,
+            // lands up to ~1e-3 rad/s² away; the active set is exact: its objective is never
+            // higher.
+            assert!(dw <= 1e-6 * scale, "{feet:?} {case}: forces differ by {dw}");
+            assert!(da <= 2e-3, "{feet:?} {case}: accelerations differ by {da}");
+            assert!(
+                od <= oc + 1e-12 * oc.abs().max(1.0),
+                "dense objective above clarabel's"
+            );
+            if case == "nominal" {
+                assert_eq!(active, 0, "nominal standing has no active inequality");
+            } else {
+                assert!(active > 0, "the shifted CoM must activate inequalities");
+            }
+        }
+    }
+}
+
+/// Max |a − b|.
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+}
+
+/// Residual `J v̇ − rhs` of a task's rows, from a tick's solution (`task_error` gives the
+/// position error; the acceleration residual is recomputed here from the program's Jacobians).
+fn com_residual(c: &Controller, vdot: &[f64], target_acc: &[f64; 3]) -> f64 {
+    let d = c.data();
+    let nv = vdot.len();
+    let mut r = 0.0_f64;
+    for k in 0..3 {
+        let mut a = d.com_drift[k];
+        for col in 0..nv {
+            a += d.com_jacobian[3 * col + k] * vdot[col];
+        }
+        r = r.max((a - target_acc[k]).abs());
+    }
+    r
+}
+
+#[test]
+fn strict_priorities_keep_the_higher_level_optimum() {
+    // Level 0: the CoM far to the side (more than the support allows, so the cone and torque
+    // limits bound it); level 1: torso + posture pulling the other way.
+    for backend in [Backend::Dense, Backend::Clarabel] {
+        let robot = Robot::Talos;
+        let strict = standing_program(robot, Feet::Wrench, Cone::Pyramid, backend, true);
+        let mut alone = strict.clone();
+        alone.levels.truncate(1);
+        let q = robot.standing(&strict.model);
+        let v = vec![0.0; strict.model.nv()];
+        let run = |p: &wbc_runtime::program::Program| {
+            let mut c = Controller::new(p).unwrap();
+            let com = c.task("com").unwrap();
+            let mut cmd = c.command();
+            // A first tick captures the initial references, then move the CoM target.
+            c.step(&q, &v, &mut cmd).unwrap();
+            let r = c.reference(com).to_vec();
+            c.set_reference(
+                com,
+                &[r[0] + 0.3, r[1] + 0.4, r[2] - 0.2],
+                &[0.0; 3],
+                &[0.0; 3],
+            );
+            if let Some(p) = c.task("posture") {
+                let mut pr = c.reference(p).to_vec();
+                for x in pr.iter_mut() {
+                    *x += 0.5;
+                }
+                let n = pr.len();
+                assert!(c.set_reference(p, &pr, &vec![0.0; n], &vec![0.0; n]));
+            }
+            let info = c
+                .step(&q, &v, &mut cmd)
+                .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
+            (c, cmd, info)
+        };
+        let (c1, cmd1, _) = run(&alone);
+        let (c2, cmd2, info2) = run(&strict);
+        assert_eq!(info2.levels, 2);
+        // Desired CoM acceleration a* = kp e − kd v (+0 feedforward), same in both runs.
+        let e = c1.task_error(c1.task("com").unwrap());
+        let target = [10.0 * e[0], 10.0 * e[1], 10.0 * e[2]];
+        let r1 = com_residual(&c1, &cmd1.vdot, &target);
+        let r2 = com_residual(&c2, &cmd2.vdot, &target);
+        println!("{backend:?}: CoM residual alone {r1:.6e}, under the lower level {r2:.6e}, |Δv̇_com| = {:.1e}", (r1 - r2).abs());
+        assert!(
+            r1 > 1e-3,
+            "the higher level must be in conflict (residual {r1})"
+        );
+        assert!(
+            (r1 - r2).abs() <= 1e-8 * r1.max(1.0),
+            "higher level degraded: {r1} vs {r2}"
+        );
+        // The lower level did something with what is left: the posture moved toward its target.
+        assert!(max_diff(&cmd1.vdot, &cmd2.vdot) > 1e-6);
+    }
+}
+
+#[test]
+fn contacts_switch_without_rebuilding() {
+    let robot = Robot::Talos;
+    let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+    let q = robot.standing(&p.model);
+    let v = vec![0.0; p.model.nv()];
+    let mut c = Controller::new(&p).unwrap();
+    let mut cmd = c.command();
+    let right = c.contact("right_foot").unwrap();
+    c.step(&q, &v, &mut cmd).unwrap();
+    assert!(c.contact_wrench(right, &cmd)[2] > 100.0);
+    c.set_contact_active(right, false);
+    c.step(&q, &v, &mut cmd)
+        .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
+    assert!(
+        c.contact_forces(right, &cmd).iter().all(|f| f.abs() < 1e-8),
+        "released foot carries no force"
+    );
+    c.set_contact_active(right, true);
+    c.step(&q, &v, &mut cmd).unwrap();
+    assert!(c.contact_wrench(right, &cmd)[2] > 100.0);
+}
+
+#[test]
+fn failures_name_the_culprit_and_return_the_safe_command() {
+    let robot = Robot::Talos;
+    let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+    let q = robot.standing(&p.model);
+    let v = vec![0.0; p.model.nv()];
+    let mut c = Controller::new(&p).unwrap();
+    let mut cmd = c.command();
+    c.step(&q, &v, &mut cmd).unwrap();
+    // NaN in the state: error before any maths, zero torque.
+    let mut bad = q.clone();
+    bad[9] = f64::NAN;
+    let e = c.step(&bad, &v, &mut cmd).unwrap_err();
+    assert!(matches!(
+        e,
+        wbc_runtime::controller::StepError::NonFiniteState { index: 9, .. }
+    ));
+    assert!(cmd.safe && cmd.tau.iter().all(|t| *t == 0.0));
+    // No torque at all: the passive robot held at its feet needs contact wrenches outside the
+    // cones, so the QP is infeasible; the safe command is clamped to the (zero) limits.
+    let nj = p.model.nj();
+    for j in 0..nj {
+        assert!(c.set_torque_limits(j, 0.0, 0.0));
+    }
+    let e = c.step(&q, &v, &mut cmd).unwrap_err();
+    let msg = c.describe(&e);
+    println!("{msg}");
+    assert!(
+        matches!(
+            e,
+            wbc_runtime::controller::StepError::Solver { level: 0, .. }
+        ),
+        "{msg}"
+    );
+    assert!(cmd.safe && cmd.tau.iter().all(|t| *t == 0.0));
+    // Limits restored: the next tick succeeds.
+    for j in 0..nj {
+        assert!(c.set_torque_limits(j, p.limits.torque_lower[j], p.limits.torque_upper[j]));
+    }
+    c.step(&q, &v, &mut cmd).unwrap();
+    assert!(!cmd.safe);
 }

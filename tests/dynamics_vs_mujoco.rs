@@ -50,13 +50,16 @@ fn random_state(model: &Model, rng: &mut StdRng) -> (Vec<f64>, Vec<f64>) {
         let (lo, hi) = (l.lower.max(-3.0), l.upper.min(3.0));
         q[model.joint_q_index(k)] = rng.random_range(lo..hi);
     }
-    let v = (0..model.nv()).map(|_| rng.random_range(-1.5..1.5)).collect();
+    let v = (0..model.nv())
+        .map(|_| rng.random_range(-1.5..1.5))
+        .collect();
     (q, v)
 }
 
 fn compare(robot: Robot) -> Errors {
     let path = robot.urdf();
-    let ours = wbc_compiler::urdf::load_model(&path, Root::FreeFlyer).expect("run scripts/setup.sh");
+    let ours =
+        wbc_compiler::urdf::load_model(&path, Root::FreeFlyer).expect("run scripts/setup.sh");
     let mj = load_urdf(&path, &LoadOptions::dynamics_only()).expect("MuJoCo loads the URDF");
     let conv = Convention::new(&ours, &mj).expect("joints match by name");
     let mut probe = Probe::new(&mj);
@@ -120,7 +123,11 @@ fn check(robot: Robot) {
         println!("  {what:<16} max rel err {e:.2e}");
     }
     for (what, e) in &err.0 {
-        assert!(*e <= TOL, "{}: {what} relative error {e:e} > {TOL:e}", robot.name());
+        assert!(
+            *e <= TOL,
+            "{}: {what} relative error {e:e} > {TOL:e}",
+            robot.name()
+        );
     }
     assert_eq!(err.0.len(), 9, "every quantity compared");
 }

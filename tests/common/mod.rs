@@ -147,7 +147,7 @@ pub fn limits(model: &Model) -> LimitsProgram {
         q_upper: (0..nj).map(|k| j(k).upper).collect(),
         v_max: (0..nj).map(|k| j(k).velocity).collect(),
         reg_acceleration: 1e-6,
-        reg_torque: 1e-5,
-        reg_wrench: 1e-5,
+        reg_torque: 1e-8,
+        reg_wrench: 1e-8,
     }
 }

@@ -76,6 +76,8 @@ pub struct TickInfo {
     pub iterations: usize,
     /// Levels solved.
     pub levels: usize,
+    /// Active inequality sides (or cones) at the last level's solution.
+    pub active: usize,
     /// Largest violation of a hard constraint by the solution.
     pub worst_violation: f64,
 }
@@ -126,6 +128,8 @@ pub struct Controller {
     tmat: Vec<f64>,
     /// `Tᵀ T` (n × n, column-major), shared by the levels' torque regularisation.
     tt: Vec<f64>,
+    /// Scratch of the hard-constraint check: `A x`, `C x`, `K x + d`.
+    check: (Vec<f64>, Vec<f64>, Vec<f64>),
     initialized: bool,
 }
 
@@ -233,6 +237,9 @@ impl Controller {
                     &qp,
                     ClarabelOptions {
                         max_iter: program.solver.max_iterations,
+                        tol_gap_abs: program.solver.tolerance,
+                        tol_gap_rel: program.solver.tolerance,
+                        tol_feas: program.solver.tolerance,
                         ..ClarabelOptions::default()
                     },
                 )),
@@ -261,6 +268,11 @@ impl Controller {
             kmat: contacts.iter().map(|c| vec![0.0; c.d * nv]).collect(),
             tmat: vec![0.0; nj * n],
             tt: vec![0.0; n * n],
+            check: (
+                vec![0.0; rows.eq],
+                vec![0.0; rows.ineq],
+                vec![0.0; 3 * cone_dims.len()],
+            ),
             contacts,
             tasks,
             levels,
@@ -279,6 +291,11 @@ impl Controller {
     /// Dynamics data of the last tick.
     pub fn data(&self) -> &Data {
         &self.data
+    }
+
+    /// The QP of priority level `k` as assembled in the last tick (for tests and diagnostics).
+    pub fn level_problem(&self, k: usize) -> &QpProblem {
+        &self.levels[k].qp
     }
 
     /// Number of QP variables.
@@ -347,6 +364,31 @@ impl Controller {
     /// Activates or releases a contact from the next tick on (no allocation).
     pub fn set_contact_active(&mut self, h: ContactHandle, active: bool) {
         self.contacts[h.0].active = active;
+    }
+
+    /// Changes a contact's normal-force bounds while active (N), e.g. to ramp its load before a
+    /// release or after a touch-down. Returns `false` (and changes nothing) unless
+    /// `0 ≤ fmin ≤ fmax` (`fmax` may be infinite).
+    pub fn set_contact_force_bounds(&mut self, h: ContactHandle, fmin: f64, fmax: f64) -> bool {
+        let ok = fmin.is_finite() && fmin >= 0.0 && !(fmax < fmin) && !fmax.is_nan();
+        if ok {
+            let c = &mut self.contacts[h.0];
+            c.fmin = fmin;
+            c.fmax = fmax;
+        }
+        ok
+    }
+
+    /// Changes the torque bounds of joint `joint` (N m) from the next tick on. Returns `false`
+    /// (and changes nothing) for an unknown joint or `lower > upper` or NaN.
+    pub fn set_torque_limits(&mut self, joint: usize, lower: f64, upper: f64) -> bool {
+        let lim = &mut self.program.limits;
+        let ok = joint < lim.torque_lower.len() && lower <= upper;
+        if ok {
+            lim.torque_lower[joint] = lower;
+            lim.torque_upper[joint] = upper;
+        }
+        ok
     }
 
     /// Whether a contact is active.
@@ -722,6 +764,7 @@ impl Controller {
                 Ok(si) => {
                     info.iterations += si.iterations;
                     info.levels += 1;
+                    info.active = si.active_set_size;
                 }
                 Err(error) => {
                     let culprit = level.backend.conflicts().first().copied().or(match error {
@@ -742,7 +785,8 @@ impl Controller {
         }
         let x = &self.levels[self.levels.len() - 1].x;
         // Hard constraints of the returned solution, checked independently of the solver.
-        let (worst, at) = self.levels[0].qp.worst_violation(x);
+        let (ax, cx, kx) = &mut self.check;
+        let (worst, at) = self.levels[0].qp.worst_violation_with(x, ax, cx, kx);
         info.worst_violation = worst;
         if !(worst <= HARD_TOLERANCE) {
             return Err(StepError::ConstraintViolated {

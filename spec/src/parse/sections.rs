@@ -1064,8 +1064,8 @@ fn limits(cx: &mut Cx<'_>, top: &Tab<'_, '_>) -> Limits {
     let r = sub(cx, &t, "regularization", "limits.regularization", &empty2);
     let regularization = Regularization {
         acceleration: r.f64_or(cx, "acceleration", 1e-6, Check::NonNeg),
-        torque: r.f64_or(cx, "torque", 1e-5, Check::NonNeg),
-        wrench: r.f64_or(cx, "wrench", 1e-5, Check::NonNeg),
+        torque: r.f64_or(cx, "torque", 1e-8, Check::NonNeg),
+        wrench: r.f64_or(cx, "wrench", 1e-8, Check::NonNeg),
     };
     r.finish(cx);
     t.finish(cx);

@@ -1,0 +1,113 @@
+//! A counting global allocator around 10,000 control ticks on TALOS (default dense backend): a
+//! CoM moving sideways, the right foot released and re-activated, and a deliberately infeasible
+//! tick (all torque limits at zero) — zero allocations after `Controller::new`.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::{standing_program, Feet};
+use wbc_compiler::robots::Robot;
+use wbc_runtime::configuration::integrate;
+use wbc_runtime::controller::Controller;
+use wbc_runtime::program::{Backend, Cone};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+static TRACE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        if TRACE.swap(false, Ordering::SeqCst) {
+            eprintln!("{}", std::backtrace::Backtrace::force_capture());
+        }
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn ten_thousand_ticks_allocate_nothing() {
+    for feet in [Feet::Wrench, Feet::FourForces] {
+        let robot = Robot::Talos;
+        let p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, false);
+        let nj = p.model.nj();
+        let q0 = robot.standing(&p.model);
+        let mut q = q0.clone();
+        let mut v = vec![0.0; p.model.nv()];
+        let mut qn = q.clone();
+        let mut c = Controller::new(&p).unwrap();
+        let mut cmd = c.command();
+        let com = c.task("com").unwrap();
+        let right = c.contact("right_foot").unwrap();
+        c.step(&q, &v, &mut cmd).unwrap();
+        let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+        let (mut ok, mut failed) = (0, 0);
+        let dt = p.dt;
+        let before = ALLOCS.load(Ordering::SeqCst);
+        for i in 0..10_000 {
+            let t = i as f64 * dt;
+            let w = std::f64::consts::PI; // 0.5 Hz
+            let y = 0.04 * (w * t).sin();
+            let vy = 0.04 * w * (w * t).cos();
+            let ay = -0.04 * w * w * (w * t).sin();
+            c.set_reference(
+                com,
+                &[c0[0], c0[1] + y, c0[2]],
+                &[0.0, vy, 0.0],
+                &[0.0, ay, 0.0],
+            );
+            match i {
+                4000 => c.set_contact_active(right, false),
+                4030 => c.set_contact_active(right, true),
+                7000 => {
+                    for j in 0..nj {
+                        c.set_torque_limits(j, 0.0, 0.0);
+                    }
+                }
+                7001 => {
+                    for j in 0..nj {
+                        c.set_torque_limits(j, p.limits.torque_lower[j], p.limits.torque_upper[j]);
+                    }
+                }
+                _ => {}
+            }
+            if std::env::var_os("WBC_TRACE_ALLOC").is_some() && i == 100 {
+                TRACE.store(true, Ordering::SeqCst);
+            }
+            match c.step(&q, &v, &mut cmd) {
+                Ok(_) => ok += 1,
+                Err(_) => failed += 1,
+            }
+            // The controller's own model as the plant: v += v̇ dt, q ← q ⊕ v dt.
+            if !cmd.safe {
+                for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+                    *vi += ai * dt;
+                }
+            }
+            integrate(&p.model, &q, &v, dt, &mut qn);
+            q.copy_from_slice(&qn);
+            // The Euler-integrated plant drifts off its contacts slowly: restart it now and then.
+            if i % 1000 == 999 {
+                q.copy_from_slice(&q0);
+                v.fill(0.0);
+            }
+        }
+        let allocs = ALLOCS.load(Ordering::SeqCst) - before;
+        println!("{feet:?}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations");
+        assert!(failed >= 1, "the infeasible tick must fail");
+        assert!(ok >= 9_900, "only {ok} ticks solved");
+        assert_eq!(allocs, 0, "allocations in 10,000 ticks");
+    }
+}
