@@ -80,6 +80,12 @@ pub struct TickInfo {
     pub active: usize,
     /// Largest violation of a hard constraint by the solution.
     pub worst_violation: f64,
+    /// Time in the dynamics update (s).
+    pub dynamics_time: f64,
+    /// Time assembling the QPs (s).
+    pub assembly_time: f64,
+    /// Time inside the QP backends (s).
+    pub solve_time: f64,
 }
 
 /// Offsets of the hard constraint blocks in every level's QP.
@@ -443,7 +449,9 @@ impl Controller {
                 index: i,
             });
         }
+        let t0 = std::time::Instant::now();
         dynamics::compute_all(model, &mut self.data, q, v);
+        let dynamics_time = t0.elapsed().as_secs_f64();
         if !self.initialized {
             for (t, tp) in self.tasks.iter_mut().zip(&self.program.tasks) {
                 if !t.has_pos {
@@ -453,7 +461,10 @@ impl Controller {
             self.initialized = true;
         }
         match self.solve(q, v, cmd) {
-            Ok(info) => Ok(info),
+            Ok(mut info) => {
+                info.dynamics_time = dynamics_time;
+                Ok(info)
+            }
             Err(e) => {
                 self.safe_command(v, cmd);
                 Err(e)
@@ -647,19 +658,22 @@ impl Controller {
         }
         // Tᵀ T for the torque regularisation.
         if self.program.limits.reg_torque > 0.0 {
-            for i in 0..n {
-                for jx in i..n {
-                    let s: f64 = (0..nj)
-                        .map(|r| self.tmat[i * nj + r] * self.tmat[jx * nj + r])
-                        .sum();
-                    self.tt[i * n + jx] = s;
-                    self.tt[jx * n + i] = s;
-                }
-            }
+            let t = faer::MatRef::from_column_major_slice(&self.tmat, nj, n);
+            let tt = faer::MatMut::from_column_major_slice_mut(&mut self.tt, n, n);
+            faer::linalg::matmul::matmul(
+                tt,
+                faer::Accum::Replace,
+                t.transpose(),
+                t,
+                1.0,
+                faer::Par::Seq,
+            );
         }
     }
 
     fn solve(&mut self, q: &[f64], v: &[f64], cmd: &mut Command) -> Result<TickInfo, StepError> {
+        let t0 = std::time::Instant::now();
+        let mut solve_time = 0.0;
         self.assemble_hard(q, v);
         let model = &self.program.model;
         for (t, tp) in self.tasks.iter_mut().zip(&self.program.tasks) {
@@ -695,14 +709,12 @@ impl Controller {
             {
                 let lim = &self.program.limits;
                 let mut h = level.qp.h_mut();
-                for j in 0..n {
-                    for i in 0..n {
-                        h[(i, j)] = if lim.reg_torque > 0.0 {
-                            lim.reg_torque * self.tt[j * n + i]
-                        } else {
-                            0.0
-                        };
-                    }
+                if lim.reg_torque > 0.0 {
+                    let tt = faer::MatRef::from_column_major_slice(&self.tt, n, n);
+                    h.copy_from(tt);
+                    h *= faer::Scale(lim.reg_torque);
+                } else {
+                    h.fill(0.0);
                 }
                 for i in 0..n {
                     let reg = if i < nv {
@@ -760,7 +772,10 @@ impl Controller {
                     }
                 }
             }
-            match level.backend.solve(&level.qp, &mut level.x) {
+            let ts = std::time::Instant::now();
+            let result = level.backend.solve(&level.qp, &mut level.x);
+            solve_time += ts.elapsed().as_secs_f64();
+            match result {
                 Ok(si) => {
                     info.iterations += si.iterations;
                     info.levels += 1;
@@ -810,6 +825,8 @@ impl Controller {
         cmd.vdot.copy_from_slice(&x[..nv]);
         cmd.forces.copy_from_slice(&x[nv..]);
         cmd.safe = false;
+        info.solve_time = solve_time;
+        info.assembly_time = t0.elapsed().as_secs_f64() - solve_time;
         Ok(info)
     }
 

@@ -201,14 +201,10 @@ impl DenseBackend {
         &self.opts
     }
 
-    /// Mutable settings (take effect at the next solve).
+    /// Mutable settings (take effect at the next solve, which refactorizes).
     pub fn options_mut(&mut self) -> &mut DenseOptions {
+        self.invalidate();
         &mut self.opts
-    }
-
-    #[doc(hidden)]
-    pub fn tmp_factor(&mut self, qp: &QpProblem) {
-        self.factor(qp).unwrap();
     }
 
     /// Forces the next solve to refactorize `H` and rebuild the active set from scratch.

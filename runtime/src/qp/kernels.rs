@@ -16,6 +16,7 @@ trait Arith {
 }
 
 /// Fused multiply-add (only used inside `avx2,fma` functions).
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 struct Fma;
 impl Arith for Fma {
     #[inline(always)]
@@ -269,7 +270,7 @@ fn bordered_cholesky_imp<A: Arith>(
         );
         let d = dst[j];
         // Also rejects NaN and pivots lost to cancellation.
-        if !(d > 1e-14 * diag.abs()) {
+        if d.is_nan() || d <= 1e-14 * diag.abs() {
             return Err(j);
         }
         let s = d.sqrt();
@@ -478,13 +479,10 @@ mod avx {
                 }
                 let (left, right) = t.as_mut().split_at_col_mut(j0);
                 let a = left.as_ref().subrows(j0, rows - j0);
-                let mut right = right.subrows_mut(j0, rows - j0);
-                let mut scratch = [0.0f64; 0];
                 let mut pcols: [&mut [f64]; 4] = [&mut [], &mut [], &mut [], &mut []];
-                let mut rest = right.as_mut();
-                for (c, slot) in pcols.iter_mut().enumerate().take(b) {
+                let mut rest = right.subrows_mut(j0, rows - j0);
+                for slot in pcols.iter_mut().take(b) {
                     let (this, tail) = rest.split_at_col_mut(1);
-                    let _ = c;
                     *slot = this
                         .col_mut(0)
                         .try_as_col_major_mut()
@@ -499,10 +497,9 @@ mod avx {
                         super::gemv_n_imp::<super::Fma>(pc, a, &w[c * j0..(c + 1) * j0], -1.0);
                     }
                 }
-                let _ = &mut scratch;
             }
             // Unblocked factorization inside the panel.
-            for c in 0..b {
+            for (c, &diag_c) in diag.iter().enumerate().take(b) {
                 let j = j0 + c;
                 for c2 in 0..c {
                     let l = t[(j, j0 + c2)];
@@ -524,7 +521,7 @@ mod avx {
                     .as_slice_mut();
                 let d = dst[j];
                 // Also rejects NaN and pivots lost to cancellation.
-                if !(d > 1e-14 * diag[c].abs()) {
+                if d.is_nan() || d <= 1e-14 * diag_c.abs() {
                     return Err(j);
                 }
                 let s = d.sqrt();
@@ -586,18 +583,20 @@ mod tests {
             assert!((z[j] - e).abs() < 1e-9);
         }
         assert!(all_finite(&y) && !all_finite(&[1.0, f64::NAN]) && !all_finite(&[f64::INFINITY]));
-        // Bordered Cholesky: T = [H; B] with H = MᵀM + I.
-        let k = 6;
-        let mut t = Mat::<f64>::zeros(k + 2, k);
+        // Bordered Cholesky: T = [H; B] with H = MᵀM + I (M 30 × 23), B with 11 rows.
+        let k = 23;
+        let big = Mat::<f64>::from_fn(30, k, |i, j| (((i * 37 + j * 11) % 17) as f64 - 8.0) / 8.0);
+        let mut t = Mat::<f64>::zeros(k + 11, k);
         for i in 0..k {
             for j in 0..k {
-                t[(i, j)] = (0..n).map(|r| m[(r, i)] * m[(r, j)]).sum::<f64>();
+                t[(i, j)] = (0..30).map(|r| big[(r, i)] * big[(r, j)]).sum::<f64>();
             }
-            t[(k, i)] = i as f64;
-            t[(k + 1, i)] = 1.0;
+            for r in 0..11 {
+                t[(k + r, i)] = ((r * 5 + i) % 7) as f64 - 3.0;
+            }
         }
         let h = t.clone();
-        let mut lrow = vec![0.0; k];
+        let mut lrow = vec![0.0; 4 * k];
         bordered_cholesky(t.as_mut(), k, 1.0, &mut lrow).unwrap();
         for i in 0..k {
             for j in 0..=i {
@@ -607,7 +606,7 @@ mod tests {
             }
         }
         // Row k holds b L⁻ᵀ: (b L⁻ᵀ) Lᵀ = b.
-        for r in k..k + 2 {
+        for r in k..k + 11 {
             for j in 0..k {
                 let s: f64 = (0..=j).map(|p| t[(r, p)] * t[(j, p)]).sum();
                 assert!((s - h[(r, j)]).abs() < 1e-9);

@@ -303,8 +303,8 @@ impl QpProblem {
         }
         let mut worst = (0.0, None);
         let mut see = |v: f64, c: ConstraintRef| {
-            // `!(v <= worst)` also catches NaN.
-            if !(v <= worst.0) {
+            // A NaN violation counts as the worst.
+            if v.is_nan() || v > worst.0 {
                 worst = (v, Some(c));
             }
         };

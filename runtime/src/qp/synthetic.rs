@@ -126,8 +126,8 @@ pub fn planted_qp(
     // g = −(H x + Aᵀ y_eq + Cᵀ y_in) makes (x, y) a KKT point.
     let mut hx = vec![0.0; n];
     qp.h_times(&x, &mut hx);
-    for j in 0..n {
-        let mut s = hx[j];
+    for (j, &hxj) in hx.iter().enumerate() {
+        let mut s = hxj;
         for (i, &y) in y_eq.iter().enumerate() {
             s += qp.a()[(i, j)] * y;
         }

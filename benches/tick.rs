@@ -1,0 +1,33 @@
+//! Criterion benchmark of a full control tick (dynamics + assembly + solve, dense backend) for
+//! TALOS and G1 standing: two wrench-cone feet, CoM, torso orientation, posture.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::{standing_program, Feet};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use std::hint::black_box;
+use wbc_compiler::robots::Robot;
+use wbc_runtime::controller::Controller;
+use wbc_runtime::program::{Backend, Cone};
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("tick");
+    for robot in Robot::ALL {
+        for (name, feet) in [("wrench", Feet::Wrench), ("four_forces", Feet::FourForces)] {
+            let p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, false);
+            let q = robot.standing(&p.model);
+            let v = vec![0.0; p.model.nv()];
+            let mut ctl = Controller::new(&p).unwrap();
+            let mut cmd = ctl.command();
+            ctl.step(&q, &v, &mut cmd).unwrap();
+            g.bench_function(BenchmarkId::new(name, robot.name()), |b| {
+                b.iter(|| black_box(ctl.step(&q, &v, &mut cmd).unwrap().iterations))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,59 @@
+//! Times 20,000 control ticks of TALOS and G1 standing (dense backend, two wrench-cone feet,
+//! CoM, torso orientation, posture) with a CoM moving sideways; prints median and p99 of the
+//! tick and its split into dynamics, assembly and solve, plus the QP iterations.
+//!
+//! `cargo run --release --example tick_profile`
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::{standing_program, Feet};
+use std::time::Instant;
+use wbc::compiler::robots::Robot;
+use wbc::runtime::controller::Controller;
+use wbc::runtime::program::{Backend, Cone};
+
+fn pct(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p) as usize] * 1e6
+}
+
+fn main() {
+    for robot in Robot::ALL {
+        let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+        let q = robot.standing(&p.model);
+        let v = vec![0.0; p.model.nv()];
+        let mut c = Controller::new(&p).unwrap();
+        let mut cmd = c.command();
+        c.step(&q, &v, &mut cmd).unwrap();
+        let com = c.task("com").unwrap();
+        let c0 = c.reference(com).to_vec();
+        let n = 20_000;
+        let (mut total, mut dynm, mut asm, mut sol, mut its) =
+            (vec![], vec![], vec![], vec![], vec![]);
+        for i in 0..n {
+            let y = 0.04 * (i as f64 * 1e-3 * std::f64::consts::PI).sin();
+            c.set_reference(com, &[c0[0], c0[1] + y, c0[2]], &[0.0; 3], &[0.0; 3]);
+            let t = Instant::now();
+            let info = c.step(&q, &v, &mut cmd).expect("tick");
+            total.push(t.elapsed().as_secs_f64());
+            dynm.push(info.dynamics_time);
+            asm.push(info.assembly_time);
+            sol.push(info.solve_time);
+            its.push(info.iterations as f64 * 1e-6);
+        }
+        println!(
+            "{:5}: tick median {:6.1} µs p99 {:6.1} µs | dynamics {:5.1} | assembly {:5.1} | solve {:5.1} µs (medians) | iterations median {:.0} | n = {} vars, {} eq, {} ineq",
+            robot.name(),
+            pct(&mut total, 0.5),
+            pct(&mut total, 0.99),
+            pct(&mut dynm, 0.5),
+            pct(&mut asm, 0.5),
+            pct(&mut sol, 0.5),
+            pct(&mut its, 0.5),
+            c.n(),
+            c.level_problem(0).m_eq(),
+            c.level_problem(0).m_in(),
+        );
+    }
+}
