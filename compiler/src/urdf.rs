@@ -205,7 +205,8 @@ impl<'a> Builder<'a> {
                 }
             };
             let axis = V3::from(j.axis.xyz.0);
-            if !(axis.norm() > 1e-12) {
+            let norm = axis.norm();
+            if norm.is_nan() || norm <= 1e-12 {
                 return Err(UrdfError::ZeroAxis {
                     joint: j.name.clone(),
                 });

@@ -181,6 +181,11 @@ impl Controller {
         let model = &program.model;
         let nv = model.nv();
         let nj = model.nj();
+        if program.controlled.len() != nj {
+            return Err(ProgramError::Unsupported(
+                "locked (uncontrolled) joints: list every joint in robot.controlled_joints",
+            ));
+        }
         let mut offset = nv;
         let contacts: Vec<ContactRows> = program
             .contacts

@@ -1,0 +1,725 @@
+//! Spec + URDF → [`Program`]: every name resolved once, limits and solver settled, the QP layout
+//! decided. URDF-level findings use the codes of [`crate::codes`].
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use crate::codes;
+use crate::layout::{self, LayoutInput, LoadRows};
+use crate::resolve::Resolver;
+use crate::sole;
+use wbc_runtime::model::{Frame, Model, Root};
+use wbc_runtime::program::{
+    self as prog, Backend, ContactModel, ContactProgram, LevelProgram, LimitsProgram, Program,
+    SolverSettings, TaskKind, TaskProgram, PROGRAM_VERSION,
+};
+use wbc_runtime::spatial::{Se3, M3, V3};
+use wbc_spec::{
+    Contact, Diagnostic, Diagnostics, LoadTerm, Orientation, Posture, Sole, SourceMap, Span, Spec,
+    Task,
+};
+
+/// A compiled program with its warnings, or every diagnostic (errors and warnings).
+pub type CompileResult = Result<(Program, Diagnostics), Diagnostics>;
+
+/// Models already read, keyed by URDF path and root; lets many specs share one URDF parse.
+#[derive(Default)]
+pub struct UrdfCache {
+    models: HashMap<(PathBuf, bool), Result<Model, String>>,
+}
+
+impl UrdfCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The model of `path` with `root`, read on first use.
+    pub fn get(&mut self, path: &Path, root: Root) -> Result<Model, String> {
+        self.models
+            .entry((path.to_path_buf(), root == Root::FreeFlyer))
+            .or_insert_with(|| crate::urdf::load_model(path, root).map_err(|e| e.to_string()))
+            .clone()
+    }
+}
+
+/// Compiles a checked spec against the URDF it names (path relative to the spec file).
+pub fn compile(spec: &Spec, sources: &mut SourceMap) -> CompileResult {
+    compile_cached(spec, sources, &mut UrdfCache::new())
+}
+
+/// Reads, checks and compiles the spec at `path`; the result holds the spec's warnings too.
+pub fn compile_file(path: impl AsRef<Path>, sources: &mut SourceMap) -> CompileResult {
+    merge(
+        wbc_spec::load(path, sources),
+        sources,
+        &mut UrdfCache::new(),
+    )
+}
+
+/// Checks and compiles spec text shown as `file_name` (URDF relative to it), reusing `cache`.
+pub fn compile_source(
+    text: &str,
+    file_name: &str,
+    sources: &mut SourceMap,
+    cache: &mut UrdfCache,
+) -> CompileResult {
+    merge(
+        wbc_spec::parse_str(text, file_name, sources),
+        sources,
+        cache,
+    )
+}
+
+fn merge(
+    loaded: wbc_spec::LoadResult,
+    sources: &mut SourceMap,
+    cache: &mut UrdfCache,
+) -> CompileResult {
+    let (spec, mut warnings) = loaded?;
+    let r = compile_cached(&spec, sources, cache);
+    let mut out = match r {
+        Ok((p, w)) => {
+            warnings.append(w);
+            Ok((p, warnings))
+        }
+        Err(e) => {
+            warnings.append(e);
+            Err(warnings)
+        }
+    };
+    match &mut out {
+        Ok((_, d)) | Err(d) => d.sort(),
+    }
+    out
+}
+
+/// [`compile`] with a shared [`UrdfCache`].
+pub fn compile_cached(
+    spec: &Spec,
+    sources: &mut SourceMap,
+    cache: &mut UrdfCache,
+) -> CompileResult {
+    let root = if spec.robot.floating_base.value {
+        Root::FreeFlyer
+    } else {
+        Root::Fixed
+    };
+    let mut model = match cache.get(&spec.robot.urdf_path, root) {
+        Ok(m) => m,
+        Err(e) => {
+            let mut d = Diagnostics::new();
+            d.push(
+                Diagnostic::error(
+                    codes::URDF,
+                    spec.robot.urdf.span,
+                    format!("cannot load the robot model: {e}"),
+                )
+                .with_label("this URDF")
+                .with_hint(format!(
+                    "`urdf` is resolved relative to the spec file, here to `{}`",
+                    spec.robot.urdf_path.display()
+                )),
+            );
+            return Err(d);
+        }
+    };
+    let mut c = Compiler {
+        r: Resolver::new(&model),
+        spec,
+        sources,
+        synthetic: Vec::new(),
+    };
+    let built = c.build();
+    let Compiler { r, synthetic, .. } = c;
+    let mut diags = r.diags;
+    let built = match built {
+        Some(b) if !diags.has_errors() => b,
+        _ => {
+            diags.sort();
+            return Err(diags);
+        }
+    };
+    model.frames.extend(synthetic);
+    let loads = built.loads;
+    let layout = layout::build(&LayoutInput {
+        model: &model,
+        controlled: &built.controlled,
+        contacts: &built.contacts,
+        tasks: &built.tasks,
+        levels: &built.levels,
+        loads: &loads,
+        joint_limits: built.limits.position || built.limits.velocity,
+    });
+    let budgets = layout::budget(&layout);
+    let last = budgets.len().saturating_sub(1);
+    for (i, b) in budgets.iter().enumerate() {
+        // The lowest level may be over-determined (a posture regulariser is); it only warns
+        // when nothing is left for it at all.
+        if b.over() && (i < last || b.left <= 0) {
+            let span = spec.levels.get(i).map(|l| l.span);
+            diags.push(
+                Diagnostic::warning(
+                    codes::DOF_BUDGET,
+                    span,
+                    format!(
+                        "priority level {i} asks {} rows but only {} DoF are left (n = {}, {} hard equality rows, {} rows in higher levels)",
+                        b.rows,
+                        b.left.max(0),
+                        layout.n,
+                        layout::equality_rows(&layout),
+                        budgets[..i].iter().map(|x| x.rows).sum::<usize>()
+                    ),
+                )
+                .with_label("over its DoF budget")
+                .with_hint(if i < last {
+                    "the levels below get no DoF: mask axes, or move tasks to a lower level or into one weighted level"
+                } else {
+                    "this level has no effect: move its tasks up or free DoF in higher levels"
+                }),
+            );
+        }
+    }
+    diags.sort();
+    let program = Program {
+        version: PROGRAM_VERSION,
+        model,
+        dt: spec.controller.dt.value,
+        formulation: match spec.controller.formulation.value {
+            wbc_spec::Formulation::InverseDynamics => prog::Formulation::InverseDynamics,
+            wbc_spec::Formulation::Nullspace => prog::Formulation::Nullspace,
+        },
+        solver: built.solver,
+        controlled: built.controlled,
+        contacts: built.contacts,
+        tasks: built.tasks,
+        levels: built.levels,
+        limits: built.limits,
+        layout,
+    };
+    Ok((program, diags))
+}
+
+struct Built {
+    controlled: Vec<usize>,
+    contacts: Vec<ContactProgram>,
+    tasks: Vec<TaskProgram>,
+    levels: Vec<LevelProgram>,
+    limits: LimitsProgram,
+    solver: SolverSettings,
+    loads: Vec<Vec<LoadRows>>,
+}
+
+struct Compiler<'a, 'm> {
+    r: Resolver<'m>,
+    spec: &'a Spec,
+    sources: &'a SourceMap,
+    /// Frames added for wrench-cone soles not centred on their frame.
+    synthetic: Vec<Frame>,
+}
+
+fn v3(a: [f64; 3]) -> V3 {
+    V3::new(a[0], a[1], a[2])
+}
+
+impl Compiler<'_, '_> {
+    fn build(&mut self) -> Option<Built> {
+        let spec = self.spec;
+        let nj = self.r.model.nj();
+        let controlled = match &spec.robot.controlled_joints {
+            Some(globs) => self.r.globs(globs, "controlled_joints"),
+            None => (0..nj).collect(),
+        };
+        let contacts: Vec<Option<ContactProgram>> =
+            spec.contacts.iter().map(|c| self.contact(c)).collect();
+        let tasks: Vec<Option<TaskProgram>> = spec
+            .tasks
+            .iter()
+            .map(|t| self.task(t, &controlled))
+            .collect();
+        let limits = self.limits(&controlled);
+        let loads = self.thermal(&controlled);
+        let solver = self.solver();
+        let levels = spec
+            .levels
+            .iter()
+            .map(|l| LevelProgram {
+                tasks: l.tasks.clone(),
+            })
+            .collect();
+        Some(Built {
+            controlled,
+            contacts: contacts.into_iter().collect::<Option<Vec<_>>>()?,
+            tasks: tasks.into_iter().collect::<Option<Vec<_>>>()?,
+            levels,
+            limits,
+            solver,
+            loads,
+        })
+    }
+
+    fn warn_immobile(&mut self, frame: usize, span: Span, what: &str) {
+        let model = self.r.model;
+        if model.root == Root::Fixed && model.frames.get(frame).is_some_and(|f| f.body == 0) {
+            self.r.diags.push(
+                Diagnostic::warning(
+                    codes::IMMOBILE_FRAME,
+                    span,
+                    format!("{what}: frame `{}` is fixed to the world (no joint moves it)", model.frames[frame].name),
+                )
+                .with_label("never moves")
+                .with_hint("its Jacobian is zero: pick a frame below a joint, or set `floating_base = true`"),
+            );
+        }
+    }
+
+    fn contact(&mut self, c: &Contact) -> Option<ContactProgram> {
+        let what = format!("contact \"{}\"", c.name.value);
+        let frame = self.r.frame(&c.frame, &what);
+        let mut other = None;
+        let mut ok = frame.is_some();
+        if let Some([a, b]) = &c.between {
+            let fa = if a.span == c.frame.span && a.value == c.frame.value {
+                frame
+            } else {
+                self.r.frame(a, &what)
+            };
+            let fb = self.r.frame(b, &what);
+            ok &= fa.is_some() && fb.is_some();
+            if let (Some(f), Some(fa), Some(fb)) = (frame, fa, fb) {
+                let body = |i: usize| self.r.model.frames[i].body;
+                let name = |i: usize| self.r.model.bodies[body(i)].name.clone();
+                if body(fa) == body(fb) {
+                    ok = false;
+                    self.r.diags.push(
+                        Diagnostic::error(
+                            codes::BAD_SELF_CONTACT,
+                            b.span,
+                            format!(
+                                "{what}: `{}` and `{}` are rigidly attached (both on body `{}` once fixed joints are merged)",
+                                a.value, b.value, name(fa)
+                            ),
+                        )
+                        .with_label("same rigid body as the first link")
+                        .with_hint("a self-contact needs a joint between the two links"),
+                    );
+                } else if body(f) != body(fa) {
+                    ok = false;
+                    self.r.diags.push(
+                        Diagnostic::error(
+                            codes::BAD_SELF_CONTACT,
+                            c.frame.span,
+                            format!(
+                                "{what}: frame `{}` is not on the first `between` link `{}`",
+                                c.frame.value, a.value
+                            ),
+                        )
+                        .with_label("on another body")
+                        .with_hint("the wrench acts on the first link at `frame`: use a frame of that link, or omit `frame`"),
+                    );
+                }
+                other = Some(fb);
+            }
+        }
+        let mut frame = frame?;
+        if !ok {
+            return None;
+        }
+        self.warn_immobile(frame, c.frame.span, &what);
+        let model = match (c.model.value, &c.sole) {
+            (wbc_spec::ContactModel::Point, _) => ContactModel::Point,
+            (wbc_spec::ContactModel::FourForces, Some(s)) => ContactModel::FourForces {
+                corners: s.corners().into_iter().map(v3).collect(),
+            },
+            (wbc_spec::ContactModel::WrenchCone, Some(Sole::HalfSize(h))) => {
+                ContactModel::WrenchCone { half_size: h.value }
+            }
+            (wbc_spec::ContactModel::WrenchCone, Some(Sole::Corners(cs))) => {
+                let Some(rect) = sole::rectangle(&cs.value) else {
+                    self.r.diags.push(
+                        Diagnostic::error(
+                            codes::SOLE_NOT_PLANAR,
+                            cs.span,
+                            format!("{what}: wrench-cone corners must share one `z` (a sole parallel to the frame's x-y plane)"),
+                        )
+                        .with_label("corners at different heights")
+                        .with_hint("give every corner the same z, or use `model = \"four_forces\"`"),
+                    );
+                    return None;
+                };
+                if rect.center.iter().any(|x| x.abs() > 1e-12) {
+                    // The program's wrench cone is a rectangle centred on its frame: add a frame
+                    // at the sole centre on the same body.
+                    let base = &self.r.model.frames[frame];
+                    let name = format!("{}@contact:{}", base.name, c.name.value);
+                    let placement = base
+                        .placement
+                        .compose(&Se3::new(M3::identity(), v3(rect.center)));
+                    let body = base.body;
+                    frame = self.r.model.frames.len() + self.synthetic.len();
+                    self.synthetic.push(Frame {
+                        name,
+                        body,
+                        placement,
+                    });
+                }
+                ContactModel::WrenchCone {
+                    half_size: rect.half_size,
+                }
+            }
+            (_, None) => ContactModel::Point,
+        };
+        let normal = c.normal.as_ref().map(|n| {
+            let v = v3(n.value);
+            let norm = v.norm();
+            if norm > 0.0 && norm.is_finite() {
+                v / norm
+            } else {
+                V3::z()
+            }
+        });
+        Some(ContactProgram {
+            name: c.name.value.clone(),
+            frame,
+            other_frame: other,
+            normal,
+            model,
+            mu: c.mu.value,
+            cone: match c.cone.value {
+                wbc_spec::Cone::Pyramid => prog::Cone::Pyramid,
+                wbc_spec::Cone::Exact => prog::Cone::Exact,
+            },
+            fmin: c.fmin.value,
+            fmax: c.fmax.as_ref().map_or(f64::INFINITY, |f| f.value),
+            active: c.active.value,
+        })
+    }
+
+    fn task(&mut self, t: &Task, controlled: &[usize]) -> Option<TaskProgram> {
+        use wbc_spec::TaskKind as K;
+        let what = format!("task \"{}\"", t.name.value);
+        let frame = match (&t.frame, t.kind.value.needs_frame()) {
+            (Some(f), true) => {
+                let i = self.r.frame(f, &what);
+                if let Some(i) = i {
+                    self.warn_immobile(i, f.span, &what);
+                }
+                Some(i?)
+            }
+            _ => None,
+        };
+        let kind = match t.kind.value {
+            K::Com => TaskKind::Com,
+            K::AngularMomentum => TaskKind::AngularMomentum,
+            K::Frame => TaskKind::Frame { frame: frame? },
+            K::Position => TaskKind::Position { frame: frame? },
+            K::Orientation => TaskKind::Orientation { frame: frame? },
+            K::Posture => TaskKind::Posture {
+                joints: self.posture_joints(t, controlled, &what)?,
+            },
+        };
+        let dim = match &kind {
+            TaskKind::Frame { .. } => 6,
+            TaskKind::Posture { joints } => joints.len(),
+            _ => 3,
+        };
+        let mut mask = match (&t.mask, &kind) {
+            (Some(m), k) if !matches!(k, TaskKind::Posture { .. }) => m.value.clone(),
+            _ => vec![true; dim],
+        };
+        mask.resize(dim, false);
+        let reference = self.reference(t, &kind, &what)?;
+        Some(TaskProgram {
+            name: t.name.value.clone(),
+            kind,
+            mask,
+            weight: t.weight.value.expand(dim),
+            kp: t.kp.value.expand(dim),
+            kd: t.kd.value.expand(dim),
+            reference,
+        })
+    }
+
+    fn posture_joints(&mut self, t: &Task, controlled: &[usize], what: &str) -> Option<Vec<usize>> {
+        let Some(globs) = &t.joints else {
+            return Some(controlled.to_vec());
+        };
+        let mut joints = Vec::new();
+        let mut failed = false;
+        for g in globs {
+            let m = self.r.glob(g, what);
+            failed |= m.is_empty();
+            let kept: Vec<usize> = m
+                .iter()
+                .copied()
+                .filter(|k| controlled.binary_search(k).is_ok())
+                .collect();
+            if !m.is_empty() && kept.is_empty() {
+                self.r.diags.push(
+                    Diagnostic::warning(
+                        codes::LOCKED_ONLY,
+                        g.span(),
+                        format!(
+                            "{what}: pattern `{}` matches only joints that are not controlled; it is ignored",
+                            g.as_str()
+                        ),
+                    )
+                    .with_label("only locked joints")
+                    .with_hint("locked joints are held at their initial position; add them to `robot.controlled_joints` to move them"),
+                );
+            }
+            joints.extend(kept);
+        }
+        joints.sort_unstable();
+        joints.dedup();
+        if failed {
+            return None;
+        }
+        if joints.is_empty() {
+            let span = globs.first().map(|g| g.span()).unwrap_or(t.span);
+            self.r.diags.push(
+                Diagnostic::error(
+                    codes::NO_CONTROLLED_JOINT,
+                    span,
+                    format!("{what}: none of its joints is controlled"),
+                )
+                .with_label("no controlled joint")
+                .with_hint("list controlled joints, or widen `robot.controlled_joints`"),
+            );
+            return None;
+        }
+        Some(joints)
+    }
+
+    fn reference(&mut self, t: &Task, kind: &TaskKind, what: &str) -> Option<Vec<f64>> {
+        let r = &t.reference;
+        let pos = r.position.as_ref().map(|p| p.value.to_vec());
+        let quat = r.orientation.as_ref().map(|o| {
+            let q = match &o.value {
+                Orientation::Quaternion(q) => *q,
+                rpy => rpy.to_quaternion_wxyz(),
+            };
+            let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if n > 0.0 && n.is_finite() {
+                q.iter().map(|x| x / n).collect()
+            } else {
+                vec![1.0, 0.0, 0.0, 0.0]
+            }
+        });
+        Some(match kind {
+            TaskKind::Com | TaskKind::Position { .. } => pos.unwrap_or_default(),
+            TaskKind::Orientation { .. } => quat.unwrap_or_default(),
+            TaskKind::AngularMomentum => r
+                .angular_momentum
+                .as_ref()
+                .map_or(vec![0.0; 3], |a| a.value.to_vec()),
+            TaskKind::Frame { .. } => match (pos, quat) {
+                (Some(mut p), Some(q)) => {
+                    p.extend(q);
+                    p
+                }
+                (None, None) => Vec::new(),
+                (p, _) => {
+                    let (span, given, missing) = if p.is_some() {
+                        (
+                            r.position.as_ref().map(|x| x.span),
+                            "position",
+                            "orientation",
+                        )
+                    } else {
+                        (
+                            r.orientation.as_ref().map(|x| x.span),
+                            "orientation",
+                            "position",
+                        )
+                    };
+                    self.r.diags.push(
+                        Diagnostic::error(
+                            codes::PARTIAL_REFERENCE,
+                            span,
+                            format!("{what}: the reference gives the {given} but not the {missing}"),
+                        )
+                        .with_label(format!("{missing} missing"))
+                        .with_hint(format!(
+                            "a frame reference is a whole pose (program v1 cannot hold only its {missing} at the initial value): give both, or split it into position and orientation tasks"
+                        )),
+                    );
+                    return None;
+                }
+            },
+            TaskKind::Posture { joints } => match r.posture.as_ref().map(|p| &p.value) {
+                None | Some(Posture::Initial) => Vec::new(),
+                Some(Posture::Neutral) => vec![0.0; joints.len()],
+                Some(Posture::Joints(map)) => {
+                    let mut failed = false;
+                    for (g, _) in map {
+                        failed |= self.r.glob(g, &format!("{what} reference")).is_empty();
+                    }
+                    if failed {
+                        return None;
+                    }
+                    let names = self.r.joint_names();
+                    joints
+                        .iter()
+                        .map(|&k| {
+                            map.iter()
+                                .rev()
+                                .find(|(g, _)| g.matches(names[k]))
+                                .map_or(0.0, |(_, v)| v.value)
+                        })
+                        .collect()
+                }
+            },
+        })
+    }
+
+    /// Where to point a diagnostic about limits: `[limits]` if written, else `[robot]`.
+    fn limits_span(&self) -> Span {
+        let s = self.spec.limits.span;
+        if self.sources.snippet(s).trim_start().starts_with("[limits") {
+            s
+        } else {
+            self.spec.robot.span
+        }
+    }
+
+    fn limits(&mut self, controlled: &[usize]) -> LimitsProgram {
+        let model = self.r.model;
+        let nj = model.nj();
+        let lim: Vec<_> = (0..nj).map(|k| model.joint(k).limits).collect();
+        let mut lower: Vec<f64> = lim
+            .iter()
+            .map(|l| l.effort.map_or(f64::NEG_INFINITY, |e| -e))
+            .collect();
+        let mut upper: Vec<f64> = lim
+            .iter()
+            .map(|l| l.effort.unwrap_or(f64::INFINITY))
+            .collect();
+        for tl in &self.spec.limits.torque {
+            for k in self.r.glob(&tl.joints, "[limits.torque]") {
+                lower[k] = tl.lower;
+                upper[k] = tl.upper;
+            }
+        }
+        let missing: Vec<&str> = controlled
+            .iter()
+            .filter(|&&k| !lower[k].is_finite() || !upper[k].is_finite())
+            .map(|&k| self.r.joint_names()[k])
+            .collect();
+        if !missing.is_empty() {
+            let listed: Vec<String> = missing.iter().take(4).map(|n| format!("`{n}`")).collect();
+            let more = if missing.len() > 4 {
+                format!(" and {} more", missing.len() - 4)
+            } else {
+                String::new()
+            };
+            let d = Diagnostic::error(
+                codes::NO_TORQUE_LIMIT,
+                self.limits_span(),
+                format!(
+                    "no torque limit for controlled joint{} {}{more}: the URDF gives no effort and [limits.torque] no override",
+                    if missing.len() == 1 { "" } else { "s" },
+                    listed.join(", ")
+                ),
+            )
+            .with_label("torque limits needed")
+            .with_hint(format!(
+                "add e.g. `torque = {{ \"{}\" = 100.0 }}` under [limits] (N m), or an effort to the URDF",
+                missing[0]
+            ));
+            self.r.diags.push(d);
+        }
+        let l = &self.spec.limits;
+        LimitsProgram {
+            torque_lower: lower,
+            torque_upper: upper,
+            position: l.position.value,
+            velocity: l.velocity.value,
+            horizon: l.horizon.value,
+            q_lower: lim.iter().map(|l| l.lower).collect(),
+            q_upper: lim.iter().map(|l| l.upper).collect(),
+            v_max: lim.iter().map(|l| l.velocity).collect(),
+            reg_acceleration: l.regularization.acceleration.value,
+            reg_torque: l.regularization.torque.value,
+            reg_wrench: l.regularization.wrench.value,
+        }
+    }
+
+    fn thermal(&mut self, controlled: &[usize]) -> Vec<Vec<LoadRows>> {
+        let Some(th) = &self.spec.thermal else {
+            return vec![Vec::new(); self.spec.levels.len()];
+        };
+        for m in &th.motors {
+            self.r.globs(&m.joints, "[[thermal.motor]]");
+        }
+        let with_data: Vec<usize> = controlled
+            .iter()
+            .copied()
+            .filter(|&k| th.motor_for(self.r.joint_names()[k]).is_some())
+            .collect();
+        let mut reported = false;
+        let mut out = Vec::new();
+        for level in &self.spec.levels {
+            if !level.loads.is_empty() && with_data.is_empty() && !reported {
+                reported = true;
+                self.r.diags.push(
+                    Diagnostic::error(
+                        codes::NO_THERMAL_JOINT,
+                        level.span,
+                        "thermal load terms are placed, but no controlled joint has motor data",
+                    )
+                    .with_label("load term over no joint")
+                    .with_hint("make `[[thermal.motor]] joints` match controlled joints"),
+                );
+            }
+            out.push(
+                level
+                    .loads
+                    .iter()
+                    .map(|(term, _)| LoadRows {
+                        minimax: *term == LoadTerm::Minimax,
+                        joints: with_data.clone(),
+                    })
+                    .collect(),
+            );
+        }
+        out
+    }
+
+    fn solver(&mut self) -> SolverSettings {
+        let s = &self.spec.controller.solver;
+        let exact: Vec<&Contact> = self
+            .spec
+            .contacts
+            .iter()
+            .filter(|c| c.cone.value == wbc_spec::Cone::Exact)
+            .collect();
+        let backend = match s.backend.value {
+            wbc_spec::Backend::Auto if exact.is_empty() => Backend::Dense,
+            wbc_spec::Backend::Dense => {
+                for c in &exact {
+                    self.r.diags.push(
+                        Diagnostic::error(
+                            codes::EXACT_CONE_DENSE,
+                            c.cone.span,
+                            format!(
+                                "contact \"{}\" has an exact (second-order) friction cone, which the dense backend cannot solve",
+                                c.name.value
+                            ),
+                        )
+                        .with_label("needs clarabel")
+                        .with_hint("set `solver.backend = \"clarabel\"` (or \"auto\"), or use `cone = \"pyramid\"`")
+                        .with_note(s.backend.span, "dense backend chosen here"),
+                    );
+                }
+                Backend::Dense
+            }
+            _ => Backend::Clarabel,
+        };
+        SolverSettings {
+            backend,
+            max_iterations: s.max_iterations.value,
+            tolerance: s.tolerance.value,
+        }
+    }
+}

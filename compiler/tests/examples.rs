@@ -1,0 +1,165 @@
+//! Every example spec under `examples/` compiles without error, its program round-trips through
+//! JSON, and the layout facts of TALOS and G1 hold.
+
+#![allow(clippy::single_range_in_vec_init)] // block columns are written as run lists
+
+use std::fs;
+use std::ops::Range;
+use std::path::PathBuf;
+use wbc_compiler::{compile_file, explain::explain, layout, program_io};
+use wbc_runtime::program::{Program, RowBlock, RowKind};
+use wbc_spec::SourceMap;
+
+fn examples() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = fs::read_dir("../examples")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+fn compile(name: &str) -> Program {
+    let mut sources = SourceMap::new();
+    match compile_file(format!("../examples/{name}.toml"), &mut sources) {
+        Ok((p, _)) => p,
+        Err(d) => panic!("{}", d.render(&sources)),
+    }
+}
+
+fn block<'a>(p: &'a Program, name: &str) -> &'a RowBlock {
+    p.layout
+        .constraints
+        .iter()
+        .chain(p.layout.levels.iter().flatten())
+        .find(|b| b.name == name)
+        .unwrap_or_else(|| panic!("no block {name}"))
+}
+
+#[test]
+fn every_example_compiles_and_round_trips() {
+    let all = examples();
+    assert!(all.len() >= 10, "{} examples", all.len());
+    for path in all {
+        let mut sources = SourceMap::new();
+        let (p, warnings) = match compile_file(&path, &mut sources) {
+            Ok(x) => x,
+            Err(d) => panic!("{}: {}", path.display(), d.render(&sources)),
+        };
+        assert!(!warnings.has_errors());
+        assert!(
+            warnings.is_empty(),
+            "{}: {}",
+            path.display(),
+            warnings.render(&sources)
+        );
+        let json = program_io::to_json(&p).unwrap();
+        assert_eq!(
+            program_io::from_json(&json).unwrap(),
+            p,
+            "{}",
+            path.display()
+        );
+        // Layout invariants: variables tile 0..n, blocks stay inside, nnz ≤ rows × cols.
+        let l = &p.layout;
+        let mut next = 0;
+        for v in &l.variables {
+            assert_eq!(v.cols.start, next);
+            next = v.cols.end;
+        }
+        assert_eq!(next, l.n);
+        for b in l.constraints.iter().chain(l.levels.iter().flatten()) {
+            let cols: usize = b.cols.iter().map(Range::len).sum();
+            assert!(b.cols.iter().all(|r| r.end <= l.n), "{}", b.name);
+            assert!(
+                b.nnz <= b.rows * cols && (b.rows == 0 || b.nnz >= cols),
+                "{}",
+                b.name
+            );
+        }
+        assert_eq!(l.levels.len(), p.levels.len());
+        assert!(!explain(&p, "x").is_empty());
+    }
+}
+
+#[test]
+fn talos_balance_layout() {
+    let p = compile("talos_balance");
+    let l = &p.layout;
+    assert_eq!(p.model.nv(), 38);
+    assert_eq!(l.n, 38 + 12);
+    let names: Vec<&str> = l.variables.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(names, ["v̇", "w:left_foot", "w:right_foot"]);
+    let left_leg = p.model.joint_index("leg_left_1_joint").unwrap() + 6;
+    assert_eq!(left_leg, 26);
+    let c = block(&p, "contact:left_foot");
+    assert_eq!((c.kind, c.rows), (RowKind::Equality, 6));
+    assert_eq!(c.cols, vec![0..6, 26..32]);
+    // 12 columns × 6 rows, less the base's linear columns in the 3 angular rows.
+    assert_eq!(c.nnz, 72 - 9);
+    assert_eq!(block(&p, "contact:right_foot").cols, vec![0..6, 32..38]);
+    let d = block(&p, "dynamics (floating base)");
+    assert_eq!((d.rows, d.cols.clone()), (6, vec![0..50]));
+    let cone = block(&p, "cone:left_foot");
+    assert_eq!(
+        (cone.kind, cone.rows, cone.cols.clone()),
+        (RowKind::Inequality, 17, vec![38..44])
+    );
+    let t = block(&p, "torque limits");
+    assert_eq!(t.rows, 32);
+    assert_eq!(block(&p, "joint limits").rows, 32);
+    // The torso orientation touches the base's angular columns and the two torso joints.
+    assert_eq!(block(&p, "task:torso").cols, vec![3..8]);
+    assert_eq!(block(&p, "task:com").cols, vec![0..38]);
+    assert_eq!(block(&p, "task:posture").rows, 32);
+    let b = layout::budget(l);
+    assert_eq!(
+        (b[0].left, b[0].rows, b[1].left, b[1].rows),
+        (32, 6, 26, 32)
+    );
+    assert_eq!(p.limits.torque_upper[left_leg - 6 + 3], 300.0); // knee effort from the URDF
+    assert_eq!(p.tasks[0].reference, vec![0.0, 0.0, 0.88]);
+    assert_eq!(p.tasks[1].reference, vec![1.0, 0.0, 0.0, 0.0]);
+    assert_eq!(p.tasks[1].weight, vec![1.0, 1.0, 0.1]);
+    assert!((p.tasks[0].kd[0] - 2.0 * 10f64.sqrt()).abs() < 1e-12);
+    assert!(p.contacts[0].fmax.is_infinite());
+}
+
+#[test]
+fn contact_variants() {
+    let p = compile("talos_four_forces");
+    assert_eq!(p.layout.n, 38 + 24);
+    assert_eq!(block(&p, "cone:left_foot").rows, 4 * 4 + 1);
+    let p = compile("talos_exact_cone");
+    assert_eq!(p.solver.backend, wbc_runtime::program::Backend::Clarabel);
+    assert_eq!(block(&p, "cone:left_foot").rows, 13);
+    assert_eq!(block(&p, "soc:left_foot").rows, 3);
+    let p = compile("talos_hand_support");
+    assert_eq!(p.layout.n, 38 + 15);
+    assert_eq!(block(&p, "cone:right_hand").rows, 5);
+    let hand = block(&p, "contact:right_hand");
+    assert_eq!(hand.rows, 3);
+    // Base, torso and the right arm's 7 joints.
+    assert_eq!(hand.cols.iter().map(Range::len).sum::<usize>(), 6 + 2 + 7);
+    let p = compile("talos_thermal");
+    assert_eq!(p.layout.variables.last().unwrap().name, layout::MINIMAX_VAR);
+    // G1: the sole corners give a rectangle on a frame at the sole centre.
+    let p = compile("g1_balance");
+    assert_eq!(p.model.nv(), 35);
+    let c = &p.contacts[0];
+    let f = &p.model.frames[c.frame];
+    assert_eq!(f.name, "left_ankle_roll_link@contact:left_foot");
+    match &c.model {
+        wbc_runtime::program::ContactModel::WrenchCone { half_size } => {
+            assert!((half_size[0] - 0.085).abs() < 1e-9 && (half_size[1] - 0.025).abs() < 1e-9)
+        }
+        m => panic!("{m:?}"),
+    }
+    let ankle = &p.model.frames[p.model.frame_index("left_ankle_roll_link").unwrap()];
+    assert_eq!(f.body, ankle.body);
+    let off = ankle.placement.inverse().compose(&f.placement).trans;
+    assert!((off - wbc_runtime::spatial::V3::new(0.035, 0.0, -0.035)).norm() < 1e-9);
+    let p = compile("g1_four_forces");
+    assert_eq!(p.layout.n, 35 + 24);
+}
