@@ -1,0 +1,50 @@
+//! Spec → compiler → program → runtime: every example spec compiles, instantiates and runs a
+//! standing tick on its robot (in double support the contact forces carry the robot's weight).
+
+use wbc_compiler::compile::compile_file;
+use wbc_compiler::robots::Robot;
+use wbc_runtime::controller::Controller;
+use wbc_spec::SourceMap;
+
+#[test]
+fn example_specs_run_a_standing_tick() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let cases = [
+        ("talos_balance.toml", Robot::Talos),
+        ("talos_four_forces.toml", Robot::Talos),
+        ("talos_exact_cone.toml", Robot::Talos),
+        ("talos_single_support.toml", Robot::Talos),
+        ("g1_balance.toml", Robot::G1),
+        ("g1_four_forces.toml", Robot::G1),
+        ("g1_single_support.toml", Robot::G1),
+    ];
+    for (file, robot) in cases {
+        let mut sources = SourceMap::new();
+        let (program, _warnings) = compile_file(dir.join(file), &mut sources)
+            .unwrap_or_else(|d| panic!("{file}:\n{}", d.render(&sources)));
+        let mut c = Controller::new(&program).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let q = robot.standing(&program.model);
+        let v = vec![0.0; program.model.nv()];
+        let mut cmd = c.command();
+        let info = c
+            .step(&q, &v, &mut cmd)
+            .unwrap_or_else(|e| panic!("{file}: {}", c.describe(&e)));
+        let fz: f64 = program
+            .contacts
+            .iter()
+            .filter(|ct| ct.active)
+            .map(|ct| c.contact_wrench(c.contact(&ct.name).unwrap(), &cmd)[2])
+            .sum();
+        let weight = program.model.mass() * 9.81;
+        println!("{file}: {:?} backend, {} levels, {} iterations, Σfz = {fz:.1} N (weight {weight:.1} N)", program.solver.backend, info.levels, info.iterations);
+        assert!(cmd.tau.iter().all(|t| t.is_finite()));
+        // Single-support specs move the CoM toward the stance foot from the first tick, so the
+        // net force differs from the weight there; double support starts at rest.
+        if !file.contains("single") {
+            assert!(
+                (fz - weight).abs() < 0.1 * weight,
+                "{file}: Σfz {fz} vs {weight}"
+            );
+        }
+    }
+}
