@@ -16,6 +16,7 @@
 #       lib:    PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION, so rnea/crba/... run
 #               the wheel's precompiled code (generic x86-64, SSE2) instead.
 #   BENCH_CPU=N     pin the run to one CPU with taskset (optional).
+#   BENCH_JSON=PATH where to write the JSON (default out/bench/pinocchio.json).
 #   PYTHON=python3  interpreter used to create the venv.
 set -euo pipefail
 
@@ -32,7 +33,7 @@ VENV="$ROOT/.deps/peers-venv"
 REQS="$ROOT/bench/pinocchio/requirements.txt"
 SRC="$ROOT/bench/pinocchio/bench.cpp"
 BUILD="$ROOT/.deps/peers-build/pinocchio"
-OUT="$ROOT/out/bench"
+JSON="${BENCH_JSON:-$ROOT/out/bench/pinocchio.json}"
 ROBOTS="$ROOT/.deps/py/cmeel.prefix/share/example-robot-data/robots"
 
 log() { echo "[bench_pinocchio] $*" >&2; }
@@ -99,7 +100,7 @@ for d in "${LIBDIRS[@]}"; do LDFLAGS+=(-L"$d" -Wl,-rpath,"$d"); done
 LDLIBS=(-lpinocchio_parsers -lpinocchio_default -lurdfdom_model
   -lboost_serialization -lboost_filesystem)
 
-mkdir -p "$BUILD" "$OUT"
+mkdir -p "$BUILD" "$(dirname "$JSON")"
 BIN="$BUILD/bench_$MODE"
 BUILD_STAMP="$BIN.cmd"
 CMD_STR="$CXX ${CXXFLAGS[*]} $SRC -o $BIN ${LDFLAGS[*]} ${LDLIBS[*]} | $("$CXX" --version | head -n1)"
@@ -115,10 +116,15 @@ fi
 export OMP_NUM_THREADS=1
 RUN=()
 if [[ -n "${BENCH_CPU:-}" ]]; then RUN=(taskset -c "$BENCH_CPU"); fi
+LOAD1="$(cut -d' ' -f1 /proc/loadavg)"
 log "running ($MODE mode, OMP_NUM_THREADS=1${BENCH_CPU:+, cpu $BENCH_CPU}); load: $(cut -d' ' -f1-3 /proc/loadavg)"
-"${RUN[@]}" "$BIN" --json "$OUT/pinocchio.json" "$@" \
+if awk -v l="$LOAD1" 'BEGIN { exit !(l > 1.5) }'; then
+  log "warning: load average $LOAD1 on $(getconf _NPROCESSORS_ONLN) cores: wall-clock figures will be inflated" \
+    "(the thread-CPU-time medians on stderr and in the JSON are less affected)"
+fi
+"${RUN[@]}" "$BIN" "$@" --json "$JSON" \
   --robot talos "$TALOS_URDF" \
     left_sole_link right_sole_link gripper_left_base_link gripper_right_base_link \
   --robot g1 "$G1_URDF" \
     left_ankle_roll_link right_ankle_roll_link left_rubber_hand right_rubber_hand
-log "wrote $OUT/pinocchio.json"
+log "wrote $JSON"

@@ -284,10 +284,32 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) 
     }
 }
 
-/// World inertias of all bodies from the current placements.
+/// World inertias of all bodies from the current placements:
+/// `c = R c_b + p`, `I_O = R I_c Rᵀ + m (|c|² 1 − c cᵀ)`, `h = m c`.
 fn update_world_inertias(model: &Model, data: &mut Data) {
     for (i, b) in model.bodies.iter().enumerate() {
-        data.world_inertias[i] = b.inertia.transformed(&data.body_placements[i]).spatial();
+        let x = &data.body_placements[i];
+        let bi = &b.inertia;
+        let m = bi.mass;
+        let c = x.rot * bi.com + x.trans;
+        // R I Rᵀ is symmetric: form A = R I, then only the upper triangle of A Rᵀ.
+        let a = x.rot * bi.inertia;
+        let r = &x.rot;
+        let e = |i: usize, j: usize| {
+            a[(i, 0)] * r[(j, 0)] + a[(i, 1)] * r[(j, 1)] + a[(i, 2)] * r[(j, 2)]
+        };
+        let (xx, yy, zz) = (c.x * c.x, c.y * c.y, c.z * c.z);
+        let i00 = e(0, 0) + m * (yy + zz);
+        let i11 = e(1, 1) + m * (xx + zz);
+        let i22 = e(2, 2) + m * (xx + yy);
+        let i01 = e(0, 1) - m * c.x * c.y;
+        let i02 = e(0, 2) - m * c.x * c.z;
+        let i12 = e(1, 2) - m * c.y * c.z;
+        data.world_inertias[i] = Inertia {
+            mass: m,
+            h: c * m,
+            rot: M3::new(i00, i01, i02, i01, i11, i12, i02, i12, i22),
+        };
     }
 }
 

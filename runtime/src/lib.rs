@@ -3,6 +3,9 @@
 //! See [`model`] for the `q`/`v` conventions and the joint order, [`dynamics`] for the
 //! rigid-body algorithms and [`configuration`] for integration on the configuration space.
 
+// Index loops mirror the equations (rows, columns of the same matrices); iterators would hide them.
+#![allow(clippy::needless_range_loop)]
+
 pub mod configuration;
 pub mod controller;
 pub mod dynamics;

@@ -324,7 +324,7 @@ mod tests {
             0.5,
             2.0,
             3.0,
-            3.14159,
+            3.0 + 0.14159,
             std::f64::consts::PI - 1e-9,
         ] {
             for axis in [

@@ -2,6 +2,8 @@
 //! backend over 10,000 solves (warm, re-factorized, cold, infeasible, non-finite), and the exact
 //! pinned count for clarabel.
 
+#![allow(clippy::needless_range_loop)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

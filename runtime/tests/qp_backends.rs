@@ -1,5 +1,7 @@
 //! Dense active-set and clarabel QP backends: agreement, KKT conditions, warm start, failures.
 
+#![allow(clippy::needless_range_loop)]
+
 use wbc_runtime::qp::synthetic::{planted_qp, wbc_like, WBC_M_EQ, WBC_M_IN, WBC_N};
 use wbc_runtime::qp::{
     ClarabelBackend, ClarabelOptions, ConstraintRef, DenseBackend, DenseOptions, Duals, Numerical,

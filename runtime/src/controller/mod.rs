@@ -381,7 +381,7 @@ impl Controller {
     /// release or after a touch-down. Returns `false` (and changes nothing) unless
     /// `0 ≤ fmin ≤ fmax` (`fmax` may be infinite).
     pub fn set_contact_force_bounds(&mut self, h: ContactHandle, fmin: f64, fmax: f64) -> bool {
-        let ok = fmin.is_finite() && fmin >= 0.0 && !(fmax < fmin) && !fmax.is_nan();
+        let ok = fmin.is_finite() && fmin >= 0.0 && fmax >= fmin;
         if ok {
             let c = &mut self.contacts[h.0];
             c.fmin = fmin;
@@ -808,7 +808,8 @@ impl Controller {
         let (ax, cx, kx) = &mut self.check;
         let (worst, at) = self.levels[0].qp.worst_violation_with(x, ax, cx, kx);
         info.worst_violation = worst;
-        if !(worst <= HARD_TOLERANCE) {
+        // NaN counts as a violation.
+        if worst.is_nan() || worst > HARD_TOLERANCE {
             return Err(StepError::ConstraintViolated {
                 at: at.map(|c| self.rows.locate(c, &[])),
                 violation: worst,
