@@ -98,11 +98,22 @@ fn pose(p: &urdf_rs::Pose) -> Se3 {
     Se3::from_rpy_xyz(p.rpy.0, p.xyz.0)
 }
 
-/// Rotation taking local `+z` onto `axis`.
+/// Rotation taking local `+z` onto `axis`; an exact signed permutation when the axis is ±x, ±y
+/// or ±z (the runtime's kinematics then composes by shuffling columns).
 fn align_z_to(axis: &V3) -> M3 {
-    let z = V3::z();
-    if axis.dot(&z) < -1.0 + 1e-12 {
-        return *Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI).matrix();
+    let exact = |a: V3, b: V3, c: V3| M3::from_columns(&[a, b, c]);
+    let (x, y, z) = (V3::x(), V3::y(), V3::z());
+    for (dir, r) in [
+        (z, M3::identity()),
+        (-z, exact(x, -y, -z)),
+        (x, exact(y, z, x)),
+        (-x, exact(-y, z, -x)),
+        (y, exact(z, x, y)),
+        (-y, exact(-z, x, -y)),
+    ] {
+        if (axis - dir).norm() < 1e-12 {
+            return r;
+        }
     }
     *Rotation3::rotation_between(&z, axis)
         .unwrap_or_else(Rotation3::identity)

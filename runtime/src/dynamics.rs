@@ -34,6 +34,10 @@ pub struct Data {
     /// `support[support_start[c]..support_start[c + 1]]`.
     support: Vec<std::ops::Range<usize>>,
     support_start: Vec<usize>,
+    /// Per body: when its tree rotation is a signed permutation (joint axes along ±x/±y/±z
+    /// without a tilt, the usual case), column `j` is `sign_j · e_{perm_j}`, so composing with it
+    /// only shuffles the parent's columns.
+    tree_perm: Vec<Option<[(usize, f64); 3]>>,
     /// World placement of every body frame.
     pub body_placements: Vec<Se3>,
     /// World placement of every frame of the model (filled by [`update_frames`]).
@@ -101,7 +105,14 @@ impl Data {
             }
             chain.sort_unstable();
             for col in start..start + count {
-                let rows: Vec<usize> = chain.iter().copied().chain(start..=col).collect();
+                // The free-flyer rows are filled apart (one transform instead of six dots).
+                let base = model.base_nv();
+                let rows: Vec<usize> = chain
+                    .iter()
+                    .copied()
+                    .chain(start..=col)
+                    .filter(|&r| r >= base)
+                    .collect();
                 let mut k = 0;
                 while k < rows.len() {
                     let mut e = k + 1;
@@ -114,11 +125,17 @@ impl Data {
                 support_start.push(support.len());
             }
         }
+        let tree_perm = model
+            .bodies
+            .iter()
+            .map(|b| signed_permutation(&b.tree.rot))
+            .collect();
         Data {
             nv,
             dofs,
             support,
             support_start,
+            tree_perm,
             body_placements: vec![Se3::IDENTITY; nb],
             frame_placements: vec![Se3::IDENTITY; model.frames.len()],
             body_velocities: vec![Motion::ZERO; nb],
@@ -177,10 +194,36 @@ fn root_placement(model: &Model, q: &[f64]) -> Se3 {
     }
 }
 
+/// `[(perm, sign); 3]` when every column of `r` is exactly a signed unit vector.
+fn signed_permutation(r: &M3) -> Option<[(usize, f64); 3]> {
+    let mut out = [(0, 0.0); 3];
+    for (j, o) in out.iter_mut().enumerate() {
+        let col = r.column(j);
+        let k = (0..3).find(|&k| col[k].abs() == 1.0)?;
+        if (0..3).any(|i| i != k && col[i] != 0.0) {
+            return None;
+        }
+        *o = (k, col[k]);
+    }
+    Some(out)
+}
+
 /// `parent ∘ tree ∘ joint(q)` for a one-DoF joint about / along local `z`.
 #[inline(always)]
-fn child_placement(parent: &Se3, tree: &Se3, kind: JointKind, q: f64) -> Se3 {
-    let rot = parent.rot * tree.rot;
+fn child_placement(
+    parent: &Se3,
+    tree: &Se3,
+    perm: &Option<[(usize, f64); 3]>,
+    kind: JointKind,
+    q: f64,
+) -> Se3 {
+    let rot = match perm {
+        Some(p) => {
+            let c = |j: usize| parent.rot.column(p[j].0) * p[j].1;
+            M3::from_columns(&[c(0), c(1), c(2)])
+        }
+        None => parent.rot * tree.rot,
+    };
     let mut trans = parent.rot * tree.trans + parent.trans;
     match kind {
         JointKind::Revolute => {
@@ -258,6 +301,7 @@ pub fn forward_placements(model: &Model, data: &mut Data, q: &[f64]) {
         let x = child_placement(
             &data.body_placements[p],
             &b.tree,
+            &data.tree_perm[i],
             kind,
             q[model.joint_q_index(k)],
         );
@@ -382,6 +426,8 @@ fn mass_matrix_from_composites<const CENTROIDAL: bool>(model: &Model, data: &mut
     let inv_mass = 1.0 / total.mass;
     let com = total.h * inv_mass;
     data.com = com;
+    let free = model.root == Root::FreeFlyer;
+    let x0 = data.body_placements[0];
     for i in 0..model.bodies.len() {
         let ic = data.composite[i];
         for col in data.body_dofs(i) {
@@ -397,6 +443,13 @@ fn mass_matrix_from_composites<const CENTROIDAL: bool>(model: &Model, data: &mut
             }
             // M[row, col] = S_row · F for every DoF on the path to the root (rows ≤ col).
             let column = &mut data.mass_matrix[col * nv..(col + 1) * nv];
+            if free {
+                // Base rows S_bᵀ F: linear Rᵀ f, angular Rᵀ (n + f × p).
+                let lin = x0.rot.tr_mul(&f.lin);
+                let ang = x0.rot.tr_mul(&(f.ang + f.lin.cross(&x0.trans)));
+                column[..3].copy_from_slice(lin.as_slice());
+                column[3..6].copy_from_slice(ang.as_slice());
+            }
             let runs = &data.support[data.support_start[col]..data.support_start[col + 1]];
             for run in runs {
                 let s = &data.motion_subspace[run.clone()];
@@ -406,8 +459,12 @@ fn mass_matrix_from_composites<const CENTROIDAL: bool>(model: &Model, data: &mut
             }
         }
     }
-    // Mirror the support; entries outside it stay zero from `Data::new`.
-    for col in 0..nv {
+    // Mirror the support (and the base rows); entries outside it stay zero from `Data::new`.
+    let base = if free { 6 } else { 0 };
+    for col in base..nv {
+        for row in 0..base {
+            data.mass_matrix[row * nv + col] = data.mass_matrix[col * nv + row];
+        }
         for run in &data.support[data.support_start[col]..data.support_start[col + 1]] {
             for row in run.clone() {
                 data.mass_matrix[row * nv + col] = data.mass_matrix[col * nv + row];

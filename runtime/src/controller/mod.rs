@@ -173,6 +173,11 @@ impl Controller {
                 found: program.version,
             });
         }
+        if program.formulation != crate::program::Formulation::InverseDynamics {
+            return Err(ProgramError::Unsupported(
+                "the nullspace formulation (not implemented yet: use inverse_dynamics)",
+            ));
+        }
         if program.contacts.iter().any(|c| c.other_frame.is_some()) {
             return Err(ProgramError::Unsupported(
                 "self-collision (`between`) contacts",
