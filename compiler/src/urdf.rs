@@ -8,7 +8,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+use nalgebra::{Matrix3, Rotation3, Unit};
 use wbc_runtime::model::{Body, Frame, Joint, JointKind, JointLimits, Model, Root};
 use wbc_runtime::spatial::{BodyInertia, Se3, M3, V3};
 

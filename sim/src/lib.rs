@@ -6,6 +6,12 @@
 //!   mass matrices, joints matched by name.
 //! * [`probe`]: MuJoCo's dynamics quantities at a state (mass matrix, bias, gravity, CoM,
 //!   body placements, Jacobians and their time derivatives).
+//! * [`scene`]: the MuJoCo model of a closed-loop run (sole geometry, friction, time step).
+//! * [`programs`]: controller programs built in code for the scenarios.
+//! * [`scenario`]: scenario files (TOML): program, references, pushes, contact schedule,
+//!   criteria.
+//! * [`run`]: the closed loop and its recording; [`metrics`]: metrics and pass criteria;
+//!   [`report`]: CSV and SVG plots; [`push`]: push-recovery search.
 //!
 //! The robot files come from [`wbc_compiler::robots`] (provisioned by `scripts/setup.sh`).
 
@@ -13,6 +19,13 @@
 
 pub mod convention;
 pub mod load;
+pub mod metrics;
 pub mod probe;
+pub mod programs;
+pub mod push;
+pub mod report;
+pub mod run;
+pub mod scenario;
+pub mod scene;
 
 pub use mujoco_rs;

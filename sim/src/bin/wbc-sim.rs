@@ -1,0 +1,199 @@
+//! `wbc-sim`: closed-loop validation of wbc controllers in MuJoCo.
+//!
+//! ```text
+//! wbc-sim run <scenario.toml>... [--out DIR] [--short] [--save-xml]
+//! ```
+//!
+//! Each scenario prints its metrics table and pass criteria and writes `samples.csv`,
+//! `metrics.md` and SVG plots into `DIR/<scenario name>/` (default `out/sim`). A scenario with a
+//! `[push_search]` runs a bisection of the push force per direction instead and prints the largest
+//! impulse survived. With several scenarios a side-by-side table follows. The exit code is 1 when
+//! a pass criterion fails, 2 on a usage or setup error.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use wbc_sim::metrics::{self, Metrics};
+use wbc_sim::push::{search_all, PushResult};
+use wbc_sim::report;
+use wbc_sim::run::run;
+use wbc_sim::scenario::Scenario;
+
+#[derive(Parser)]
+#[command(
+    name = "wbc-sim",
+    about = "Closed-loop validation of wbc controllers in MuJoCo"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Runs scenarios: metrics table, CSV, plots; non-zero exit when a criterion fails.
+    Run {
+        /// Scenario files (TOML).
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        /// Output folder (one sub-folder per scenario).
+        #[arg(long, default_value = "out/sim")]
+        out: PathBuf,
+        /// Shortened run (≈ 3 s simulated, the scenario's `[short]`), for CI.
+        #[arg(long)]
+        short: bool,
+        /// Also write the MuJoCo model as MJCF (`model.xml`).
+        #[arg(long)]
+        save_xml: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            scenarios,
+            out,
+            short,
+            save_xml,
+        } => run_all(&scenarios, &out, short, save_xml),
+    }
+}
+
+fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCode {
+    let mut all_pass = true;
+    let mut rows: Vec<(String, Metrics)> = Vec::new();
+    for path in paths {
+        let scenario = match Scenario::load(path) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        };
+        let mut scenario = if short {
+            scenario.shortened()
+        } else {
+            scenario
+        };
+        let dir = out.join(&scenario.name);
+        if save_xml {
+            if let Err(e) = std::fs::create_dir_all(&dir) {
+                eprintln!("error: {}: {e}", dir.display());
+                return ExitCode::from(2);
+            }
+            scenario.sim.save_xml = Some(dir.join("model.xml"));
+        }
+        let program = match scenario.build_program() {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("error: {}: {e}", path.display());
+                return ExitCode::from(2);
+            }
+        };
+        println!(
+            "\n## {} — {}\n\nscenario {}{}; program {}\n",
+            scenario.name,
+            scenario.description,
+            path.display(),
+            if short { " (--short)" } else { "" },
+            scenario.program_source()
+        );
+        if scenario.push_search.is_some() {
+            match search_all(&scenario, &program) {
+                Ok(results) => {
+                    print!("{}", push_table(&scenario, &results));
+                    let _ = std::fs::create_dir_all(&dir);
+                    let _ = std::fs::write(dir.join("metrics.md"), push_table(&scenario, &results));
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            }
+            continue;
+        }
+        let rec = match run(&scenario, &program) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: {}: {e}", path.display());
+                return ExitCode::from(2);
+            }
+        };
+        let m = metrics::compute(&rec);
+        let table = metrics::table(&rec, &m);
+        print!("{table}");
+        for n in &rec.sole_notes {
+            println!("sole {n}");
+        }
+        for (t, f) in rec.failures.iter().take(3) {
+            println!("failure at {t:.3} s: {f}");
+        }
+        let checks = metrics::check(&m, &scenario.criteria);
+        let mut text = table.clone();
+        text.push_str("\n| criterion | value | bound | pass |\n|---|---|---|---|\n");
+        for c in &checks {
+            text.push_str(&format!(
+                "| {} | {} | {} | {} |\n",
+                c.name,
+                c.value,
+                c.bound,
+                if c.pass { "yes" } else { "**NO**" }
+            ));
+            all_pass &= c.pass;
+        }
+        println!("\n| criterion | value | bound | pass |\n|---|---|---|---|");
+        for c in &checks {
+            println!(
+                "| {} | {} | {} | {} |",
+                c.name,
+                c.value,
+                c.bound,
+                if c.pass { "yes" } else { "**NO**" }
+            );
+        }
+        match report::write_all(&rec, &m, &text, &dir) {
+            Ok(files) => println!("\nwrote {} files to {}", files.len(), dir.display()),
+            Err(e) => {
+                eprintln!("error: writing {}: {e}", dir.display());
+                return ExitCode::from(2);
+            }
+        }
+        rows.push((format!("{} ({})", scenario.name, rec.program), m));
+    }
+    if rows.len() > 1 {
+        println!("\n## side by side\n\n{}", metrics::comparison(&rows));
+    }
+    if all_pass {
+        ExitCode::SUCCESS
+    } else {
+        println!("\nsome pass criteria FAILED");
+        ExitCode::from(1)
+    }
+}
+
+fn push_table(s: &Scenario, results: &[PushResult]) -> String {
+    let ps = s.push_search.as_ref().expect("push search");
+    let mut t = format!(
+        "push on `{}` for {} s at t = {} s; survived = no fall until {} s\n\n| direction | max force survived | max impulse survived | smallest force that fell | trials |\n|---|---|---|---|---|\n",
+        ps.body.as_deref().unwrap_or("root"),
+        ps.duration,
+        ps.start,
+        s.duration
+    );
+    for r in results {
+        t.push_str(&format!(
+            "| {} | {:.0} N | {:.1} N s | {} | {} |\n",
+            r.direction,
+            r.max_force,
+            r.max_force * ps.duration,
+            r.fail_force
+                .map_or("none up to the search bound".into(), |f| format!(
+                    "{f:.0} N"
+                )),
+            r.trials
+        ));
+    }
+    t
+}

@@ -1,0 +1,314 @@
+//! Metrics of a [`Recording`] and the pass criteria of a scenario.
+
+use crate::run::Recording;
+use crate::scenario::Criteria;
+
+/// Summary numbers of one run.
+#[derive(Clone, Debug, Default)]
+pub struct Metrics {
+    /// Simulated time reached (s).
+    pub simulated: f64,
+    /// CoM tracking error RMS (3D norm, m).
+    pub com_rms: f64,
+    /// CoM tracking error max (m).
+    pub com_max: f64,
+    /// Swing-foot position error RMS after its last waypoint (m); NaN without one.
+    pub swing_rms: f64,
+    /// Swing-foot position error max after its last waypoint (m); NaN without one.
+    pub swing_max: f64,
+    /// Largest horizontal slip of an active, touching sole (m).
+    pub max_slip: f64,
+    /// Smallest measured normal force of an active contact (N).
+    pub min_normal: f64,
+    /// Smallest planned normal force of an active contact (N).
+    pub min_planned_normal: f64,
+    /// Smallest margin of the measured CoP to its sole edge (m).
+    pub min_cop_margin: f64,
+    /// Largest measured friction use `|f_t| / (μ f_n)`.
+    pub max_friction_use: f64,
+    /// Largest `|τ| / τ_max` over joints and ticks.
+    pub max_torque_use: f64,
+    /// Joint of the largest torque use.
+    pub max_torque_joint: String,
+    /// Solve time percentiles (s).
+    pub solve_p50: f64,
+    /// 99th percentile (s).
+    pub solve_p99: f64,
+    /// Maximum (s).
+    pub solve_max: f64,
+    /// Thread CPU time percentiles of the tick (s): p50, p99, max.
+    pub cpu_p50: f64,
+    /// 99th percentile (s).
+    pub cpu_p99: f64,
+    /// Maximum (s).
+    pub cpu_max: f64,
+    /// Failed ticks.
+    pub failures: usize,
+    /// Fell.
+    pub fell: bool,
+    /// Fall time and reason.
+    pub fall: Option<(f64, String)>,
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[i]
+}
+
+/// Computes the metrics of a recording.
+pub fn compute(rec: &Recording) -> Metrics {
+    let s = &rec.samples;
+    let mut m = Metrics {
+        simulated: s.last().map_or(0.0, |x| x.t + rec.dt),
+        min_normal: f64::INFINITY,
+        min_planned_normal: f64::INFINITY,
+        min_cop_margin: f64::INFINITY,
+        swing_rms: f64::NAN,
+        swing_max: f64::NAN,
+        ..Metrics::default()
+    };
+    let mut sum = 0.0;
+    let mut sw_sum = 0.0;
+    let mut sw_n = 0usize;
+    for x in s {
+        let e = (0..3)
+            .map(|k| (x.com[k] - x.com_ref[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        sum += e * e;
+        m.com_max = m.com_max.max(e);
+        if let Some(ts) = rec.swing_settled {
+            if x.t >= ts && x.swing_error.is_finite() {
+                sw_sum += x.swing_error * x.swing_error;
+                sw_n += 1;
+                m.swing_max = if m.swing_max.is_nan() {
+                    x.swing_error
+                } else {
+                    m.swing_max.max(x.swing_error)
+                };
+            }
+        }
+        for f in &x.feet {
+            if !f.active || x.t < rec.settle {
+                continue;
+            }
+            m.min_normal = m.min_normal.min(f.normal);
+            m.min_planned_normal = m.min_planned_normal.min(f.planned[2]);
+            if f.touching {
+                m.max_slip = m.max_slip.max(f.slip);
+            }
+            if f.cop_margin.is_finite() {
+                m.min_cop_margin = m.min_cop_margin.min(f.cop_margin);
+            }
+            if f.friction_use.is_finite() {
+                m.max_friction_use = m.max_friction_use.max(f.friction_use);
+            }
+        }
+        for (j, t) in x.tau.iter().enumerate() {
+            let u = t.abs() / rec.torque_limit[j];
+            if u > m.max_torque_use {
+                m.max_torque_use = u;
+                m.max_torque_joint = rec.joints[j].clone();
+            }
+        }
+    }
+    if !s.is_empty() {
+        m.com_rms = (sum / s.len() as f64).sqrt();
+    }
+    if sw_n > 0 {
+        m.swing_rms = (sw_sum / sw_n as f64).sqrt();
+    }
+    let mut times: Vec<f64> = s.iter().map(|x| x.solve).collect();
+    times.sort_by(f64::total_cmp);
+    m.solve_p50 = percentile(&times, 0.5);
+    m.solve_p99 = percentile(&times, 0.99);
+    m.solve_max = times.last().copied().unwrap_or(f64::NAN);
+    let mut cpu: Vec<f64> = s.iter().map(|x| x.solve_cpu).collect();
+    cpu.sort_by(f64::total_cmp);
+    m.cpu_p50 = percentile(&cpu, 0.5);
+    m.cpu_p99 = percentile(&cpu, 0.99);
+    m.cpu_max = cpu.last().copied().unwrap_or(f64::NAN);
+    m.failures = s.iter().filter(|x| x.failed).count();
+    m.fell = rec.fall.is_some();
+    m.fall = rec.fall.clone();
+    m
+}
+
+/// One criterion checked.
+#[derive(Clone, Debug)]
+pub struct Check {
+    /// What was checked.
+    pub name: String,
+    /// Measured value, formatted.
+    pub value: String,
+    /// Bound, formatted.
+    pub bound: String,
+    /// Passed.
+    pub pass: bool,
+}
+
+/// Checks the criteria against the metrics; a run cut short by a fall fails every criterion
+/// that needs the whole run.
+pub fn check(m: &Metrics, c: &Criteria) -> Vec<Check> {
+    let mut out = Vec::new();
+    let mm = |x: f64| format!("{:.2} mm", x * 1e3);
+    let mut le = |name: &str, v: f64, b: Option<f64>, f: &dyn Fn(f64) -> String| {
+        if let Some(b) = b {
+            out.push(Check {
+                name: name.into(),
+                value: f(v),
+                bound: format!("≤ {}", f(b)),
+                pass: v <= b,
+            });
+        }
+    };
+    le("CoM RMS error", m.com_rms, c.com_rms, &mm);
+    le("CoM max error", m.com_max, c.com_max, &mm);
+    le("max slip", m.max_slip, c.slip, &mm);
+    le("swing foot RMS error", m.swing_rms, c.swing_rms, &mm);
+    le(
+        "solver failures",
+        m.failures as f64,
+        c.max_solver_failures.map(|x| x as f64),
+        &|x| format!("{x:.0}"),
+    );
+    if let Some(b) = c.min_normal_force {
+        out.push(Check {
+            name: "min normal force".into(),
+            value: format!("{:.1} N", m.min_normal),
+            bound: format!("> {b:.1} N"),
+            pass: m.min_normal > b,
+        });
+    }
+    if let Some(b) = c.cop_margin {
+        out.push(Check {
+            name: "min CoP margin".into(),
+            value: mm(m.min_cop_margin),
+            bound: format!("≥ {}", mm(b)),
+            pass: m.min_cop_margin >= b,
+        });
+    }
+    if c.no_fall == Some(true) {
+        out.push(Check {
+            name: "no fall".into(),
+            value: match &m.fall {
+                Some((t, r)) => format!("fell at {t:.3} s: {r}"),
+                None => "stood".into(),
+            },
+            bound: "no fall".into(),
+            pass: !m.fell,
+        });
+    }
+    out
+}
+
+/// The metrics table (markdown), one row per metric.
+pub fn table(rec: &Recording, m: &Metrics) -> String {
+    let mm = |x: f64| {
+        if x.is_finite() {
+            format!("{:.2} mm", x * 1e3)
+        } else {
+            "–".into()
+        }
+    };
+    let us = |x: f64| format!("{:.0} µs", x * 1e6);
+    let rows: Vec<(&str, String)> = vec![
+        ("scenario", rec.scenario.clone()),
+        ("robot", rec.robot.clone()),
+        ("program", rec.program.clone()),
+        (
+            "simulated",
+            format!(
+                "{:.2} s ({} ticks, {} MuJoCo substeps each)",
+                m.simulated,
+                rec.samples.len(),
+                rec.substeps
+            ),
+        ),
+        (
+            "CoM error RMS / max",
+            format!("{} / {}", mm(m.com_rms), mm(m.com_max)),
+        ),
+        (
+            "swing foot error RMS / max (held)",
+            format!("{} / {}", mm(m.swing_rms), mm(m.swing_max)),
+        ),
+        ("max foot slip", mm(m.max_slip)),
+        (
+            "min normal force measured / planned",
+            format!("{:.1} N / {:.1} N", m.min_normal, m.min_planned_normal),
+        ),
+        ("min CoP margin to the sole edge", mm(m.min_cop_margin)),
+        (
+            "max friction use ‖f_t‖/(μ f_n)",
+            format!(
+                "{:.3} (μ = {})",
+                m.max_friction_use,
+                rec.mu.first().copied().unwrap_or(f64::NAN)
+            ),
+        ),
+        (
+            "max torque-limit use",
+            format!("{:.1} % ({})", 100.0 * m.max_torque_use, m.max_torque_joint),
+        ),
+        (
+            "solve time p50 / p99 / max",
+            format!(
+                "{} / {} / {}",
+                us(m.solve_p50),
+                us(m.solve_p99),
+                us(m.solve_max)
+            ),
+        ),
+        (
+            "  thread CPU time p50 / p99 / max",
+            format!("{} / {} / {}", us(m.cpu_p50), us(m.cpu_p99), us(m.cpu_max)),
+        ),
+        ("solver failures", format!("{}", m.failures)),
+        (
+            "fell",
+            match &m.fall {
+                Some((t, r)) => format!("yes, at {t:.3} s ({r})"),
+                None => "no".into(),
+            },
+        ),
+    ];
+    let mut s = String::from("| metric | value |\n|---|---|\n");
+    for (k, v) in rows {
+        s.push_str(&format!("| {k} | {v} |\n"));
+    }
+    s
+}
+
+/// Side-by-side table of several runs (tracking, CoP margin, solve time, …).
+pub fn comparison(runs: &[(String, Metrics)]) -> String {
+    let mut s = String::from("| run | CoM RMS | CoM max | swing RMS | min CoP margin | max slip | min f_n | solve p50 | solve p99 | CPU p50 | CPU p99 | failures | fell |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let mm = |x: f64| {
+        if x.is_finite() {
+            format!("{:.2} mm", x * 1e3)
+        } else {
+            "–".into()
+        }
+    };
+    for (name, m) in runs {
+        s.push_str(&format!(
+            "| {name} | {} | {} | {} | {} | {} | {:.0} N | {:.0} µs | {:.0} µs | {:.0} µs | {:.0} µs | {} | {} |\n",
+            mm(m.com_rms),
+            mm(m.com_max),
+            mm(m.swing_rms),
+            mm(m.min_cop_margin),
+            mm(m.max_slip),
+            m.min_normal,
+            m.solve_p50 * 1e6,
+            m.solve_p99 * 1e6,
+            m.cpu_p50 * 1e6,
+            m.cpu_p99 * 1e6,
+            m.failures,
+            if m.fell { "yes" } else { "no" }
+        ));
+    }
+    s
+}

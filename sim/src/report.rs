@@ -1,0 +1,469 @@
+//! Files of a run: `samples.csv` (one row per tick), `metrics.md` and SVG plots (plotters, SVG
+//! backend only): `com.svg` (CoM vs reference), `cop.svg` (measured CoP inside the soles, top
+//! view), `forces.svg` (normal forces), `torques.svg` (joint torques against their limits),
+//! `solve_time.svg` (histogram).
+
+use std::error::Error;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use plotters::prelude::*;
+
+use crate::metrics::Metrics;
+use crate::run::Recording;
+
+type Res<T> = Result<T, Box<dyn Error>>;
+/// A plot writer.
+type PlotFn = fn(&Recording, &Metrics, &Path) -> Res<()>;
+
+/// Writes every file of a run into `dir` (created); returns the files written.
+pub fn write_all(rec: &Recording, metrics: &Metrics, table: &str, dir: &Path) -> Res<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let mut files = Vec::new();
+    let csv = dir.join("samples.csv");
+    write_csv(rec, &csv)?;
+    files.push(csv);
+    let md = dir.join("metrics.md");
+    std::fs::write(&md, table)?;
+    files.push(md);
+    let plots: [(&str, PlotFn); 5] = [
+        ("com.svg", plot_com),
+        ("cop.svg", plot_cop),
+        ("forces.svg", plot_forces),
+        ("torques.svg", plot_torques),
+        ("solve_time.svg", plot_solve_time),
+    ];
+    for (name, f) in plots {
+        let p = dir.join(name);
+        f(rec, metrics, &p)?;
+        files.push(p);
+    }
+    Ok(files)
+}
+
+/// One row per tick: time, CoM and reference, per contact the planned wrench and the measured
+/// force, CoP, margin, friction use and slip, joint torques, solve time, flags.
+pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
+    let mut w = BufWriter::new(File::create(path)?);
+    let mut head: Vec<String> = [
+        "t",
+        "com_x",
+        "com_y",
+        "com_z",
+        "com_ref_x",
+        "com_ref_y",
+        "com_ref_z",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for f in &rec.feet {
+        for c in [
+            "active",
+            "plan_fx",
+            "plan_fy",
+            "plan_fz",
+            "plan_tx",
+            "plan_ty",
+            "plan_tz",
+            "meas_fx",
+            "meas_fy",
+            "meas_fz",
+            "normal",
+            "cop_x",
+            "cop_y",
+            "cop_margin",
+            "friction_use",
+            "slip",
+            "touching",
+        ] {
+            head.push(format!("{f}_{c}"));
+        }
+    }
+    for j in &rec.joints {
+        head.push(format!("tau_{j}"));
+    }
+    for c in [
+        "solve_us",
+        "solve_cpu_us",
+        "iterations",
+        "failed",
+        "base_height",
+        "non_foot_contact",
+        "swing_error",
+    ] {
+        head.push(c.to_string());
+    }
+    writeln!(w, "{}", head.join(","))?;
+    let mut row: Vec<String> = Vec::with_capacity(head.len());
+    for s in &rec.samples {
+        row.clear();
+        row.push(format!("{:.4}", s.t));
+        row.extend(s.com.iter().chain(&s.com_ref).map(|x| format!("{x:.6}")));
+        for f in &s.feet {
+            row.push((f.active as u8).to_string());
+            row.extend(
+                f.planned
+                    .iter()
+                    .chain(&f.measured)
+                    .map(|x| format!("{x:.3}")),
+            );
+            row.push(format!("{:.3}", f.normal));
+            row.extend(f.cop.iter().map(|x| format!("{x:.5}")));
+            row.push(format!("{:.5}", f.cop_margin));
+            row.push(format!("{:.4}", f.friction_use));
+            row.push(format!("{:.6}", f.slip));
+            row.push((f.touching as u8).to_string());
+        }
+        row.extend(s.tau.iter().map(|x| format!("{x:.3}")));
+        row.push(format!("{:.1}", s.solve * 1e6));
+        row.push(format!("{:.1}", s.solve_cpu * 1e6));
+        row.push(s.iterations.to_string());
+        row.push((s.failed as u8).to_string());
+        row.push(format!("{:.5}", s.base_height));
+        row.push((s.non_foot_contact as u8).to_string());
+        row.push(format!("{:.6}", s.swing_error));
+        writeln!(w, "{}", row.join(","))?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+const COLORS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let span = (hi - lo).max(1e-6);
+    (lo - pad * span, hi + pad * span)
+}
+
+fn title(rec: &Recording, what: &str) -> String {
+    format!("{} ({}): {what}", rec.scenario, rec.robot)
+}
+
+/// CoM x, y, z against their references.
+pub fn plot_com(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
+    let root = SVGBackend::new(path, (900, 720)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (top, rest) = root.split_vertically(30);
+    top.titled(
+        &title(rec, "CoM (thin blue) vs reference (thick orange)"),
+        ("sans-serif", 18),
+    )?;
+    let panels = rest.split_evenly((3, 1));
+    let t1 = rec.samples.last().map_or(1.0, |s| s.t);
+    for (k, area) in panels.iter().enumerate() {
+        let (lo, hi) = range(
+            rec.samples.iter().flat_map(|s| [s.com[k], s.com_ref[k]]),
+            0.1,
+        );
+        let mut chart = ChartBuilder::on(area)
+            .margin(8)
+            .x_label_area_size(28)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t1, lo..hi)?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc(["CoM x (m)", "CoM y (m)", "CoM z (m)"][k])
+            .draw()?;
+        chart.draw_series(LineSeries::new(
+            rec.samples.iter().map(|s| (s.t, s.com_ref[k])),
+            COLORS[1].stroke_width(2),
+        ))?;
+        chart.draw_series(LineSeries::new(
+            rec.samples.iter().map(|s| (s.t, s.com[k])),
+            COLORS[0].stroke_width(1),
+        ))?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Top view: the soles at start, the measured CoP of each foot, the CoM ground track.
+pub fn plot_cop(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
+    let world_polys: Vec<Vec<(f64, f64)>> = rec
+        .polygons
+        .iter()
+        .zip(&rec.sole_start)
+        .map(|(poly, (r, o))| {
+            poly.iter()
+                .map(|p| {
+                    let w = r * Vector3::new(p[0], p[1], 0.0) + o;
+                    (w.x, w.y)
+                })
+                .collect()
+        })
+        .collect();
+    let (x0, x1) = range(
+        world_polys
+            .iter()
+            .flatten()
+            .map(|p| p.0)
+            .chain(rec.samples.iter().map(|s| s.com[0])),
+        0.15,
+    );
+    let (y0, y1) = range(
+        world_polys
+            .iter()
+            .flatten()
+            .map(|p| p.1)
+            .chain(rec.samples.iter().map(|s| s.com[1])),
+        0.15,
+    );
+    // Equal axes: world y across, world x up.
+    let width = 900u32;
+    let height = (((x1 - x0) / (y1 - y0)) * (width - 80) as f64 + 80.0).clamp(300.0, 1400.0) as u32;
+    let root = SVGBackend::new(path, (width, height)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let caption = format!(
+        "{} — min CoP margin {:.1} mm",
+        title(rec, "measured CoP in the soles (top view)"),
+        m.min_cop_margin * 1e3
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 16))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        // y to the left (as seen from above, x forward points up).
+        .build_cartesian_2d(y1..y0, x0..x1)?;
+    chart
+        .configure_mesh()
+        .x_desc("world y (m)")
+        .y_desc("world x (m)")
+        .draw()?;
+    for (f, poly) in world_polys.iter().enumerate() {
+        let mut closed: Vec<(f64, f64)> = poly.iter().map(|p| (p.1, p.0)).collect();
+        closed.push(closed[0]);
+        chart
+            .draw_series(LineSeries::new(closed, COLORS[f % 8].stroke_width(2)))?
+            .label(format!("{} sole", rec.feet[f]))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], COLORS[f % 8].stroke_width(2))
+            });
+    }
+    let step = (rec.samples.len() / 2000).max(1);
+    for f in 0..rec.feet.len() {
+        chart
+            .draw_series(
+                rec.samples
+                    .iter()
+                    .step_by(step)
+                    .filter(|s| s.feet[f].cop_world[0].is_finite())
+                    .map(|s| {
+                        Circle::new(
+                            (s.feet[f].cop_world[1], s.feet[f].cop_world[0]),
+                            1,
+                            COLORS[f % 8].filled(),
+                        )
+                    }),
+            )?
+            .label(format!("{} CoP", rec.feet[f]))
+            .legend(move |(x, y)| Circle::new((x + 10, y), 3, COLORS[f % 8].filled()));
+    }
+    chart
+        .draw_series(LineSeries::new(
+            rec.samples.iter().map(|s| (s.com[1], s.com[0])),
+            BLACK.stroke_width(1),
+        ))?
+        .label("CoM ground track")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperMiddle)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Measured and planned normal forces per foot.
+pub fn plot_forces(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
+    let root = SVGBackend::new(path, (900, 450)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let t1 = rec.samples.last().map_or(1.0, |s| s.t);
+    let (_, hi) = range(
+        rec.samples
+            .iter()
+            .flat_map(|s| s.feet.iter().flat_map(|f| [f.normal, f.planned[2]])),
+        0.05,
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            title(rec, "normal forces: MuJoCo (thin) and controller (thick)"),
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t1, 0.0..hi.max(rec.weight * 1.1))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("normal force (N)")
+        .draw()?;
+    for f in 0..rec.feet.len() {
+        let c = COLORS[f % 8];
+        chart
+            .draw_series(LineSeries::new(
+                rec.samples.iter().map(|s| (s.t, s.feet[f].planned[2])),
+                c.mix(0.5).stroke_width(3),
+            ))?
+            .label(format!("{} planned", rec.feet[f]))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+        chart
+            .draw_series(LineSeries::new(
+                rec.samples.iter().map(|s| (s.t, s.feet[f].normal)),
+                c.stroke_width(1),
+            ))?
+            .label(format!("{} measured", rec.feet[f]))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+    }
+    chart
+        .draw_series(LineSeries::new(
+            [(0.0, rec.weight), (t1, rec.weight)],
+            BLACK.mix(0.4),
+        ))?
+        .label("weight")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// `τ / τ_max` of the joints that come closest to their limits, with the ±1 limits.
+pub fn plot_torques(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
+    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let t1 = rec.samples.last().map_or(1.0, |s| s.t);
+    let nj = rec.joints.len();
+    let mut uses: Vec<(usize, f64)> = (0..nj)
+        .map(|j| {
+            let u = rec
+                .samples
+                .iter()
+                .map(|s| s.tau[j].abs() / rec.torque_limit[j])
+                .fold(0.0, f64::max);
+            (j, u)
+        })
+        .collect();
+    uses.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{} — max {:.0} %",
+                title(rec, "joint torques / limits (8 most loaded joints)"),
+                100.0 * m.max_torque_use
+            ),
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t1, -1.1..1.1)?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("τ / τmax")
+        .draw()?;
+    for lim in [-1.0, 1.0] {
+        chart.draw_series(LineSeries::new(
+            [(0.0, lim), (t1, lim)],
+            RED.stroke_width(2),
+        ))?;
+    }
+    for (i, &(j, _)) in uses.iter().take(8).enumerate() {
+        let c = COLORS[i % 8];
+        chart
+            .draw_series(LineSeries::new(
+                rec.samples
+                    .iter()
+                    .map(|s| (s.t, s.tau[j] / rec.torque_limit[j])),
+                c.stroke_width(1),
+            ))?
+            .label(rec.joints[j].clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Histogram of the controller's time per tick.
+pub fn plot_solve_time(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
+    let root = SVGBackend::new(path, (900, 450)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let us: Vec<f64> = rec.samples.iter().map(|s| s.solve * 1e6).collect();
+    // Up to the 99.9th percentile; the rest goes into the last bin.
+    let mut sorted = us.clone();
+    sorted.sort_by(f64::total_cmp);
+    let top = sorted
+        .get(((sorted.len().max(1) - 1) as f64 * 0.999) as usize)
+        .copied()
+        .unwrap_or(1.0)
+        .max(1.0);
+    let bins = 60usize;
+    let width = top / bins as f64;
+    let mut counts = vec![0usize; bins];
+    for &x in &us {
+        counts[((x / width) as usize).min(bins - 1)] += 1;
+    }
+    let cmax = counts.iter().copied().max().unwrap_or(1) as f64;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{} — p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs",
+                title(rec, "controller time per tick"),
+                m.solve_p50 * 1e6,
+                m.solve_p99 * 1e6,
+                m.solve_max * 1e6
+            ),
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..top, 0.0..cmax * 1.05)?;
+    chart
+        .configure_mesh()
+        .x_desc("Controller::step time (µs)")
+        .y_desc("ticks")
+        .draw()?;
+    chart.draw_series(counts.iter().enumerate().map(|(i, &c)| {
+        Rectangle::new(
+            [(i as f64 * width, 0.0), ((i + 1) as f64 * width, c as f64)],
+            COLORS[0].filled(),
+        )
+    }))?;
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,743 @@
+//! The closed loop: MuJoCo state → our `(q, v)` → [`Controller::step`] → joint torques →
+//! `ctrl` → `mj_step` (as many substeps as fit in the controller period), recording every tick.
+//!
+//! Per tick the [`Recording`] holds the time, the CoM and its reference, per contact the
+//! controller's wrench and MuJoCo's measured force, centre of pressure, margin to the sole edge,
+//! friction use and slip, the joint torques, the controller's wall-clock time, failures, the base
+//! height and floor contacts of non-foot geoms.
+
+use std::time::Instant;
+
+use mujoco_rs::prelude::*;
+use nalgebra::{Matrix3, Vector3};
+use wbc_runtime::controller::{ContactHandle, Controller, TaskHandle};
+use wbc_runtime::dynamics::{compute_all, frame_placement, Data};
+use wbc_runtime::program::{Program, TaskKind};
+
+use crate::convention::Convention;
+use crate::scenario::{Push, Reference, Scenario, ScenarioError};
+use crate::scene::{build_scene, polygon_margin, Scene};
+
+/// Measured normal force below which a foot's CoP and friction use are not evaluated (N).
+pub const FORCE_FLOOR: f64 = 10.0;
+
+/// One contact at one tick.
+#[derive(Clone, Debug, Default)]
+pub struct FootSample {
+    /// Active in the controller.
+    pub active: bool,
+    /// Controller wrench `(f, n)` in the contact frame.
+    pub planned: [f64; 6],
+    /// MuJoCo's net contact force on the foot, world axes (N).
+    pub measured: [f64; 3],
+    /// Measured normal force (along the sole normal, N).
+    pub normal: f64,
+    /// Measured CoP in the sole frame (x, y); NaN without force.
+    pub cop: [f64; 2],
+    /// Measured CoP in the world (x, y); NaN without force.
+    pub cop_world: [f64; 2],
+    /// Signed distance of the measured CoP to the sole edge (m, > 0 inside); NaN without force.
+    pub cop_margin: f64,
+    /// Measured `|f_t| / (μ f_n)` with the controller's μ; NaN without force.
+    pub friction_use: f64,
+    /// Horizontal displacement of the sole frame since the contact became active (m).
+    pub slip: f64,
+    /// MuJoCo reports floor contacts on this foot.
+    pub touching: bool,
+    /// Sole frame origin, world (m).
+    pub sole: [f64; 3],
+}
+
+/// One control tick.
+#[derive(Clone, Debug, Default)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// CoM at the tick's state (m).
+    pub com: [f64; 3],
+    /// CoM reference of the tick (m).
+    pub com_ref: [f64; 3],
+    /// Per contact (program order).
+    pub feet: Vec<FootSample>,
+    /// Commanded joint torques (our joint order).
+    pub tau: Vec<f64>,
+    /// Wall-clock time of `Controller::step` (s).
+    pub solve: f64,
+    /// CPU time of the calling thread during `Controller::step` (s): the wall-clock time less
+    /// preemption by other processes; NaN where unavailable.
+    pub solve_cpu: f64,
+    /// The tick failed (the safe command was applied).
+    pub failed: bool,
+    /// QP iterations of the tick (all levels; 0 when it failed).
+    pub iterations: usize,
+    /// Base (root body) height (m).
+    pub base_height: f64,
+    /// A non-foot geom touches the floor.
+    pub non_foot_contact: bool,
+    /// Position error of the swing-foot frame task (m); NaN without one.
+    pub swing_error: f64,
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug)]
+pub struct Recording {
+    /// Scenario name.
+    pub scenario: String,
+    /// Robot name.
+    pub robot: String,
+    /// Program summary (contacts, cone, backend).
+    pub program: String,
+    /// Contact names.
+    pub feet: Vec<String>,
+    /// Sole polygons in the sole frames.
+    pub polygons: Vec<Vec<[f64; 2]>>,
+    /// Sole frame placements at start (world): rotation and origin, for plots.
+    pub sole_start: Vec<(Matrix3<f64>, Vector3<f64>)>,
+    /// Controller μ per contact.
+    pub mu: Vec<f64>,
+    /// Joint names.
+    pub joints: Vec<String>,
+    /// Torque limit per joint (N m).
+    pub torque_limit: Vec<f64>,
+    /// Controller period (s).
+    pub dt: f64,
+    /// MuJoCo substeps per tick.
+    pub substeps: usize,
+    /// Robot weight (N).
+    pub weight: f64,
+    /// The ticks.
+    pub samples: Vec<Sample>,
+    /// Failed ticks: time and description.
+    pub failures: Vec<(f64, String)>,
+    /// Fall: time and reason.
+    pub fall: Option<(f64, String)>,
+    /// Time of the last waypoint of the swing-foot reference (s), if any.
+    pub swing_settled: Option<f64>,
+    /// Notes on the MuJoCo soles.
+    pub sole_notes: Vec<String>,
+    /// Contact settling time excluded from the force metrics (s).
+    pub settle: f64,
+}
+
+/// Why a run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The scenario does not fit the program.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The MuJoCo model could not be built.
+    #[error(transparent)]
+    Load(#[from] crate::load::LoadError),
+    /// Our model and MuJoCo's do not match.
+    #[error(transparent)]
+    Match(#[from] crate::convention::MatchError),
+    /// The controller refused the program.
+    #[error("controller: {0}")]
+    Program(String),
+}
+
+/// A reference plan of one task, evaluated per tick.
+struct Plan {
+    handle: TaskHandle,
+    /// Position reference length (3, or 7 for a frame).
+    len: usize,
+    /// Task dimension (3 or 6).
+    dim: usize,
+    /// Initial position reference.
+    base: Vec<f64>,
+    kind: PlanKind,
+    is_com: bool,
+}
+
+enum PlanKind {
+    Sinusoid {
+        amp: [f64; 3],
+        freq: f64,
+        start: f64,
+        ramp: f64,
+    },
+    /// `(t, position)` knots; minimum-jerk between them.
+    Knots(Vec<(f64, [f64; 3])>),
+}
+
+/// Quintic smoothstep `s(u)` and its first two derivatives in `u`.
+fn smoothstep(u: f64) -> (f64, f64, f64) {
+    if u <= 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    if u >= 1.0 {
+        return (1.0, 0.0, 0.0);
+    }
+    let (u2, u3) = (u * u, u * u * u);
+    (
+        10.0 * u3 - 15.0 * u3 * u + 6.0 * u3 * u2,
+        30.0 * u2 - 60.0 * u3 + 30.0 * u2 * u2,
+        60.0 * u - 180.0 * u2 + 120.0 * u3,
+    )
+}
+
+impl Plan {
+    /// Offset `(p, v, a)` from the base position at time `t` (3 axes).
+    fn offset(&self, t: f64) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        let mut p = [0.0; 3];
+        let mut v = [0.0; 3];
+        let mut a = [0.0; 3];
+        match &self.kind {
+            PlanKind::Sinusoid {
+                amp,
+                freq,
+                start,
+                ramp,
+            } => {
+                if t < *start {
+                    return (p, v, a);
+                }
+                let w = 2.0 * std::f64::consts::PI * freq;
+                let tau = t - start;
+                let (e, de, dde) = if *ramp > 0.0 {
+                    let (s, ds, dds) = smoothstep(tau / ramp);
+                    (s, ds / ramp, dds / (ramp * ramp))
+                } else {
+                    (1.0, 0.0, 0.0)
+                };
+                let (s, c) = (w * tau).sin_cos();
+                for k in 0..3 {
+                    p[k] = amp[k] * e * s;
+                    v[k] = amp[k] * (de * s + e * w * c);
+                    a[k] = amp[k] * (dde * s + 2.0 * de * w * c - e * w * w * s);
+                }
+            }
+            PlanKind::Knots(knots) => {
+                let base = [self.base[0], self.base[1], self.base[2]];
+                let rel = |x: &[f64; 3]| [x[0] - base[0], x[1] - base[1], x[2] - base[2]];
+                if knots.is_empty() {
+                    return (p, v, a);
+                }
+                if t <= knots[0].0 {
+                    return (rel(&knots[0].1), v, a);
+                }
+                let last = knots[knots.len() - 1];
+                if t >= last.0 {
+                    return (rel(&last.1), v, a);
+                }
+                let i = knots.iter().rposition(|k| k.0 <= t).unwrap_or(0);
+                let (t0, x0) = knots[i];
+                let (t1, x1) = knots[i + 1];
+                let d = t1 - t0;
+                let (s, ds, dds) = smoothstep((t - t0) / d);
+                for k in 0..3 {
+                    let delta = x1[k] - x0[k];
+                    p[k] = x0[k] - base[k] + delta * s;
+                    v[k] = delta * ds / d;
+                    a[k] = delta * dds / (d * d);
+                }
+            }
+        }
+        (p, v, a)
+    }
+
+    fn apply(&self, c: &mut Controller, t: f64, pos: &mut [f64], vel: &mut [f64], acc: &mut [f64]) {
+        let (p, v, a) = self.offset(t);
+        pos[..self.len].copy_from_slice(&self.base);
+        vel[..self.dim].fill(0.0);
+        acc[..self.dim].fill(0.0);
+        for (x, d) in pos.iter_mut().zip(&p) {
+            *x += d;
+        }
+        vel[..3].copy_from_slice(&v);
+        acc[..3].copy_from_slice(&a);
+        c.set_reference(
+            self.handle,
+            &pos[..self.len],
+            &vel[..self.dim],
+            &acc[..self.dim],
+        );
+    }
+}
+
+fn plans(
+    scenario: &Scenario,
+    program: &Program,
+    controller: &Controller,
+    data: &Data,
+) -> Result<Vec<Plan>, ScenarioError> {
+    let model = &program.model;
+    let contact_xy = |name: &str| {
+        let c = program.contacts.iter().find(|c| c.name == name)?;
+        let x = frame_placement(model, data, c.frame);
+        Some([x.trans.x, x.trans.y])
+    };
+    let mut out = Vec::new();
+    for r in &scenario.reference {
+        let r: &Reference = r;
+        let tp = program
+            .tasks
+            .iter()
+            .find(|t| t.name == r.task)
+            .ok_or_else(|| ScenarioError::Invalid(format!("unknown task `{}`", r.task)))?;
+        let handle = controller.task(&r.task).expect("task exists");
+        let (base, len, dim, is_com) = match &tp.kind {
+            TaskKind::Com => (data.com.as_slice().to_vec(), 3, 3, true),
+            TaskKind::Position { frame } => {
+                let x = frame_placement(model, data, *frame);
+                (x.trans.as_slice().to_vec(), 3, 3, false)
+            }
+            TaskKind::Frame { frame } => {
+                let x = frame_placement(model, data, *frame);
+                let q = x.quaternion();
+                let mut b = x.trans.as_slice().to_vec();
+                b.extend([q.w, q.i, q.j, q.k]);
+                (b, 7, 6, false)
+            }
+            other => {
+                return Err(ScenarioError::Invalid(format!(
+                    "task `{}` ({other:?}): references are supported for com, position and frame \
+                     tasks",
+                    r.task
+                )))
+            }
+        };
+        let kind = if let Some(s) = &r.sinusoid {
+            PlanKind::Sinusoid {
+                amp: s.amplitude,
+                freq: s.frequency,
+                start: s.start,
+                ramp: s.ramp,
+            }
+        } else {
+            let mut knots = Vec::new();
+            for w in &r.waypoints {
+                let mut p = [base[0], base[1], base[2]];
+                if let Some(c) = &w.over {
+                    let xy = contact_xy(c)
+                        .ok_or_else(|| ScenarioError::Invalid(format!("unknown contact `{c}`")))?;
+                    for k in 0..2 {
+                        p[k] += w.fraction * (xy[k] - p[k]);
+                    }
+                }
+                for (x, o) in p.iter_mut().zip(&w.offset) {
+                    *x += o;
+                }
+                knots.push((w.t, p));
+            }
+            knots.sort_by(|a, b| a.0.total_cmp(&b.0));
+            PlanKind::Knots(knots)
+        };
+        out.push(Plan {
+            handle,
+            len,
+            dim,
+            base,
+            kind,
+            is_com,
+        });
+    }
+    Ok(out)
+}
+
+/// Pushes active at time `t`: force per MuJoCo body.
+fn push_force(pushes: &[(usize, Push)], t: f64, body: usize) -> [f64; 3] {
+    let mut f = [0.0; 3];
+    for (b, p) in pushes {
+        if *b == body && t >= p.start && t < p.start + p.duration {
+            for (x, y) in f.iter_mut().zip(&p.force) {
+                *x += y;
+            }
+        }
+    }
+    f
+}
+
+/// Runs `scenario` with `program` (built from the scenario or compiled from its spec).
+pub fn run(scenario: &Scenario, program: &Program) -> Result<Recording, RunError> {
+    run_with_pushes(scenario, program, &scenario.push)
+}
+
+/// Same as [`run`] with these pushes instead of the scenario's.
+pub fn run_with_pushes(
+    scenario: &Scenario,
+    program: &Program,
+    pushes: &[Push],
+) -> Result<Recording, RunError> {
+    scenario.check(program)?;
+    let robot = scenario.robot()?;
+    let urdf = robot.urdf();
+    let scene: Scene = build_scene(&urdf, program, &scenario.sim)?;
+    let mj = &scene.model;
+    let model = &program.model;
+    let conv = Convention::new(model, mj)?;
+    let mut controller = Controller::new(program).map_err(|e| RunError::Program(e.to_string()))?;
+    let mut cmd = controller.command();
+    let (nq, nv, nj) = (model.nq(), model.nv(), model.nj());
+
+    // Initial state: the robot's standing configuration, at rest.
+    let q0 = robot.standing(model);
+    let mut data0 = Data::new(model);
+    compute_all(model, &mut data0, &q0, &vec![0.0; nv]);
+    let plans = plans(scenario, program, &controller, &data0)?;
+
+    let mut data = MjData::new(mj);
+    {
+        let mut qpos = vec![0.0; nq];
+        conv.qpos_from_q(&q0, &mut qpos);
+        data.qpos_mut().copy_from_slice(&qpos);
+        data.qvel_mut().fill(0.0);
+    }
+    data.forward();
+    let root = (1..mj.ffi().nbody as usize)
+        .find(|&b| mj.body_parentid()[b] == 0)
+        .expect("a root body");
+    let pushes: Vec<(usize, Push)> = pushes
+        .iter()
+        .map(|p| {
+            let b = match &p.body {
+                Some(name) => mj.name_to_id(MjtObjBase::mjOBJ_BODY, name).ok_or_else(|| {
+                    ScenarioError::Invalid(format!("push on unknown body `{name}`"))
+                })?,
+                None => root,
+            };
+            Ok((b, p.clone()))
+        })
+        .collect::<Result<_, ScenarioError>>()?;
+    let pushed: Vec<usize> = {
+        let mut b: Vec<usize> = pushes.iter().map(|p| p.0).collect();
+        b.sort_unstable();
+        b.dedup();
+        b
+    };
+
+    let substeps = (program.dt / scenario.sim.timestep).round() as usize;
+    let ticks = (scenario.duration / program.dt).round() as usize;
+    let contacts: Vec<ContactHandle> = program
+        .contacts
+        .iter()
+        .map(|c| controller.contact(&c.name).expect("contact exists"))
+        .collect();
+    let swing = plans
+        .iter()
+        .find(|p| !p.is_com && p.dim == 6)
+        .map(|p| p.handle);
+    let swing_settled = scenario
+        .reference
+        .iter()
+        .zip(&plans)
+        .find(|(_, p)| !p.is_com && p.dim == 6)
+        .and_then(|(r, _)| r.waypoints.iter().map(|w| w.t).reduce(f64::max));
+    let com_task = program
+        .tasks
+        .iter()
+        .find(|t| t.kind == TaskKind::Com)
+        .and_then(|t| controller.task(&t.name));
+    let mut events = scenario.contact_event.clone();
+    events.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut next_event = 0;
+    // Current maximum normal force per contact and its ramp `(start, duration, from, to)`.
+    let mut fmax_now: Vec<f64> = program.contacts.iter().map(|c| c.fmax).collect();
+    let mut ramps: Vec<Option<(f64, f64, f64, f64)>> = vec![None; program.contacts.len()];
+
+    let weight = model.mass() * model.gravity.norm();
+    let nfeet = scene.feet.len();
+    let sole_world = |data: &MjData<&MjModel>, f: usize| {
+        let foot = &scene.feet[f];
+        let r = Matrix3::from_row_slice(&data.xmat()[foot.body]);
+        let p = Vector3::from(data.xpos()[foot.body]);
+        let rot = r * foot.placement.rot;
+        let o = p + r * foot.placement.trans;
+        (rot, o)
+    };
+    let sole_start: Vec<_> = (0..nfeet).map(|f| sole_world(&data, f)).collect();
+    let mut slip_origin: Vec<Option<[f64; 2]>> = vec![None; nfeet];
+    let base0 = data.qpos()[2];
+
+    let mut q = vec![0.0; nq];
+    let mut v = vec![0.0; nv];
+    let mut ctrl = vec![0.0; mj.ffi().nu as usize];
+    let mut pos = vec![0.0; 7];
+    let mut vel = vec![0.0; 6];
+    let mut acc = vec![0.0; 6];
+    let mut rec = Recording {
+        scenario: scenario.name.clone(),
+        robot: robot.name().to_string(),
+        program: program_summary(program),
+        feet: program.contacts.iter().map(|c| c.name.clone()).collect(),
+        polygons: scene.feet.iter().map(|f| f.polygon.clone()).collect(),
+        sole_start: sole_start.clone(),
+        mu: program.contacts.iter().map(|c| c.mu).collect(),
+        joints: (0..nj).map(|k| model.joint(k).name.clone()).collect(),
+        torque_limit: (0..nj)
+            .map(|k| {
+                program.limits.torque_upper[k]
+                    .abs()
+                    .min(program.limits.torque_lower[k].abs())
+            })
+            .collect(),
+        dt: program.dt,
+        substeps,
+        weight,
+        samples: Vec::with_capacity(ticks),
+        failures: Vec::new(),
+        fall: None,
+        swing_settled,
+        sole_notes: scene
+            .feet
+            .iter()
+            .map(|f| format!("{}: {}", f.name, f.note))
+            .collect(),
+        settle: scenario.settle,
+    };
+
+    for tick in 0..ticks {
+        let t = tick as f64 * program.dt;
+        conv.q_from_qpos(data.qpos(), &mut q);
+        conv.v_from_qvel(&q, data.qvel(), &mut v);
+        while next_event < events.len() && events[next_event].t <= t + 1e-12 {
+            let e = &events[next_event];
+            let ci = program
+                .contacts
+                .iter()
+                .position(|c| c.name == e.contact)
+                .expect("checked");
+            if let Some(a) = e.active {
+                controller.set_contact_active(contacts[ci], a);
+                if a {
+                    fmax_now[ci] = program.contacts[ci].fmax;
+                    ramps[ci] = None;
+                    controller.set_contact_force_bounds(
+                        contacts[ci],
+                        program.contacts[ci].fmin,
+                        fmax_now[ci],
+                    );
+                }
+            }
+            if let Some(target) = e.fmax {
+                let from = if fmax_now[ci].is_finite() {
+                    fmax_now[ci]
+                } else {
+                    2.0 * weight
+                };
+                ramps[ci] = Some((e.t, e.ramp, from, target.max(program.contacts[ci].fmin)));
+            }
+            next_event += 1;
+        }
+        for ci in 0..ramps.len() {
+            if let Some((t0, d, from, to)) = ramps[ci] {
+                let u = if d > 0.0 {
+                    ((t - t0) / d).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                fmax_now[ci] = from + (to - from) * u;
+                controller.set_contact_force_bounds(
+                    contacts[ci],
+                    program.contacts[ci].fmin,
+                    fmax_now[ci],
+                );
+                if u >= 1.0 {
+                    ramps[ci] = None;
+                }
+            }
+        }
+        let mut com_ref = [f64::NAN; 3];
+        for p in &plans {
+            p.apply(&mut controller, t, &mut pos, &mut vel, &mut acc);
+            if p.is_com {
+                com_ref.copy_from_slice(&pos[..3]);
+            }
+        }
+        let cpu0 = thread_cpu_time();
+        let start = Instant::now();
+        let result = controller.step(&q, &v, &mut cmd);
+        let solve = start.elapsed().as_secs_f64();
+        let solve_cpu = thread_cpu_time() - cpu0;
+        let iterations = result.as_ref().map_or(0, |i| i.iterations);
+        let failed = match &result {
+            Ok(_) => false,
+            Err(e) => {
+                if rec.failures.len() < 1000 {
+                    rec.failures.push((t, controller.describe(e)));
+                }
+                true
+            }
+        };
+        let com = controller.data().com;
+        if com_ref[0].is_nan() {
+            // Without a CoM plan the reference is the controller's (captured at start).
+            if let Some(h) = com_task {
+                com_ref.copy_from_slice(controller.reference(h));
+            }
+        }
+        let swing_error = swing.map_or(f64::NAN, |h| {
+            let e = controller.task_error(h);
+            (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
+        });
+        let planned: Vec<[f64; 6]> = contacts
+            .iter()
+            .map(|&h| controller.contact_wrench(h, &cmd))
+            .collect();
+        let active: Vec<bool> = contacts
+            .iter()
+            .map(|&h| controller.contact_active(h))
+            .collect();
+
+        conv.ctrl_from_joint_torques(&cmd.tau, &mut ctrl);
+        data.ctrl_mut().copy_from_slice(&ctrl);
+        for sub in 0..substeps {
+            let ts = t + sub as f64 * scenario.sim.timestep;
+            for &b in &pushed {
+                let f = push_force(&pushes, ts, b);
+                data.xfrc_applied_mut()[b] = [f[0], f[1], f[2], 0.0, 0.0, 0.0];
+            }
+            data.step();
+        }
+
+        // Measured contacts (last substep).
+        let mut force = vec![Vector3::zeros(); nfeet];
+        let mut moment_xy = vec![[0.0f64; 2]; nfeet];
+        let mut fz_sum = vec![0.0f64; nfeet];
+        let mut touching = vec![false; nfeet];
+        let mut non_foot = false;
+        let ncon = data.ffi().ncon as usize;
+        for i in 0..ncon {
+            let c = &data.contact()[i];
+            let (g1, g2) = (c.geom1 as usize, c.geom2 as usize);
+            let other = if g1 == scene.floor {
+                g2
+            } else if g2 == scene.floor {
+                g1
+            } else {
+                continue;
+            };
+            let weld = mj.body_weldid()[mj.geom_bodyid()[other] as usize] as usize;
+            let Some(f) = scene.feet.iter().position(|ft| ft.weld == weld) else {
+                non_foot = true;
+                continue;
+            };
+            touching[f] = true;
+            let local = data.contact_force(i);
+            let fr = &c.frame;
+            let n = Vector3::new(fr[0], fr[1], fr[2]);
+            let t1 = Vector3::new(fr[3], fr[4], fr[5]);
+            let t2 = Vector3::new(fr[6], fr[7], fr[8]);
+            let mut fw = n * local[0] + t1 * local[1] + t2 * local[2];
+            // The normal points from geom1 to geom2; the force is on geom2.
+            if other == g1 {
+                fw = -fw;
+            }
+            force[f] += fw;
+            fz_sum[f] += fw.z;
+            moment_xy[f][0] += fw.z * c.pos[0];
+            moment_xy[f][1] += fw.z * c.pos[1];
+        }
+        let mut feet = Vec::with_capacity(nfeet);
+        for f in 0..nfeet {
+            let (rot, o) = sole_world(&data, f);
+            if active[f] && slip_origin[f].is_none() && t >= scenario.settle {
+                slip_origin[f] = Some([o.x, o.y]);
+            }
+            if !active[f] {
+                slip_origin[f] = None;
+            }
+            let slip = slip_origin[f].map_or(0.0, |s| {
+                ((o.x - s[0]).powi(2) + (o.y - s[1]).powi(2)).sqrt()
+            });
+            let fl = rot.transpose() * force[f];
+            let normal = fl.z;
+            let (cop, cop_world, margin, fuse) = if normal > FORCE_FLOOR && fz_sum[f] > 0.0 {
+                let cw = [moment_xy[f][0] / fz_sum[f], moment_xy[f][1] / fz_sum[f]];
+                // Contact points lie on the floor; project into the sole frame.
+                let d = Vector3::new(cw[0] - o.x, cw[1] - o.y, -o.z);
+                let l = rot.transpose() * d;
+                let cop = [l.x, l.y];
+                let m = polygon_margin(&scene.feet[f].polygon, cop);
+                let fu = (fl.x * fl.x + fl.y * fl.y).sqrt() / (rec.mu[f] * normal);
+                (cop, cw, m, fu)
+            } else {
+                ([f64::NAN; 2], [f64::NAN; 2], f64::NAN, f64::NAN)
+            };
+            feet.push(FootSample {
+                active: active[f],
+                planned: planned[f],
+                measured: [force[f].x, force[f].y, force[f].z],
+                normal,
+                cop,
+                cop_world,
+                cop_margin: margin,
+                friction_use: fuse,
+                slip,
+                touching: touching[f],
+                sole: [o.x, o.y, o.z],
+            });
+        }
+        let base_height = data.qpos()[2];
+        rec.samples.push(Sample {
+            t,
+            com: [com.x, com.y, com.z],
+            com_ref,
+            feet,
+            tau: cmd.tau.clone(),
+            solve,
+            solve_cpu,
+            failed,
+            iterations,
+            base_height,
+            non_foot_contact: non_foot,
+            swing_error,
+        });
+        if rec.fall.is_none() {
+            let fd = &scenario.fall;
+            let reason = if base_height < fd.base_height_fraction * base0 {
+                Some(format!(
+                    "base height {base_height:.3} m < {:.2} × {base0:.3} m",
+                    fd.base_height_fraction
+                ))
+            } else if fd.non_foot_contact && non_foot {
+                Some("a non-foot geom touches the floor".to_string())
+            } else if !data.qpos().iter().all(|x| x.is_finite()) {
+                Some("the simulation diverged".to_string())
+            } else {
+                None
+            };
+            if let Some(r) = reason {
+                rec.fall = Some((t, r));
+                if fd.stop {
+                    break;
+                }
+            }
+        }
+    }
+    Ok(rec)
+}
+
+/// CPU time consumed by the calling thread (s); NaN where unavailable.
+pub fn thread_cpu_time() -> f64 {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant libc defines.
+        let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+        if rc == 0 {
+            return ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9;
+        }
+    }
+    f64::NAN
+}
+
+/// One line describing a program's contacts and solver.
+pub fn program_summary(p: &Program) -> String {
+    let c = p.contacts.first();
+    let model = c.map_or("none".to_string(), |c| match &c.model {
+        wbc_runtime::program::ContactModel::WrenchCone { .. } => "wrench_cone".to_string(),
+        wbc_runtime::program::ContactModel::FourForces { .. } => "four_forces".to_string(),
+        wbc_runtime::program::ContactModel::Point => "point".to_string(),
+    });
+    let cone = c.map_or("-".to_string(), |c| format!("{:?}", c.cone).to_lowercase());
+    format!(
+        "{model}, {cone} cone, {:?} backend, {} levels, {} tasks",
+        p.solver.backend,
+        p.levels.len(),
+        p.tasks.len()
+    )
+}

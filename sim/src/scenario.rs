@@ -1,0 +1,543 @@
+//! Scenario files (TOML): which program, how long, references, pushes, contact schedule and pass
+//! criteria. `scenarios/*.toml` at the repository root holds the validation set; every key is
+//! documented on the field it fills.
+//!
+//! ```toml
+//! name = "talos_stand_sway"
+//! spec = "../examples/talos_balance.toml"   # the spec the program stands for (relative here)
+//! duration = 10.0
+//!
+//! [program]                                 # code-built program (see wbc_sim::programs)
+//! robot = "talos"
+//! behaviour = "balance"
+//! feet = "wrench_cone"
+//! cone = "pyramid"
+//! backend = "dense"
+//!
+//! [[reference]]
+//! task = "com"
+//! sinusoid = { amplitude = [0.0, 0.04, 0.0], frequency = 0.5, ramp = 1.0 }
+//!
+//! [criteria]
+//! com_rms = 0.005
+//! slip = 0.001
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use wbc_compiler::robots::Robot;
+use wbc_runtime::program::{Backend, Cone, Program};
+
+use crate::programs::{self, Behaviour, Feet, Tuning};
+use crate::scene::SimOptions;
+
+/// A closed-loop scenario.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short identifier (output folder name).
+    pub name: String,
+    /// One sentence for reports.
+    #[serde(default)]
+    pub description: String,
+    /// The spec file (relative to the scenario file): compiled into the program unless
+    /// `[program]` builds one in code (the spec is then only named in reports).
+    #[serde(default)]
+    pub spec: Option<PathBuf>,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Contact settling at start (s): the robot starts exactly touching the floor and sinks into
+    /// MuJoCo's soft contacts; slip is measured from then on, and force, CoP and friction
+    /// metrics ignore it.
+    #[serde(default = "default_settle")]
+    pub settle: f64,
+    /// What `--short` changes.
+    #[serde(default)]
+    pub short: Short,
+    /// A code-built program (see [`crate::programs`]) instead of the compiled spec.
+    #[serde(default)]
+    pub program: Option<ProgramChoice>,
+    /// Changes applied to the compiled spec's program.
+    #[serde(default)]
+    pub overrides: Overrides,
+    /// MuJoCo settings.
+    #[serde(default)]
+    pub sim: SimOptions,
+    /// Task references over time (at most one per task).
+    #[serde(default)]
+    pub reference: Vec<Reference>,
+    /// Contact releases and activations.
+    #[serde(default)]
+    pub contact_event: Vec<ContactEvent>,
+    /// External pushes.
+    #[serde(default)]
+    pub push: Vec<Push>,
+    /// Push-recovery search (bisection of the push force per direction).
+    #[serde(default)]
+    pub push_search: Option<PushSearch>,
+    /// Pass criteria.
+    #[serde(default)]
+    pub criteria: Criteria,
+    /// Fall detection.
+    #[serde(default)]
+    pub fall: FallDetection,
+    /// Folder of the scenario file (set by [`Scenario::load`]).
+    #[serde(skip)]
+    pub dir: PathBuf,
+}
+
+/// The `--short` variant (CI): a shorter duration and a time scale on every event.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Short {
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Factor on every waypoint, contact event and push time (sinusoid frequencies unchanged).
+    pub time_scale: f64,
+}
+
+impl Default for Short {
+    fn default() -> Self {
+        Self {
+            duration: 3.0,
+            time_scale: 1.0,
+        }
+    }
+}
+
+/// Which program to build.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProgramChoice {
+    /// `talos` or `g1`.
+    pub robot: String,
+    /// `balance` or `single_support`.
+    pub behaviour: Behaviour,
+    /// `wrench_cone` or `four_forces`.
+    pub feet: Feet,
+    /// `pyramid` or `exact`.
+    #[serde(default = "default_cone")]
+    pub cone: ConeChoice,
+    /// `dense` or `clarabel` (exact cones need clarabel).
+    #[serde(default = "default_backend")]
+    pub backend: BackendChoice,
+    /// Gains and weights.
+    #[serde(default)]
+    pub tuning: Tuning,
+}
+
+/// Changes to a compiled program (every contact).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Overrides {
+    /// Friction cone of every contact.
+    pub cone: Option<ConeChoice>,
+    /// QP backend.
+    pub backend: Option<BackendChoice>,
+}
+
+/// Friction cone of the program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConeChoice {
+    /// Linear inner pyramid.
+    Pyramid,
+    /// Second-order cone.
+    Exact,
+}
+
+/// QP backend of the program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BackendChoice {
+    /// Dense active set.
+    Dense,
+    /// clarabel interior point.
+    Clarabel,
+}
+
+fn cone(c: ConeChoice) -> Cone {
+    match c {
+        ConeChoice::Pyramid => Cone::Pyramid,
+        ConeChoice::Exact => Cone::Exact,
+    }
+}
+
+fn backend(b: BackendChoice) -> Backend {
+    match b {
+        BackendChoice::Dense => Backend::Dense,
+        BackendChoice::Clarabel => Backend::Clarabel,
+    }
+}
+
+fn default_settle() -> f64 {
+    0.1
+}
+
+fn default_cone() -> ConeChoice {
+    ConeChoice::Pyramid
+}
+fn default_backend() -> BackendChoice {
+    BackendChoice::Dense
+}
+
+/// A task reference.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reference {
+    /// Task name in the program.
+    pub task: String,
+    /// Sinusoid around the initial value.
+    #[serde(default)]
+    pub sinusoid: Option<Sinusoid>,
+    /// Waypoints joined by minimum-jerk (quintic) segments.
+    #[serde(default)]
+    pub waypoints: Vec<Waypoint>,
+}
+
+/// `p(t) = p0 + e(t) A sin(2π f (t − start))`, `e` a quintic ramp from 0 to 1 over `ramp` s.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sinusoid {
+    /// Amplitude per axis (m).
+    pub amplitude: [f64; 3],
+    /// Frequency (Hz).
+    pub frequency: f64,
+    /// Start time (s).
+    #[serde(default)]
+    pub start: f64,
+    /// Amplitude ramp duration (s); 0 starts at full amplitude.
+    #[serde(default)]
+    pub ramp: f64,
+}
+
+/// A waypoint of a position-like reference (CoM, frame or position task).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Time (s).
+    pub t: f64,
+    /// Offset from the initial value (m), or from the point given by `over`.
+    #[serde(default)]
+    pub offset: [f64; 3],
+    /// Contact name: x-y at that contact's sole frame origin at start (z stays initial).
+    #[serde(default)]
+    pub over: Option<String>,
+    /// Fraction of the way from the initial value to `over` (1 = right over it).
+    #[serde(default = "one")]
+    pub fraction: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// At time `t`: activates or releases a contact in the controller, and/or ramps its maximum
+/// normal force linearly to `fmax` over `ramp` seconds (to unload a foot before releasing it).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactEvent {
+    /// Time (s).
+    pub t: f64,
+    /// Contact name.
+    pub contact: String,
+    /// New state.
+    #[serde(default)]
+    pub active: Option<bool>,
+    /// Target maximum normal force (N); the program's `fmin` stays.
+    #[serde(default)]
+    pub fmax: Option<f64>,
+    /// Duration of the `fmax` ramp (s).
+    #[serde(default)]
+    pub ramp: f64,
+}
+
+/// A constant force on a body's centre of mass, world axes.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Push {
+    /// MuJoCo body (URDF link); default the root.
+    #[serde(default)]
+    pub body: Option<String>,
+    /// Start (s).
+    pub start: f64,
+    /// Duration (s).
+    pub duration: f64,
+    /// Force (N).
+    pub force: [f64; 3],
+}
+
+/// Bisection of the largest push survived in each direction.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PushSearch {
+    /// MuJoCo body pushed; default the root.
+    #[serde(default)]
+    pub body: Option<String>,
+    /// Push start (s).
+    pub start: f64,
+    /// Push duration (s).
+    pub duration: f64,
+    /// Unit directions by name (world axes).
+    pub directions: BTreeMap<String, [f64; 3]>,
+    /// Upper end of the search (N).
+    pub max_force: f64,
+    /// Search resolution (N).
+    #[serde(default = "default_resolution")]
+    pub resolution: f64,
+}
+
+fn default_resolution() -> f64 {
+    5.0
+}
+
+/// Pass criteria (each optional).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Criteria {
+    /// CoM RMS tracking error (m).
+    pub com_rms: Option<f64>,
+    /// CoM maximum tracking error (m).
+    pub com_max: Option<f64>,
+    /// Maximum slip of a contacting sole (m).
+    pub slip: Option<f64>,
+    /// Measured normal force of every active contact stays above this (N).
+    pub min_normal_force: Option<f64>,
+    /// Minimum CoP margin inside the sole (m).
+    pub cop_margin: Option<f64>,
+    /// The robot must not fall.
+    pub no_fall: Option<bool>,
+    /// Largest number of failed ticks.
+    pub max_solver_failures: Option<usize>,
+    /// Swing-foot (frame task) position error RMS, after its last waypoint (m).
+    pub swing_rms: Option<f64>,
+}
+
+/// When the robot counts as fallen.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FallDetection {
+    /// Base height below this fraction of the initial height.
+    pub base_height_fraction: f64,
+    /// Any floor contact of a geom that is not part of a foot.
+    pub non_foot_contact: bool,
+    /// Stop the run once fallen.
+    pub stop: bool,
+}
+
+impl Default for FallDetection {
+    fn default() -> Self {
+        Self {
+            base_height_fraction: 0.6,
+            non_foot_contact: true,
+            stop: true,
+        }
+    }
+}
+
+/// Why a scenario cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read {0}: {1}")]
+    Read(PathBuf, std::io::Error),
+    /// The TOML is invalid.
+    #[error("{0}: {1}")]
+    Parse(PathBuf, String),
+    /// A value is out of range or names something unknown.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl Scenario {
+    /// Reads a scenario file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
+        let path = path.as_ref();
+        let text =
+            std::fs::read_to_string(path).map_err(|e| ScenarioError::Read(path.into(), e))?;
+        let mut s: Scenario =
+            toml::from_str(&text).map_err(|e| ScenarioError::Parse(path.into(), e.to_string()))?;
+        s.dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+        s.robot()?;
+        Ok(s)
+    }
+
+    /// Parses a scenario from TOML text (paths relative to `dir`).
+    pub fn from_str(text: &str, dir: &Path) -> Result<Scenario, ScenarioError> {
+        let mut s: Scenario = toml::from_str(text)
+            .map_err(|e| ScenarioError::Parse(dir.join("<text>"), e.to_string()))?;
+        s.dir = dir.to_path_buf();
+        s.robot()?;
+        Ok(s)
+    }
+
+    /// The robot: `[program].robot`, else the robot whose URDF the spec names.
+    pub fn robot(&self) -> Result<Robot, ScenarioError> {
+        if let Some(p) = &self.program {
+            return match p.robot.as_str() {
+                "talos" => Ok(Robot::Talos),
+                "g1" => Ok(Robot::G1),
+                other => Err(ScenarioError::Invalid(format!(
+                    "unknown robot `{other}` (talos or g1)"
+                ))),
+            };
+        }
+        let spec = self.spec_path().ok_or_else(|| {
+            ScenarioError::Invalid("a scenario needs `spec` or `[program]`".into())
+        })?;
+        let text =
+            std::fs::read_to_string(&spec).map_err(|e| ScenarioError::Read(spec.clone(), e))?;
+        Robot::ALL
+            .into_iter()
+            .find(|r| {
+                let file = r.urdf_relative().rsplit('/').next().unwrap_or("");
+                text.contains(file)
+            })
+            .ok_or_else(|| {
+                ScenarioError::Invalid(format!(
+                    "{}: the spec's URDF is neither TALOS's nor G1's",
+                    spec.display()
+                ))
+            })
+    }
+
+    /// The spec path, resolved against the scenario folder.
+    pub fn spec_path(&self) -> Option<PathBuf> {
+        self.spec.as_ref().map(|p| self.dir.join(p))
+    }
+
+    /// Builds the program: code-built from `[program]`, else compiled from `spec` (with the
+    /// warnings of the compiler), then `[overrides]`.
+    pub fn build_program(&self) -> Result<Program, ScenarioError> {
+        let mut program = match &self.program {
+            Some(p) => programs::program(
+                self.robot()?,
+                p.behaviour,
+                p.feet,
+                cone(p.cone),
+                backend(p.backend),
+                &p.tuning,
+            ),
+            None => {
+                let spec = self.spec_path().ok_or_else(|| {
+                    ScenarioError::Invalid("a scenario needs `spec` or `[program]`".into())
+                })?;
+                let mut sources = wbc_spec::SourceMap::new();
+                match wbc_compiler::compile::compile_file(&spec, &mut sources) {
+                    Ok((p, _warnings)) => p,
+                    Err(diags) => {
+                        return Err(ScenarioError::Invalid(format!(
+                            "{} does not compile:\n{}",
+                            spec.display(),
+                            diags.render(&sources)
+                        )))
+                    }
+                }
+            }
+        };
+        if let Some(c) = self.overrides.cone {
+            for contact in &mut program.contacts {
+                contact.cone = cone(c);
+            }
+        }
+        if let Some(b) = self.overrides.backend {
+            program.solver.backend = backend(b);
+        }
+        if program.contacts.iter().any(|c| c.cone == Cone::Exact)
+            && program.solver.backend == Backend::Dense
+        {
+            return Err(ScenarioError::Invalid(
+                "exact cones need the clarabel backend".into(),
+            ));
+        }
+        Ok(program)
+    }
+
+    /// Where the program comes from, for reports.
+    pub fn program_source(&self) -> String {
+        match (&self.program, self.spec_path()) {
+            (Some(_), Some(s)) => format!(
+                "built in code (wbc_sim::programs), standing for {}",
+                s.display()
+            ),
+            (Some(_), None) => "built in code (wbc_sim::programs)".into(),
+            (None, Some(s)) => format!("compiled from {}", s.display()),
+            (None, None) => "-".into(),
+        }
+    }
+
+    /// The `--short` version: shorter, every event time scaled.
+    pub fn shortened(&self) -> Scenario {
+        let mut s = self.clone();
+        let k = self.short.time_scale;
+        s.duration = self.short.duration.min(self.duration);
+        for r in &mut s.reference {
+            for w in &mut r.waypoints {
+                w.t *= k;
+            }
+            if let Some(sin) = &mut r.sinusoid {
+                sin.start *= k;
+                sin.ramp *= k;
+            }
+        }
+        for e in &mut s.contact_event {
+            e.t *= k;
+            e.ramp *= k;
+        }
+        for p in &mut s.push {
+            p.start *= k;
+        }
+        s
+    }
+
+    /// Checks names against a program (tasks, contacts).
+    pub fn check(&self, program: &Program) -> Result<(), ScenarioError> {
+        for r in &self.reference {
+            if !program.tasks.iter().any(|t| t.name == r.task) {
+                return Err(ScenarioError::Invalid(format!(
+                    "reference for unknown task `{}`",
+                    r.task
+                )));
+            }
+            if r.sinusoid.is_some() != r.waypoints.is_empty() {
+                return Err(ScenarioError::Invalid(format!(
+                    "reference of `{}`: give either a sinusoid or waypoints",
+                    r.task
+                )));
+            }
+            for w in &r.waypoints {
+                if let Some(c) = &w.over {
+                    if !program.contacts.iter().any(|x| &x.name == c) {
+                        return Err(ScenarioError::Invalid(format!(
+                            "waypoint over unknown contact `{c}`"
+                        )));
+                    }
+                }
+            }
+        }
+        for e in &self.contact_event {
+            if e.active.is_none() && e.fmax.is_none() {
+                return Err(ScenarioError::Invalid(format!(
+                    "event at {} s for `{}` changes nothing (give `active` and/or `fmax`)",
+                    e.t, e.contact
+                )));
+            }
+            if !program.contacts.iter().any(|c| c.name == e.contact) {
+                return Err(ScenarioError::Invalid(format!(
+                    "event for unknown contact `{}`",
+                    e.contact
+                )));
+            }
+        }
+        let ratio = program.dt / self.sim.timestep;
+        if (ratio - ratio.round()).abs() > 1e-9 || ratio.round() < 1.0 {
+            return Err(ScenarioError::Invalid(format!(
+                "the controller period {} s is not a multiple of the MuJoCo step {} s",
+                program.dt, self.sim.timestep
+            )));
+        }
+        Ok(())
+    }
+}
