@@ -1,6 +1,8 @@
 //! Criterion benchmark of a full control tick (dynamics + assembly + solve, dense backend) for
 //! TALOS and G1 standing: two wrench-cone feet, CoM, torso orientation, posture.
 
+#![allow(clippy::needless_range_loop)]
+
 #[path = "../tests/common/mod.rs"]
 mod common;
 

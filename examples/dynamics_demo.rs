@@ -3,6 +3,8 @@
 //!
 //! `cargo run --release --example dynamics_demo`
 
+#![allow(clippy::needless_range_loop)]
+
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
@@ -31,7 +33,9 @@ fn main() {
         for x in q[7..].iter_mut() {
             *x = rng.random_range(-0.3..0.3);
         }
-        let v: Vec<f64> = (0..model.nv()).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let v: Vec<f64> = (0..model.nv())
+            .map(|_| rng.random_range(-1.0..1.0))
+            .collect();
         let mut data = Data::new(&model);
         let n = 20_000;
         let t = Instant::now();
@@ -77,8 +81,6 @@ fn main() {
                 vel.lin.norm()
             );
         }
-        println!(
-            "  vs MuJoCo: max |ΔM| = {dm:.1e}, max |Δn| = {dn:.1e};  full update {us:.2} µs"
-        );
+        println!("  vs MuJoCo: max |ΔM| = {dm:.1e}, max |Δn| = {dn:.1e};  full update {us:.2} µs");
     }
 }

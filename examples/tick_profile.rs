@@ -4,6 +4,8 @@
 //!
 //! `cargo run --release --example tick_profile`
 
+#![allow(clippy::needless_range_loop)]
+
 #[path = "../tests/common/mod.rs"]
 mod common;
 

@@ -1,6 +1,8 @@
 //! Spec → compiler → program → runtime: every example spec compiles, instantiates and runs a
 //! standing tick on its robot (in double support the contact forces carry the robot's weight).
 
+#![allow(clippy::needless_range_loop)]
+
 use wbc_compiler::compile::compile_file;
 use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::Controller;

@@ -4,6 +4,8 @@
 //! the safe command. `WBC_SOAK_TICKS` sets the count (default 100,000; the issue note reports
 //! 1,000,000).
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use common::{standing_program, Feet};

@@ -1,6 +1,8 @@
 //! The inverse-dynamics controller on TALOS and G1 standing: a static tick balances gravity, the
 //! dense backend agrees with clarabel, strict priorities hold, contacts switch.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use common::{standing_program, Feet};

@@ -2,6 +2,8 @@
 //! CoM moving sideways, the right foot released and re-activated, and a deliberately infeasible
 //! tick (all torque limits at zero) — zero allocations after `Controller::new`.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -4,6 +4,8 @@
 //! and both hands. Every quantity's max relative error (max |ours − mj| / max |mj|) must be
 //! ≤ 1e-8; the test prints them.
 
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
