@@ -1,6 +1,5 @@
 //! Programs built directly (without the spec compiler) for runtime tests on the real robots.
 #![allow(dead_code)]
-
 #![allow(clippy::needless_range_loop)]
 
 use wbc_compiler::robots::Robot;
