@@ -509,7 +509,6 @@ impl Controller {
 
     /// Contact Jacobians, drifts and the hard rows into level 0's QP.
     fn assemble_hard(&mut self, q: &[f64], v: &[f64]) {
-        let _ = q;
         let model = &self.program.model;
         let data = &self.data;
         let nv = model.nv();

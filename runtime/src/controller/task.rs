@@ -127,15 +127,15 @@ impl TaskRows {
         self.has_pos = true;
     }
 
-    /// Copies the rows `r0..r0+3` of a column-major `6 × nv` Jacobian into rows `dst..dst+3`.
-    fn copy_rows(&mut self, nv: usize, src_row: usize, dst_row: usize) {
+    /// Copies rows `src_row..src_row+3` of the `6 × nv` scratch Jacobian into rows
+    /// `dst_row..dst_row+3`, over the task's support columns.
+    fn copy_rows(&mut self, src_row: usize, dst_row: usize) {
         let dim = self.dim;
         for &c in &self.support {
             for k in 0..3 {
                 self.jac[c * dim + dst_row + k] = self.scratch[6 * c + src_row + k];
             }
         }
-        let _ = nv;
     }
 
     /// `rhs = a_ref + kp (p_ref − p) + kd (v_ref − v) − drift` on rows `r..r+3`.
@@ -150,7 +150,6 @@ impl TaskRows {
 
     /// Fills `jac` and `rhs` from the current dynamics data.
     pub fn update(&mut self, model: &Model, data: &Data, t: &TaskProgram, q: &[f64], v: &[f64]) {
-        let nv = model.nv();
         match &t.kind {
             TaskKind::Com => {
                 let dim = self.dim;
@@ -197,12 +196,12 @@ impl TaskRows {
                     _ => (Some(0), Some(3), 3),
                 };
                 if let Some(r) = lin_row {
-                    self.copy_rows(nv, 0, r);
+                    self.copy_rows(0, r);
                     let p = V3::new(self.pos[0], self.pos[1], self.pos[2]);
                     self.pd(t, r, p - x.trans, vel.lin, drift.lin);
                 }
                 if let Some(r) = ang_row {
-                    self.copy_rows(nv, 3, r);
+                    self.copy_rows(3, r);
                     let rref = rot_from_wxyz(&self.pos[quat_at..quat_at + 4]);
                     // Orientation error in world axes: log(R_ref Rᵀ).
                     let e = log3(&(rref * x.rot.transpose()));
