@@ -255,3 +255,58 @@ fn failures_name_the_culprit_and_return_the_safe_command() {
     c.step(&q, &v, &mut cmd).unwrap();
     assert!(!cmd.safe);
 }
+
+/// The dense backend solves each level in the null space of the hard equalities; the result is
+/// the optimum of the full QP of that level (solved here uncondensed by the same active-set
+/// method), with the CoM far out (active inequalities) and with a released contact.
+#[test]
+fn condensed_levels_solve_the_full_qps() {
+    use wbc_runtime::qp::{DenseBackend, DenseOptions, QpBackend};
+    for robot in Robot::ALL {
+        for feet in [Feet::Wrench, Feet::FourForces] {
+            let p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, true);
+            let q = robot.standing(&p.model);
+            let v = vec![0.0; p.model.nv()];
+            let mut c = Controller::new(&p).unwrap();
+            let mut cmd = c.command();
+            c.step(&q, &v, &mut cmd).unwrap();
+            let com = c.task("com").unwrap();
+            let r = c.reference(com).to_vec();
+            for (case, shift, release) in [
+                ("CoM far out", [0.0, 0.3, -0.05], false),
+                ("right foot released", [0.0, 0.0, 0.0], true),
+            ] {
+                c.set_reference(
+                    com,
+                    &[r[0] + shift[0], r[1] + shift[1], r[2] + shift[2]],
+                    &[0.0; 3],
+                    &[0.0; 3],
+                );
+                let right = c.contact("right_foot").unwrap();
+                c.set_contact_active(right, !release);
+                let info = c
+                    .step(&q, &v, &mut cmd)
+                    .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
+                let mut x = cmd.vdot.clone();
+                x.extend(&cmd.forces);
+                let last = info.levels - 1;
+                let full = c.full_problem(last);
+                let mut b = DenseBackend::for_problem(&full, DenseOptions::default());
+                let mut xf = vec![0.0; full.n()];
+                b.solve(&full, &mut xf).expect("full QP");
+                let d = max_diff(&x, &xf);
+                let scale = xf.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+                println!(
+                    "{} {feet:?} {case}: {} active, max |x_condensed − x_full| = {d:.2e} (scale {scale:.0})",
+                    robot.name(),
+                    info.active
+                );
+                assert!(
+                    d <= 1e-7 * scale,
+                    "{case}: condensed and full differ by {d}"
+                );
+                c.set_contact_active(right, true);
+            }
+        }
+    }
+}

@@ -25,8 +25,10 @@
 //! [`StepError`] names the level and the constraint block involved. A solution that violates a
 //! hard constraint by more than [`HARD_TOLERANCE`] is never returned as a success.
 
+mod condense;
 mod contact;
 mod error;
+mod full;
 mod task;
 
 pub use error::{Block, RowRef, StateField, StepError};
@@ -38,6 +40,7 @@ use crate::qp::{
     ClarabelBackend, ClarabelOptions, ConstraintRef, DenseBackend, DenseOptions, QpBackend,
     QpProblem,
 };
+use condense::Condensed;
 use contact::ContactRows;
 use task::TaskRows;
 
@@ -110,9 +113,13 @@ struct RowMap {
 }
 
 struct Level {
+    /// The level's QP: over `x` (full), or over `z` with `x = x_p + Z z` (condensed).
     qp: QpProblem,
     backend: Box<dyn QpBackend + Send>,
+    /// The level's solution `x*_k` (full variables).
     x: Vec<f64>,
+    /// The condensed solution `z*_k` (empty on the full path).
+    z: Vec<f64>,
     /// Equality rows inherited from higher levels: `(task, task row)`.
     inherited: Vec<(usize, usize)>,
 }
@@ -126,6 +133,10 @@ pub struct Controller {
     levels: Vec<Level>,
     rows: RowMap,
     n: usize,
+    /// The hard rows (dynamics, contacts, cones, limits) over the full `x`; `H`, `g` unused.
+    hard: QpProblem,
+    /// Null-space condensation of the hard equalities (dense backend, linear cones).
+    condensed: Option<Condensed>,
     /// Local frame Jacobian of each contact (6 × nv).
     cjac: Vec<Vec<f64>>,
     /// `K = Gᵀ J_c` per contact (d × nv, column-major): generalized force map of its forces.
@@ -236,11 +247,24 @@ impl Controller {
             .iter()
             .map(|t| TaskRows::new(model, t))
             .collect();
+        // The dense backend solves every level in the null space of the hard equalities; the
+        // conic backend (and the dense one facing cones, which it rejects) gets the full QP.
+        let condense = program.solver.backend == Backend::Dense && cone_dims.is_empty();
+        let nz = n - rows.eq;
+        let task_rows_max = program
+            .levels
+            .iter()
+            .map(|l| l.tasks.iter().map(|&(t, _)| program.tasks[t].rows()).sum())
+            .max()
+            .unwrap_or(0);
         let mut levels = Vec::new();
         let mut inherited: Vec<(usize, usize)> = Vec::new();
         for level in &program.levels {
-            let m_eq = rows.eq + inherited.len();
-            let qp = QpProblem::with_cones(n, m_eq, rows.ineq, &cone_dims);
+            let qp = if condense {
+                QpProblem::new(nz, inherited.len(), rows.ineq)
+            } else {
+                QpProblem::with_cones(n, rows.eq + inherited.len(), rows.ineq, &cone_dims)
+            };
             let backend: Box<dyn QpBackend + Send> = match program.solver.backend {
                 Backend::Dense => Box::new(DenseBackend::for_problem(
                     &qp,
@@ -264,6 +288,7 @@ impl Controller {
                 qp,
                 backend,
                 x: vec![0.0; n],
+                z: if condense { vec![0.0; nz] } else { vec![] },
                 inherited: inherited.clone(),
             });
             for &(t, _) in &level.tasks {
@@ -289,6 +314,8 @@ impl Controller {
                 vec![0.0; rows.ineq],
                 vec![0.0; 3 * cone_dims.len()],
             ),
+            hard: QpProblem::with_cones(n, rows.eq, rows.ineq, &cone_dims),
+            condensed: condense.then(|| Condensed::new(n, rows.eq, nj, rows.ineq, task_rows_max)),
             contacts,
             tasks,
             levels,
@@ -516,7 +543,7 @@ impl Controller {
         let n = self.n;
         let bnv = model.base_nv();
         let rows = &self.rows;
-        let qp = &mut self.levels[0].qp;
+        let qp = &mut self.hard;
         // Contact Jacobians and K = Gᵀ J.
         for (ci, c) in self.contacts.iter().enumerate() {
             let frame = self.program.contacts[ci].frame;
@@ -546,40 +573,45 @@ impl Controller {
             }
         }
         {
+            // Written column by column (contiguous in the column-major storage).
             let mut a = qp.a_mut();
-            // Floating-base rows: M_b v̇ − K_bᵀ w = −n_b.
-            for r in 0..rows.fb {
-                for col in 0..nv {
-                    a[(r, col)] = data.mass_matrix[col * nv + r];
+            for col in 0..n {
+                let ac = a
+                    .as_mut()
+                    .col_mut(col)
+                    .try_as_col_major_mut()
+                    .expect("column-major A")
+                    .as_slice_mut();
+                ac.fill(0.0);
+                // Floating-base rows: M_b v̇ − K_bᵀ w = −n_b.
+                if col < nv {
+                    ac[..rows.fb].copy_from_slice(&data.mass_matrix[col * nv..col * nv + rows.fb]);
                 }
+                // Contact rows: J_c v̇ = −J̇_c v while active, w = 0 (or G w = 0) while released.
                 for (ci, c) in self.contacts.iter().enumerate() {
-                    for f in 0..c.d {
-                        a[(r, c.offset + f)] = -self.kmat[ci][r * c.d + f];
-                    }
-                }
-            }
-            // Contact rows: J_c v̇ = −J̇_c v while active, w = 0 (or G w = 0) while released.
-            for (ci, c) in self.contacts.iter().enumerate() {
-                let r0 = rows.contact_eq[ci];
-                for r in 0..c.motion_rows {
-                    for col in 0..n {
-                        a[(r0 + r, col)] = 0.0;
-                    }
-                    if c.active {
-                        for col in 0..nv {
-                            a[(r0 + r, col)] = self.cjac[ci][6 * col + r];
+                    let r0 = rows.contact_eq[ci];
+                    let mr = c.motion_rows;
+                    if col < nv {
+                        if c.active {
+                            ac[r0..r0 + mr].copy_from_slice(&self.cjac[ci][6 * col..6 * col + mr]);
                         }
-                    } else {
-                        for f in 0..c.d {
-                            a[(r0 + r, c.offset + f)] = if c.d == c.motion_rows {
-                                if f == r {
-                                    1.0
+                    } else if (c.offset..c.offset + c.d).contains(&col) {
+                        let f = col - c.offset;
+                        for r in 0..rows.fb {
+                            ac[r] = -self.kmat[ci][r * c.d + f];
+                        }
+                        if !c.active {
+                            for r in 0..mr {
+                                ac[r0 + r] = if c.d == mr {
+                                    if f == r {
+                                        1.0
+                                    } else {
+                                        0.0
+                                    }
                                 } else {
-                                    0.0
-                                }
-                            } else {
-                                c.g_col(f)[r]
-                            };
+                                    c.g_col(f)[r]
+                                };
+                            }
                         }
                     }
                 }
@@ -617,10 +649,13 @@ impl Controller {
                     }
                 }
             }
-            for j in 0..nj {
-                for col in 0..n {
-                    cm[(rows.torque + j, col)] = self.tmat[col * nj + j];
-                }
+            for col in 0..n {
+                cm.as_mut()
+                    .col_mut(col)
+                    .try_as_col_major_mut()
+                    .expect("column-major C")
+                    .as_slice_mut()[rows.torque..rows.torque + nj]
+                    .copy_from_slice(&self.tmat[col * nj..(col + 1) * nj]);
             }
             if let Some(r0) = rows.joint_limits {
                 for j in 0..nj {
@@ -665,8 +700,8 @@ impl Controller {
                 }
             }
         }
-        // Tᵀ T for the torque regularisation.
-        if self.program.limits.reg_torque > 0.0 {
+        // Tᵀ T for the torque regularisation of the full QPs.
+        if self.condensed.is_none() && self.program.limits.reg_torque > 0.0 {
             let t = faer::MatRef::from_column_major_slice(&self.tmat, nj, n);
             let tt = faer::MatMut::from_column_major_slice_mut(&mut self.tt, n, n);
             faer::linalg::matmul::matmul(
@@ -684,111 +719,48 @@ impl Controller {
         let t0 = std::time::Instant::now();
         let mut solve_time = 0.0;
         self.assemble_hard(q, v);
-        let model = &self.program.model;
         for (t, tp) in self.tasks.iter_mut().zip(&self.program.tasks) {
-            t.update(model, &self.data, tp, q, v);
+            t.update(&self.program.model, &self.data, tp, q, v);
         }
-        let n = self.n;
-        let nv = model.nv();
+        if let Some(c) = &mut self.condensed {
+            c.condense_hard(
+                &self.hard,
+                &self.rows,
+                &self.contacts,
+                &self.tmat,
+                &self.data,
+                &self.program,
+            )
+            .map_err(|row| StepError::Solver {
+                level: 0,
+                error: crate::qp::QpError::Numerical(crate::qp::Numerical::Solver(
+                    "the hard equality rows are linearly dependent",
+                )),
+                culprit: Some(self.rows.locate(ConstraintRef::Eq(row), &[])),
+            })?;
+        }
         let mut info = TickInfo::default();
         for k in 0..self.levels.len() {
-            let (before, rest) = self.levels.split_at_mut(k);
-            let level = &mut rest[0];
-            if k > 0 {
-                copy_hard_rows(&before[0].qp, &mut level.qp, self.rows.eq);
-                // Higher levels keep their optimum: A_j x = A_j x*_{k−1}.
-                let prev = &before[k - 1].x;
-                for (i, &(t, r)) in level.inherited.iter().enumerate() {
-                    let task = &self.tasks[t];
-                    let row = self.rows.eq + i;
-                    let mut a = level.qp.a_mut();
-                    for col in 0..n {
-                        a[(row, col)] = 0.0;
-                    }
-                    let mut bval = 0.0;
-                    for &col in &task.support {
-                        let aj = task.j(r, col);
-                        a[(row, col)] = aj;
-                        bval += aj * prev[col];
-                    }
-                    level.qp.b_mut()[row] = bval;
-                }
+            if self.condensed.is_some() {
+                self.assemble_condensed_level(k);
+            } else {
+                self.assemble_full_level(k);
             }
-            // Objective of this level.
-            {
-                let lim = &self.program.limits;
-                let mut h = level.qp.h_mut();
-                if lim.reg_torque > 0.0 {
-                    let tt = faer::MatRef::from_column_major_slice(&self.tt, n, n);
-                    h.copy_from(tt);
-                    h *= faer::Scale(lim.reg_torque);
-                } else {
-                    h.fill(0.0);
-                }
-                for i in 0..n {
-                    let reg = if i < nv {
-                        lim.reg_acceleration
-                    } else {
-                        lim.reg_wrench
-                    };
-                    h[(i, i)] += reg.max(MIN_REGULARIZATION);
-                }
-                for &(t, mult) in &self.program.levels[k].tasks {
-                    let tp = &self.program.tasks[t];
-                    let task = &self.tasks[t];
-                    for r in 0..task.dim {
-                        if !tp.mask[r] {
-                            continue;
-                        }
-                        let w = mult * tp.weight[r];
-                        for &ci in &task.support {
-                            let a = w * task.j(r, ci);
-                            if a == 0.0 {
-                                continue;
-                            }
-                            for &cj in &task.support {
-                                h[(ci, cj)] += a * task.j(r, cj);
-                            }
-                        }
-                    }
-                }
-            }
-            {
-                let g = level.qp.g_mut();
-                g.fill(0.0);
-                if self.program.limits.reg_torque > 0.0 {
-                    // ε_τ ‖T x + n_a‖²: linear term ε_τ Tᵀ n_a.
-                    let nj = model.nj();
-                    let bnv = model.base_nv();
-                    for (col, gc) in g.iter_mut().enumerate() {
-                        let s: f64 = (0..nj)
-                            .map(|r| self.tmat[col * nj + r] * self.data.nonlinear[bnv + r])
-                            .sum();
-                        *gc += self.program.limits.reg_torque * s;
-                    }
-                }
-                for &(t, mult) in &self.program.levels[k].tasks {
-                    let tp = &self.program.tasks[t];
-                    let task = &self.tasks[t];
-                    for r in 0..task.dim {
-                        if !tp.mask[r] {
-                            continue;
-                        }
-                        let w = mult * tp.weight[r];
-                        for &c in &task.support {
-                            g[c] -= w * task.j(r, c) * task.rhs[r];
-                        }
-                    }
-                }
-            }
+            let level = &mut self.levels[k];
             let ts = std::time::Instant::now();
-            let result = level.backend.solve(&level.qp, &mut level.x);
+            let result = match &self.condensed {
+                Some(_) => level.backend.solve(&level.qp, &mut level.z),
+                None => level.backend.solve(&level.qp, &mut level.x),
+            };
             solve_time += ts.elapsed().as_secs_f64();
             match result {
                 Ok(si) => {
                     info.iterations += si.iterations;
                     info.levels += 1;
                     info.active = si.active_set_size;
+                    if let Some(c) = &self.condensed {
+                        c.ns.expand(&level.z, &mut level.x);
+                    }
                 }
                 Err(error) => {
                     let culprit = level.backend.conflicts().first().copied().or(match error {
@@ -799,6 +771,13 @@ impl Controller {
                         }) => Some(worst),
                         _ => None,
                     });
+                    // Condensed levels number only their inherited equalities.
+                    let culprit = match (culprit, &self.condensed) {
+                        (Some(ConstraintRef::Eq(i)), Some(_)) => {
+                            Some(ConstraintRef::Eq(self.rows.eq + i))
+                        }
+                        (c, _) => c,
+                    };
                     return Err(StepError::Solver {
                         level: k,
                         error,
@@ -807,10 +786,11 @@ impl Controller {
                 }
             }
         }
+        let model = &self.program.model;
         let x = &self.levels[self.levels.len() - 1].x;
         // Hard constraints of the returned solution, checked independently of the solver.
         let (ax, cx, kx) = &mut self.check;
-        let (worst, at) = self.levels[0].qp.worst_violation_with(x, ax, cx, kx);
+        let (worst, at) = self.hard.worst_violation_with(x, ax, cx, kx);
         info.worst_violation = worst;
         // NaN counts as a violation.
         if worst.is_nan() || worst > HARD_TOLERANCE {
@@ -821,7 +801,9 @@ impl Controller {
         }
         // τ = T x + n_a.
         let nj = model.nj();
+        let nv = model.nv();
         let bnv = model.base_nv();
+        let n = self.n;
         for j in 0..nj {
             let mut t = self.data.nonlinear[bnv + j];
             for col in 0..n {
@@ -843,45 +825,6 @@ impl Controller {
     /// Human-readable description of an error, with block and task names (allocates: for logs).
     pub fn describe(&self, e: &StepError) -> String {
         e.describe(&self.program)
-    }
-}
-
-/// Copies the hard constraint rows (first `eq` equality rows, all inequality and cone rows).
-fn copy_hard_rows(src: &QpProblem, dst: &mut QpProblem, eq: usize) {
-    let n = src.n();
-    {
-        let a = src.a();
-        let mut d = dst.a_mut();
-        for col in 0..n {
-            for r in 0..eq {
-                d[(r, col)] = a[(r, col)];
-            }
-        }
-    }
-    dst.b_mut()[..eq].copy_from_slice(&src.b()[..eq]);
-    {
-        let c = src.c();
-        let mut d = dst.c_mut();
-        for col in 0..n {
-            for r in 0..src.m_in() {
-                d[(r, col)] = c[(r, col)];
-            }
-        }
-    }
-    {
-        let (l, u) = dst.bounds_mut();
-        l.copy_from_slice(src.l());
-        u.copy_from_slice(src.u());
-    }
-    if src.m_cone() > 0 {
-        let k = src.cone_k();
-        let mut d = dst.cone_k_mut();
-        for col in 0..n {
-            for r in 0..src.m_cone() {
-                d[(r, col)] = k[(r, col)];
-            }
-        }
-        dst.cone_d_mut().copy_from_slice(src.cone_d());
     }
 }
 

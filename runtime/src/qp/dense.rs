@@ -80,6 +80,9 @@ const INACTIVE: u8 = 0;
 const LOWER: u8 = 1;
 /// The upper side of an inequality row is active.
 const UPPER: u8 = 2;
+/// A row violated within tolerance yet dependent on the active set: not added, not picked
+/// again in this solve.
+const SKIPPED: u8 = 3;
 
 /// Goldfarb–Idnani dual active-set solver for strictly convex dense QPs (no cones).
 pub struct DenseBackend {
@@ -627,6 +630,18 @@ impl DenseBackend {
                     (-s_p / (nw2 * nw2)).max(0.0)
                 };
                 if t1 == f64::INFINITY && t2 == f64::INFINITY {
+                    // A row violated only at rounding level yet implied by the active set (the
+                    // optimum of a higher priority level sitting on a bound, inherited as
+                    // equalities) is satisfied as far as the active set can tell: skip it. The
+                    // final residual check still bounds its violation.
+                    if u_p == 0.0 && best <= 1e3 * self.opts.feasibility_tol {
+                        let row = match self.decode(k) {
+                            ConstraintRef::Lower(i) | ConstraintRef::Upper(i) => i,
+                            _ => return Err(self.infeasible(k)),
+                        };
+                        self.side[row] = SKIPPED;
+                        break;
+                    }
                     return Err(self.infeasible(k));
                 }
                 let t = t1.min(t2);
@@ -710,6 +725,11 @@ impl QpBackend for DenseBackend {
     fn solve(&mut self, qp: &QpProblem, x: &mut [f64]) -> Result<SolveInfo, QpError> {
         check_dims(qp, x, self.n, self.m_eq, self.m_in)?;
         self.conflicts.clear();
+        for s in &mut self.side {
+            if *s == SKIPPED {
+                *s = INACTIVE;
+            }
+        }
         if qp.has_cones() {
             return Err(QpError::Unsupported(
                 "second-order cones: use the clarabel backend",

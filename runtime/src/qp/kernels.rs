@@ -303,6 +303,42 @@ pub(crate) fn bordered_cholesky(
 }
 
 /// Reductions written with AVX2/FMA intrinsics (the auto-vectoriser keeps them 2-wide).
+#[inline(always)]
+fn gemm_imp<A: Arith>(mut c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
+    for j in 0..b.ncols() {
+        let cj = c
+            .as_mut()
+            .col_mut(j)
+            .try_as_col_major_mut()
+            .expect("column-major storage")
+            .as_slice_mut();
+        for kk in 0..a.ncols() {
+            let s = alpha * b[(kk, j)];
+            if s != 0.0 {
+                axpy_imp::<A>(s, col(a, kk), cj);
+            }
+        }
+    }
+}
+
+/// `C += alpha · A B` for column-major `A` (`m × k`), `B` (`k × n`), `C` (`m × n`).
+///
+/// Ours rather than faer's matmul: at these sizes faer hands the product to AVX-512
+/// micro-kernels whose frequency and state transitions, interleaved with the rest of a control
+/// tick, cost ten times their arithmetic (measured: ~50 µs instead of ~3 µs for `Z = Q [0; I]`).
+pub(crate) fn gemm(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
+    assert!(
+        a.nrows() == c.nrows() && b.nrows() == a.ncols() && b.ncols() == c.ncols(),
+        "gemm dimensions"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+        return unsafe { avx::gemm(c, a, b, alpha) };
+    }
+    gemm_imp::<Plain>(c, a, b, alpha)
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx {
     use super::col;
@@ -558,12 +594,115 @@ mod avx {
         }
         s == 0.0
     }
+    /// Register-blocked `C += alpha · A B` (8 × 4 tiles). Safety: AVX2 and FMA; dimensions
+    /// agree (checked by the caller); every matrix column-major.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn gemm(
+        mut c: faer::MatMut<'_, f64>,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        alpha: f64,
+    ) {
+        let (m, k, n) = (a.nrows(), a.ncols(), b.ncols());
+        if m == 0 || n == 0 || k == 0 {
+            return;
+        }
+        assert!(a.row_stride() == 1 && b.row_stride() == 1 && c.row_stride() == 1);
+        let (lda, ldb, ldc) = (
+            a.col_stride() as usize,
+            b.col_stride() as usize,
+            c.col_stride() as usize,
+        );
+        let (pa, pb, pc) = (a.as_ptr(), b.as_ptr(), c.as_mut().as_ptr_mut());
+        let av = _mm256_set1_pd(alpha);
+        let mut j = 0;
+        while j + 4 <= n {
+            let mut i = 0;
+            while i + 8 <= m {
+                let mut acc = [[_mm256_setzero_pd(); 2]; 4];
+                for kk in 0..k {
+                    // SAFETY (all pointer arithmetic): i + 8 ≤ m, j + 4 ≤ n, kk < k, and the
+                    // strides are those of the views.
+                    unsafe {
+                        let ak = pa.add(kk * lda + i);
+                        let (a0, a1) = (_mm256_loadu_pd(ak), _mm256_loadu_pd(ak.add(4)));
+                        for (jj, accj) in acc.iter_mut().enumerate() {
+                            let bv = _mm256_set1_pd(*pb.add((j + jj) * ldb + kk));
+                            accj[0] = _mm256_fmadd_pd(a0, bv, accj[0]);
+                            accj[1] = _mm256_fmadd_pd(a1, bv, accj[1]);
+                        }
+                    }
+                }
+                for (jj, accj) in acc.iter().enumerate() {
+                    unsafe {
+                        let cp = pc.add((j + jj) * ldc + i);
+                        _mm256_storeu_pd(cp, _mm256_fmadd_pd(av, accj[0], _mm256_loadu_pd(cp)));
+                        let cp = cp.add(4);
+                        _mm256_storeu_pd(cp, _mm256_fmadd_pd(av, accj[1], _mm256_loadu_pd(cp)));
+                    }
+                }
+                i += 8;
+            }
+            for i in i..m {
+                for jj in 0..4 {
+                    let mut s = 0.0;
+                    for kk in 0..k {
+                        unsafe {
+                            s = (*pa.add(kk * lda + i)).mul_add(*pb.add((j + jj) * ldb + kk), s)
+                        };
+                    }
+                    unsafe { *pc.add((j + jj) * ldc + i) += alpha * s };
+                }
+            }
+            j += 4;
+        }
+        for j in j..n {
+            let cj = c
+                .as_mut()
+                .col_mut(j)
+                .try_as_col_major_mut()
+                .expect("column-major storage")
+                .as_slice_mut();
+            for kk in 0..k {
+                let s = alpha * b[(kk, j)];
+                if s != 0.0 {
+                    super::axpy_imp::<super::Fma>(s, col(a, kk), cj);
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use faer::Mat;
+
+    #[test]
+    fn gemm_matches_the_naive_product_on_every_edge_shape() {
+        for (m, k, n) in [
+            (1, 1, 1),
+            (7, 3, 5),
+            (8, 4, 4),
+            (50, 18, 32),
+            (17, 9, 6),
+            (3, 0, 2),
+        ] {
+            let a = Mat::from_fn(m, k, |i, j| ((i * 31 + j * 7) % 13) as f64 - 6.0);
+            let b = Mat::from_fn(k, n, |i, j| ((i * 5 + j * 11) % 9) as f64 * 0.5 - 2.0);
+            let mut c = Mat::from_fn(m, n, |i, j| (i + j) as f64);
+            let want = Mat::from_fn(m, n, |i, j| {
+                (i + j) as f64 - 1.5 * (0..k).map(|l| a[(i, l)] * b[(l, j)]).sum::<f64>()
+            });
+            gemm(c.as_mut(), a.as_ref(), b.as_ref(), -1.5);
+            assert!((&c - &want).norm_max() < 1e-12, "{m}x{k}x{n}");
+            // Views with a column stride larger than their row count.
+            let mut big = Mat::<f64>::zeros(m + 3, n);
+            gemm(big.as_mut().subrows_mut(1, m), a.as_ref(), b.as_ref(), 1.0);
+            let want = &a * &b;
+            assert!((big.as_ref().subrows(1, m) - &want).norm_max() < 1e-12);
+        }
+    }
 
     #[test]
     fn kernels_match_naive() {

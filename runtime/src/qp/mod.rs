@@ -6,7 +6,7 @@
 pub mod backend;
 pub mod clarabel;
 pub mod dense;
-mod kernels;
+pub(crate) mod kernels;
 pub mod problem;
 pub mod synthetic;
 

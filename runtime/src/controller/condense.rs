@@ -1,0 +1,564 @@
+//! Null-space condensation of the hard equalities (METHOD.md §5, dynamics and contact rows).
+//!
+//! The floating-base rows of the dynamics and the contact rows `E x = e` hold in every level, so
+//! they are eliminated once per tick instead of being handed to the solver: with the Householder
+//! QR `Eᵀ = Q [R; 0]`, every solution is `x = x_p + Z z` where `x_p = Q [R⁻ᵀ e; 0]` and
+//! `Z = Q [0; I]` (orthonormal, `E Z = 0`). A level's QP then has `n − m` variables, no hard
+//! equality and the same inequality rows, `C Z z ∈ [l − C x_p, u − C x_p]`; its Hessian is
+//! `Zᵀ H Z`, formed from the weighted task rows `(J Z)` rather than from `H` itself.
+//!
+//! All storage is sized in [`NullSpace::new`]; [`NullSpace::factor`] allocates nothing.
+
+use super::contact::ContactRows;
+use super::{Controller, RowMap, MIN_REGULARIZATION};
+use crate::dynamics::Data;
+use crate::program::Program;
+use crate::qp::kernels::gemm;
+use crate::qp::kernels::{axpy, dot};
+use crate::qp::QpProblem;
+use faer::{Mat, MatRef};
+
+/// The null-space basis of `m` hard equality rows over `n` variables, refreshed every tick.
+///
+/// The QR is our own unblocked Householder loop on the column-major dot and axpy kernels: at
+/// these sizes (`n ≈ 50`, `m ≈ 18`) faer's blocked QR and Householder application spend several
+/// times more in dispatch than in arithmetic. `Z` is formed in one product through the compact
+/// WY form `Q = I − V T Vᵀ`: `Z = [0; I] − V (T V₂ᵀ)`, `V₂` the rows of `V` below `m`.
+pub(super) struct NullSpace {
+    n: usize,
+    m: usize,
+    /// `Eᵀ` (`n × m`), overwritten by `R` (upper triangle) and the Householder vectors below.
+    qr: Mat<f64>,
+    /// Householder scalars `τ_i` (`H_i = I − τ_i v_i v_iᵀ`).
+    tau: Vec<f64>,
+    /// The Householder vectors `V` (`n × m`, unit diagonal, zero above).
+    v: Mat<f64>,
+    /// The triangular factor `T` of `Q = H_0 ⋯ H_{m−1} = I − V T Vᵀ`.
+    t: Mat<f64>,
+    /// `V₂ᵀ` and `T V₂ᵀ` (`m × (n − m)`).
+    v2t: Mat<f64>,
+    tv: Mat<f64>,
+    /// `Z` (`n × (n − m)`), orthonormal, `E Z = 0`.
+    z: Mat<f64>,
+    /// `Zᵀ` (`(n − m) × n`): its columns are the rows of `Z`, contiguous for row combinations.
+    zt: Mat<f64>,
+    /// Particular solution `x_p` (minimum norm) of `E x = e`.
+    xp: Vec<f64>,
+    /// Scratch of length `m`.
+    y: Vec<f64>,
+    y2: Vec<f64>,
+}
+
+impl NullSpace {
+    /// Storage for `m ≤ n` equality rows over `n` variables.
+    pub fn new(n: usize, m: usize) -> NullSpace {
+        let nz = n - m;
+        NullSpace {
+            n,
+            m,
+            qr: Mat::zeros(n, m),
+            tau: vec![0.0; m],
+            v: Mat::zeros(n, m),
+            t: Mat::zeros(m, m),
+            v2t: Mat::zeros(m, nz),
+            tv: Mat::zeros(m, nz),
+            z: Mat::zeros(n, nz),
+            zt: Mat::zeros(nz, n),
+            xp: vec![0.0; n],
+            y: vec![0.0; m],
+            y2: vec![0.0; m],
+        }
+    }
+
+    /// Dimension `n − m` of the null space.
+    pub fn nz(&self) -> usize {
+        self.n - self.m
+    }
+
+    /// Factors `E` (`m × n`) and forms `x_p` and `Z` for `E x = e`. Fails with the first row of
+    /// `E` that is (numerically) a combination of the rows before it.
+    pub fn factor(&mut self, e_mat: MatRef<'_, f64>, e: &[f64]) -> Result<(), usize> {
+        let (n, m) = (self.n, self.m);
+        self.qr.as_mut().copy_from(e_mat.transpose());
+        let mut scale = 0.0_f64;
+        for i in 0..m {
+            scale = scale.max(dot(col(&self.qr, i), col(&self.qr, i)));
+        }
+        let tol = 1e-12 * scale.sqrt().max(1.0);
+        // Householder QR, column by column.
+        for i in 0..m {
+            let (alpha, tail2) = {
+                let c = col(&self.qr, i);
+                (c[i], dot(&c[i + 1..], &c[i + 1..]))
+            };
+            let norm = (alpha * alpha + tail2).sqrt();
+            // Also rejects NaN.
+            if norm.is_nan() || norm <= tol {
+                return Err(i);
+            }
+            let beta = if alpha > 0.0 { -norm } else { norm };
+            let tau = (beta - alpha) / beta;
+            self.tau[i] = tau;
+            let inv = 1.0 / (alpha - beta);
+            let (left, mut right) = self.qr.as_mut().split_at_col_mut(i + 1);
+            let ci = left
+                .col_mut(i)
+                .try_as_col_major_mut()
+                .expect("column-major")
+                .as_slice_mut();
+            ci[i] = beta;
+            for x in &mut ci[i + 1..] {
+                *x *= inv;
+            }
+            let vi = &ci[i + 1..];
+            for j in 0..m - i - 1 {
+                let cj = right
+                    .as_mut()
+                    .col_mut(j)
+                    .try_as_col_major_mut()
+                    .expect("column-major")
+                    .as_slice_mut();
+                let w = tau * (cj[i] + dot(vi, &cj[i + 1..]));
+                cj[i] -= w;
+                axpy(-w, vi, &mut cj[i + 1..]);
+            }
+        }
+        // V explicit, and T (forward, columnwise): T[..i, i] = −τ_i T[..i, ..i] V[:, ..i]ᵀ v_i.
+        for i in 0..m {
+            let src = col(&self.qr, i);
+            let dst = col_mut(&mut self.v, i);
+            dst[..i].fill(0.0);
+            dst[i] = 1.0;
+            dst[i + 1..].copy_from_slice(&src[i + 1..]);
+        }
+        for i in 0..m {
+            for k in 0..i {
+                self.y[k] = dot(&col(&self.v, k)[i..], &col(&self.v, i)[i..]);
+            }
+            for r in 0..i {
+                let mut s = 0.0;
+                for k in r..i {
+                    s += self.t[(r, k)] * self.y[k];
+                }
+                self.t[(r, i)] = -self.tau[i] * s;
+            }
+            self.t[(i, i)] = self.tau[i];
+        }
+        // x_p = Q [y; 0] with Rᵀ y = e (forward substitution on the transposed triangle).
+        for i in 0..m {
+            let r = col(&self.qr, i);
+            let s = e[i] - dot(&r[..i], &self.y[..i]);
+            self.y[i] = s / r[i];
+        }
+        // Q [y; 0] = [y; 0] − V T (V₁ᵀ y), V₁ the top m × m block of V.
+        for k in 0..m {
+            self.y2[k] = dot(&col(&self.v, k)[k..m], &self.y[k..m]);
+        }
+        for r in 0..m {
+            let mut s = 0.0;
+            for k in r..m {
+                s += self.t[(r, k)] * self.y2[k];
+            }
+            self.y2[r] = s;
+        }
+        self.xp[..m].copy_from_slice(&self.y);
+        self.xp[m..].fill(0.0);
+        for k in 0..m {
+            axpy(-self.y2[k], col(&self.v, k), &mut self.xp);
+        }
+        // Z = [0; I] − V (T V₂ᵀ); faer's kernels want column-major operands, so V₂ᵀ is copied.
+        transpose_into(self.v.as_ref().subrows(m, n - m), self.v2t.as_mut());
+        self.tv.fill(0.0);
+        gemm(self.tv.as_mut(), self.t.as_ref(), self.v2t.as_ref(), 1.0);
+        self.z.fill(0.0);
+        for j in 0..n - m {
+            self.z[(m + j, j)] = 1.0;
+        }
+        gemm(self.z.as_mut(), self.v.as_ref(), self.tv.as_ref(), -1.0);
+        transpose_into(self.z.as_ref(), self.zt.as_mut());
+        Ok(())
+    }
+
+    /// The basis `Z` (`n × (n − m)`).
+    pub fn z(&self) -> MatRef<'_, f64> {
+        self.z.as_ref()
+    }
+
+    /// `Zᵀ` (`(n − m) × n`).
+    pub fn zt(&self) -> MatRef<'_, f64> {
+        self.zt.as_ref()
+    }
+
+    /// Row `i` of `Z` (contiguous).
+    #[inline]
+    pub fn z_row(&self, i: usize) -> &[f64] {
+        col(&self.zt, i)
+    }
+
+    /// The particular solution `x_p`.
+    pub fn xp(&self) -> &[f64] {
+        &self.xp
+    }
+
+    /// `out += Σ_c coeff(c) Z[c, :]` over the columns `cols` of a sparse row (`out` has `n − m`).
+    #[inline]
+    pub fn add_row_times_z(&self, cols: &[usize], coeff: impl Fn(usize) -> f64, out: &mut [f64]) {
+        for &c in cols {
+            let a = coeff(c);
+            if a != 0.0 {
+                axpy(a, self.z_row(c), out);
+            }
+        }
+    }
+
+    /// `x = x_p + Z z`.
+    pub fn expand(&self, z: &[f64], x: &mut [f64]) {
+        x.copy_from_slice(&self.xp);
+        for (j, &zj) in z.iter().enumerate() {
+            axpy(zj, col(&self.z, j), x);
+        }
+    }
+}
+
+/// Whether a condensed row `r Z` vanishes next to its full row (squared norm `full2`): the
+/// hard equalities fix it, and what is left is rounding noise, zeroed here.
+fn eliminated(row: &mut [f64], full2: f64) -> bool {
+    let n2: f64 = row.iter().map(|v| v * v).sum();
+    let gone = n2 <= 1e-18 * full2;
+    if gone {
+        row.fill(0.0);
+    }
+    gone
+}
+
+/// `dst = srcᵀ` (reads columns, writes rows: cheaper than faer's strided copy at this size).
+fn transpose_into(src: MatRef<'_, f64>, mut dst: faer::MatMut<'_, f64>) {
+    for j in 0..src.ncols() {
+        let c = src.col(j);
+        for i in 0..src.nrows() {
+            dst[(j, i)] = c[i];
+        }
+    }
+}
+
+/// Column `j` of a column-major matrix.
+#[inline(always)]
+fn col(m: &Mat<f64>, j: usize) -> &[f64] {
+    m.col(j)
+        .try_as_col_major()
+        .expect("column-major")
+        .as_slice()
+}
+
+/// Column `j` of a column-major view.
+#[inline(always)]
+fn col_ref(m: MatRef<'_, f64>, j: usize) -> &[f64] {
+    m.col(j)
+        .try_as_col_major()
+        .expect("column-major")
+        .as_slice()
+}
+
+/// Mutable column `j` of a column-major matrix.
+#[inline(always)]
+fn col_mut(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
+    m.col_mut(j)
+        .try_as_col_major_mut()
+        .expect("column-major")
+        .as_slice_mut()
+}
+
+/// The per-tick condensed pieces shared by every level (sized once).
+pub(super) struct Condensed {
+    /// `x = x_p + Z z`.
+    pub ns: NullSpace,
+    /// `T Z` (`nj × nz`) and its transpose: the torques' dependence on `z`.
+    tz: Mat<f64>,
+    tzt: Mat<f64>,
+    /// `T x_p + n_a`: the torques at `z = 0`.
+    txp: Vec<f64>,
+    /// `Zᵀ D Z + ε_τ (T Z)ᵀ (T Z)`: the Hessian part common to all levels.
+    h: Mat<f64>,
+    /// `Zᵀ D x_p + ε_τ (T Z)ᵀ (T x_p + n_a)`: the common linear part.
+    g: Vec<f64>,
+    /// `C Z` (`m_in × nz`).
+    cz: Mat<f64>,
+    /// `l − C x_p` and `u − C x_p`.
+    lz: Vec<f64>,
+    uz: Vec<f64>,
+    /// A level's weighted task rows times `Z`, transposed (`nz × rows`) and not (`rows × nz`).
+    yt: Mat<f64>,
+    y: Mat<f64>,
+    /// Their weighted residuals at `x_p`.
+    yr: Vec<f64>,
+    /// One row times `Z`.
+    jz: Vec<f64>,
+}
+
+impl Condensed {
+    /// Storage for `n` variables, `m` hard equalities, `nj` joints, `m_in` inequality rows and
+    /// at most `rows` task rows in one level.
+    pub fn new(n: usize, m: usize, nj: usize, m_in: usize, rows: usize) -> Condensed {
+        let nz = n - m;
+        Condensed {
+            ns: NullSpace::new(n, m),
+            tz: Mat::zeros(nj, nz),
+            tzt: Mat::zeros(nz, nj),
+            txp: vec![0.0; nj],
+            h: Mat::zeros(nz, nz),
+            g: vec![0.0; nz],
+            cz: Mat::zeros(m_in, nz),
+            lz: vec![0.0; m_in],
+            uz: vec![0.0; m_in],
+            yt: Mat::zeros(nz, rows),
+            y: Mat::zeros(rows, nz),
+            yr: vec![0.0; rows],
+            jz: vec![0.0; nz],
+        }
+    }
+
+    /// Eliminates the hard equalities of `hard` and condenses what every level shares: the
+    /// torque map, the regularisation and the inequality rows. Fails with a dependent row.
+    pub fn condense_hard(
+        &mut self,
+        hard: &QpProblem,
+        rows: &RowMap,
+        contacts: &[ContactRows],
+        tmat: &[f64],
+        data: &Data,
+        program: &Program,
+    ) -> Result<(), usize> {
+        self.ns.factor(hard.a(), hard.b())?;
+        let model = &program.model;
+        let lim = &program.limits;
+        let (n, nj, nv, bnv) = (hard.n(), model.nj(), model.nv(), model.base_nv());
+        let nw = n - nv;
+        let ns = &self.ns;
+        let (z, zt, xp) = (ns.z(), ns.zt(), ns.xp());
+        // Torques τ = T x + n_a = (T Z) z + (T x_p + n_a).
+        self.tz.fill(0.0);
+        gemm(
+            self.tz.as_mut(),
+            MatRef::from_column_major_slice(tmat, nj, n),
+            z,
+            1.0,
+        );
+        transpose_into(self.tz.as_ref(), self.tzt.as_mut());
+        self.txp.copy_from_slice(&data.nonlinear[bnv..bnv + nj]);
+        for (col, &x) in xp.iter().enumerate() {
+            axpy(x, &tmat[col * nj..(col + 1) * nj], &mut self.txp);
+        }
+        // Zᵀ D Z with D = diag(d_v on v̇, d_w on w) and Zᵀ Z = I: d_v I + (d_w − d_v) Z_wᵀ Z_w.
+        let reg = |r: f64| r.max(MIN_REGULARIZATION);
+        let (dv, dw) = (reg(lim.reg_acceleration), reg(lim.reg_wrench));
+        self.h.fill(0.0);
+        for i in 0..ns.nz() {
+            self.h[(i, i)] = dv;
+        }
+        if nw > 0 && dw != dv {
+            gemm(
+                self.h.as_mut(),
+                zt.subcols(nv, nw),
+                z.subrows(nv, nw),
+                dw - dv,
+            );
+        }
+        let et = lim.reg_torque;
+        if et > 0.0 {
+            gemm(self.h.as_mut(), self.tzt.as_ref(), self.tz.as_ref(), et);
+        }
+        // Zᵀ D x_p = (d_w − d_v) Z_wᵀ x_p,w: x_p, the minimum-norm solution, is orthogonal to
+        // the null space (Zᵀ x_p = 0).
+        self.g.fill(0.0);
+        for i in nv..n {
+            axpy((dw - dv) * xp[i], ns.z_row(i), &mut self.g);
+        }
+        if et > 0.0 {
+            for (r, &t) in self.txp.iter().enumerate() {
+                axpy(et * t, col(&self.tzt, r), &mut self.g);
+            }
+        }
+        // C Z and C x_p by blocks: cone rows act on their contact's forces, torque rows are T,
+        // joint-limit rows select v̇_a.
+        let (l, u) = (hard.l(), hard.u());
+        for (ci, c) in contacts.iter().enumerate() {
+            for r in 0..c.cone_rows {
+                let row = rows.cone[ci] + r;
+                self.jz.fill(0.0);
+                let mut cx = 0.0;
+                for f in 0..c.d {
+                    let a = c.cone[r * c.d + f];
+                    if a != 0.0 {
+                        axpy(a, ns.z_row(c.offset + f), &mut self.jz);
+                        cx += a * xp[c.offset + f];
+                    }
+                }
+                let full: f64 = (0..c.d).map(|f| c.cone[r * c.d + f].powi(2)).sum();
+                if eliminated(&mut self.jz, full) {
+                    // The row is fixed by the hard equalities (a released contact's forces):
+                    // nothing to enforce here, the final hard check still covers it.
+                    self.lz[row] = f64::NEG_INFINITY;
+                    self.uz[row] = f64::INFINITY;
+                } else {
+                    self.lz[row] = l[row] - cx;
+                    self.uz[row] = u[row] - cx;
+                }
+                for (j, &v) in self.jz.iter().enumerate() {
+                    self.cz[(row, j)] = v;
+                }
+            }
+        }
+        for j in 0..ns.nz() {
+            let dst = col_mut(&mut self.cz, j);
+            dst[rows.torque..rows.torque + nj].copy_from_slice(col(&self.tz, j));
+            if let Some(r0) = rows.joint_limits {
+                dst[r0..r0 + nj].copy_from_slice(&col_ref(z, j)[bnv..bnv + nj]);
+            }
+        }
+        for r in 0..nj {
+            let row = rows.torque + r;
+            let cx = self.txp[r] - data.nonlinear[bnv + r];
+            self.lz[row] = l[row] - cx;
+            self.uz[row] = u[row] - cx;
+            if let Some(r0) = rows.joint_limits {
+                let cx = xp[bnv + r];
+                self.lz[r0 + r] = l[r0 + r] - cx;
+                self.uz[r0 + r] = u[r0 + r] - cx;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Controller {
+    /// Level `k`'s condensed QP over `z`: its tasks `Σ w ‖J (x_p + Z z) − rhs‖²` on top of the
+    /// shared part, the rows inherited from higher levels `J Z z = J (x*_{k−1} − x_p)`, and the
+    /// condensed inequalities.
+    pub(super) fn assemble_condensed_level(&mut self, k: usize) {
+        let c = self.condensed.as_mut().expect("condensed controller");
+        let (before, rest) = self.levels.split_at_mut(k);
+        let level = &mut rest[0];
+        let xp = c.ns.xp();
+        let mut p = 0;
+        for &(t, mult) in &self.program.levels[k].tasks {
+            let tp = &self.program.tasks[t];
+            let task = &self.tasks[t];
+            for r in 0..task.dim {
+                if !tp.mask[r] {
+                    continue;
+                }
+                let s = (mult * tp.weight[r]).max(0.0).sqrt();
+                let yc = col_mut(&mut c.yt, p);
+                yc.fill(0.0);
+                c.ns.add_row_times_z(&task.support, |cc| s * task.j(r, cc), yc);
+                let jx: f64 = task.support.iter().map(|&cc| task.j(r, cc) * xp[cc]).sum();
+                c.yr[p] = s * (jx - task.rhs[r]);
+                p += 1;
+            }
+        }
+        let qp = &mut level.qp;
+        {
+            // H = shared + Yᵀ Y (Y = the weighted task rows times Z).
+            let yt = c.yt.as_ref().subcols(0, p);
+            transpose_into(yt, c.y.as_mut().subrows_mut(0, p));
+            let mut h = qp.h_mut();
+            for j in 0..h.ncols() {
+                let dst = h
+                    .as_mut()
+                    .col_mut(j)
+                    .try_as_col_major_mut()
+                    .expect("column-major")
+                    .as_slice_mut();
+                dst.copy_from_slice(col(&c.h, j));
+            }
+            gemm(h, yt, c.y.as_ref().subrows(0, p), 1.0);
+        }
+        {
+            let g = qp.g_mut();
+            g.copy_from_slice(&c.g);
+            for (i, &yr) in c.yr[..p].iter().enumerate() {
+                axpy(yr, col(&c.yt, i), g);
+            }
+        }
+        if k > 0 {
+            let prev = &before[k - 1].x;
+            for (i, &(t, r)) in level.inherited.iter().enumerate() {
+                let task = &self.tasks[t];
+                c.jz.fill(0.0);
+                c.ns.add_row_times_z(&task.support, |cc| task.j(r, cc), &mut c.jz);
+                let full: f64 = task.support.iter().map(|&cc| task.j(r, cc).powi(2)).sum();
+                // A row the hard equalities already fix (a pose task on a foot in contact)
+                // leaves only rounding noise: keep it out of the active set.
+                let fixed = eliminated(&mut c.jz, full);
+                let mut a = qp.a_mut();
+                for (j, &v) in c.jz.iter().enumerate() {
+                    a[(i, j)] = v;
+                }
+                let b: f64 = task
+                    .support
+                    .iter()
+                    .map(|&cc| task.j(r, cc) * (prev[cc] - xp[cc]))
+                    .sum();
+                qp.b_mut()[i] = if fixed { 0.0 } else { b };
+            }
+        }
+        {
+            let mut cm = qp.c_mut();
+            for j in 0..cm.ncols() {
+                cm.as_mut()
+                    .col_mut(j)
+                    .try_as_col_major_mut()
+                    .expect("column-major")
+                    .as_slice_mut()
+                    .copy_from_slice(col(&c.cz, j));
+            }
+        }
+        let (l, u) = qp.bounds_mut();
+        l.copy_from_slice(&c.lz);
+        u.copy_from_slice(&c.uz);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn basis_spans_the_null_space_and_solves_the_rows() {
+        let (n, m) = (9, 4);
+        let e = Mat::from_fn(m, n, |i, j| {
+            ((i * 7 + j * 3) % 5) as f64 - 1.5 + (i == j) as u8 as f64
+        });
+        let rhs = [1.0, -2.0, 0.5, 3.0];
+        let mut ns = NullSpace::new(n, m);
+        ns.factor(e.as_ref(), &rhs).unwrap();
+        let z = ns.z();
+        let ez = &e * z;
+        assert!(ez.norm_max() < 1e-13);
+        let ztz = z.transpose() * z;
+        for i in 0..n - m {
+            for j in 0..n - m {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((ztz[(i, j)] - want).abs() < 1e-13);
+            }
+        }
+        let zv = [0.3, -0.7, 1.1, 0.2, -0.4];
+        let mut x = vec![0.0; n];
+        ns.expand(&zv, &mut x);
+        for i in 0..m {
+            let r: f64 = (0..n).map(|j| e[(i, j)] * x[j]).sum();
+            assert!((r - rhs[i]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn dependent_rows_are_reported() {
+        let (n, m) = (6, 3);
+        let mut e = Mat::from_fn(m, n, |i, j| (i + 2 * j) as f64 + (i * j) as f64 * 0.5);
+        for j in 0..n {
+            e[(2, j)] = e[(0, j)] - 2.0 * e[(1, j)];
+        }
+        let mut ns = NullSpace::new(n, m);
+        assert_eq!(ns.factor(e.as_ref(), &[1.0, 2.0, 3.0]), Err(2));
+    }
+}
