@@ -322,8 +322,12 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) 
 /// World inertias of all bodies from the current placements:
 /// `c = R c_b + p`, `I_O = R I_c Rᵀ + m (|c|² 1 − c cᵀ)`, `h = m c`.
 fn update_world_inertias(model: &Model, data: &mut Data) {
-    for (i, b) in model.bodies.iter().enumerate() {
-        let x = &data.body_placements[i];
+    world_inertias(model, &data.body_placements, &mut data.world_inertias);
+}
+
+/// [`update_world_inertias`] into `out` (the CRBA starts its composites from them directly).
+fn world_inertias(model: &Model, placements: &[Se3], out: &mut [Inertia]) {
+    for ((b, x), out) in model.bodies.iter().zip(placements).zip(out) {
         let bi = &b.inertia;
         let m = bi.mass;
         let c = x.rot * bi.com + x.trans;
@@ -340,7 +344,7 @@ fn update_world_inertias(model: &Model, data: &mut Data) {
         let i01 = e(0, 1) - m * c.x * c.y;
         let i02 = e(0, 2) - m * c.x * c.z;
         let i12 = e(1, 2) - m * c.y * c.z;
-        data.world_inertias[i] = Inertia {
+        *out = Inertia {
             mass: m,
             h: c * m,
             rot: M3::new(i00, i01, i02, i01, i11, i12, i02, i12, i22),
@@ -522,8 +526,7 @@ fn free_flyer_rows(data: &mut Data, total: &Inertia) {
 /// `M(q)` into `data.mass_matrix` (and the CoM into `data.com`).
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d [f64] {
     forward_placements(model, data, q);
-    update_world_inertias(model, data);
-    data.composite.copy_from_slice(&data.world_inertias);
+    world_inertias(model, &data.body_placements, &mut data.composite);
     mass_matrix::<false>(model, data);
     &data.mass_matrix
 }
