@@ -10,7 +10,7 @@
 //! No function here allocates: all storage lives in [`Data`], sized once by [`Data::new`].
 
 use crate::model::{JointKind, Model, Root};
-use crate::spatial::{sin_cos, Force, Inertia, Motion, Se3, M3, V3};
+use crate::spatial::{Force, Inertia, Motion, Se3, M3, V3};
 use nalgebra::{Quaternion, UnitQuaternion};
 
 /// Reference frame in which a frame Jacobian, velocity or acceleration is expressed.
@@ -41,7 +41,7 @@ pub struct Data {
     /// only shuffles the parent's columns.
     tree_perm: Vec<Option<[(usize, f64); 3]>>,
     /// `(sin q, cos q)` of every joint, computed up front: independent of the tree, so the
-    /// evaluations overlap instead of sitting on the placement recursion's critical path.
+    /// evaluations are off the placement recursion's critical path.
     sin_cos: Vec<(f64, f64)>,
     /// World placement of every body frame.
     pub body_placements: Vec<Se3>,
@@ -281,7 +281,10 @@ pub fn forward_placements(model: &Model, data: &mut Data, q: &[f64]) {
     }
     let qj = &q[model.base_nq()..];
     for (sc, &x) in data.sin_cos.iter_mut().zip(qj) {
-        *sc = sin_cos(x);
+        // libm: a polynomial within 1 ulp saved ~60 instructions a joint, but its last-ulp
+        // differences flip the first QP of examples/talos_single_support.toml (a tie at the
+        // head_1_joint limit row) from feasible to infeasible.
+        *sc = x.sin_cos();
     }
     for i in 1..model.bodies.len() {
         let b = &model.bodies[i];

@@ -272,53 +272,6 @@ impl Inertia {
     }
 }
 
-/// `(sin x, cos x)`, within a couple of ulps of the libm values and several times cheaper.
-///
-/// Reduces `x` by the nearest multiple `k π/2` (two-part π/2, exact products for `|k| < 2¹⁷`),
-/// evaluates Taylor polynomials on `|r| ≤ π/4` (truncation below 10⁻¹⁶ there) and rotates the
-/// pair by the quadrant `k mod 4`. Large or non-finite `x` fall back to libm.
-#[inline]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    // π/2 = PIO2_HI + PIO2_LO with PIO2_HI on 33 bits.
-    const PIO2_HI: f64 = 1.570_796_326_734_125_6;
-    const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
-    // Adding 1.5·2⁵² rounds to an integer (round-to-nearest), held in the low mantissa bits.
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    // Also catches NaN and ±∞.
-    if x.abs().partial_cmp(&1.0e5) != Some(std::cmp::Ordering::Less) {
-        return x.sin_cos();
-    }
-    let shifted = x * std::f64::consts::FRAC_2_PI + SHIFT;
-    let quadrant = shifted.to_bits();
-    let k = shifted - SHIFT;
-    let r = (x - k * PIO2_HI) - k * PIO2_LO;
-    let z = r * r;
-    let ps = -1.0 / 6.0
-        + z * (1.0 / 120.0
-            + z * (-1.0 / 5_040.0
-                + z * (1.0 / 362_880.0
-                    + z * (-1.0 / 39_916_800.0
-                        + z * (1.0 / 6_227_020_800.0
-                            + z * (-1.0 / 1_307_674_368_000.0
-                                + z * (1.0 / 355_687_428_096_000.0)))))));
-    let pc = -0.5
-        + z * (1.0 / 24.0
-            + z * (-1.0 / 720.0
-                + z * (1.0 / 40_320.0
-                    + z * (-1.0 / 3_628_800.0
-                        + z * (1.0 / 479_001_600.0
-                            + z * (-1.0 / 87_178_291_200.0 + z * (1.0 / 20_922_789_888_000.0)))))));
-    let (s, c) = (r + r * z * ps, 1.0 + z * pc);
-    // (sin, cos)(r + k π/2) = (s, c), (c, −s), (−s, −c), (−c, s) for k mod 4 = 0, 1, 2, 3.
-    let (s, c) = if quadrant & 1 == 0 { (s, c) } else { (c, s) };
-    let sin_sign = (quadrant & 2) << 62;
-    let cos_sign = (quadrant.wrapping_add(1) & 2) << 62;
-    (
-        f64::from_bits(s.to_bits() ^ sin_sign),
-        f64::from_bits(c.to_bits() ^ cos_sign),
-    )
-}
-
 /// Skew-symmetric matrix `[v]×`.
 #[inline(always)]
 pub fn skew(v: &V3) -> M3 {
@@ -360,31 +313,6 @@ pub fn exp3(w: &V3) -> M3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn sin_cos_matches_libm() {
-        let mut worst: f64 = 0.0;
-        let mut x = -2.0e5;
-        while x < 2.0e5 {
-            for y in [x, x * 1e-3, x * 1e-6, x * 1e-12] {
-                let (s, c) = sin_cos(y);
-                let (s0, c0) = y.sin_cos();
-                worst = worst.max((s - s0).abs()).max((c - c0).abs());
-            }
-            x += 0.618_033_988_7;
-        }
-        for k in -1000..1000 {
-            // Near multiples of π/2, where the reduction cancels.
-            let y = f64::from(k) * std::f64::consts::FRAC_PI_2;
-            for y in [y, y.next_up(), y.next_down()] {
-                let (s, c) = sin_cos(y);
-                let (s0, c0) = y.sin_cos();
-                worst = worst.max((s - s0).abs()).max((c - c0).abs());
-            }
-        }
-        assert!(worst <= 2.0 * f64::EPSILON, "worst error {worst:e}");
-        assert!(sin_cos(f64::NAN).0.is_nan() && sin_cos(f64::INFINITY).1.is_nan());
-    }
 
     #[test]
     fn log3_inverts_exp3_from_tiny_to_near_pi() {
