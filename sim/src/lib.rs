@@ -12,6 +12,7 @@
 //!   criteria.
 //! * [`run`]: the closed loop and its recording; [`metrics`]: metrics and pass criteria;
 //!   [`report`]: CSV and SVG plots; [`push`]: push-recovery search.
+//! * [`walk`]: the `[walk]` section (a [`wbc_gait`] pattern) and the walker that follows it.
 //!
 //! The robot files come from [`wbc_compiler::robots`] (provisioned by `scripts/setup.sh`).
 
@@ -27,5 +28,6 @@ pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod scene;
+pub mod walk;
 
 pub use mujoco_rs;

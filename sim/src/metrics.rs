@@ -48,6 +48,20 @@ pub struct Metrics {
     pub fell: bool,
     /// Fall time and reason.
     pub fall: Option<(f64, String)>,
+    /// Smallest margin of the measured total CoP inside the support polygon (m); NaN without.
+    pub min_support_margin: f64,
+    /// Walks: footsteps planned and landed; 0 / 0 without a walk.
+    pub steps_planned: usize,
+    /// Footsteps landed.
+    pub steps_landed: usize,
+    /// Walks: largest landing position error (m); NaN without a walk.
+    pub max_landing_error: f64,
+    /// Walks: largest landing yaw error (rad); NaN without a walk.
+    pub max_landing_yaw: f64,
+    /// Walks: landings activated by the timeout (no measured touch).
+    pub landing_timeouts: usize,
+    /// Walks: distance travelled by the CoM from start to end, horizontal (m).
+    pub com_travel: f64,
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -68,6 +82,9 @@ pub fn compute(rec: &Recording) -> Metrics {
         min_cop_margin: f64::INFINITY,
         swing_rms: f64::NAN,
         swing_max: f64::NAN,
+        min_support_margin: f64::NAN,
+        max_landing_error: f64::NAN,
+        max_landing_yaw: f64::NAN,
         ..Metrics::default()
     };
     let mut sum = 0.0;
@@ -107,6 +124,12 @@ pub fn compute(rec: &Recording) -> Metrics {
                 m.max_friction_use = m.max_friction_use.max(f.friction_use);
             }
         }
+        if x.t >= rec.settle && x.support_margin.is_finite() {
+            m.min_support_margin = m.min_support_margin.min(x.support_margin);
+            if m.min_support_margin.is_nan() {
+                m.min_support_margin = x.support_margin;
+            }
+        }
         for (j, t) in x.tau.iter().enumerate() {
             let u = t.abs() / rec.torque_limit[j];
             if u > m.max_torque_use {
@@ -134,7 +157,54 @@ pub fn compute(rec: &Recording) -> Metrics {
     m.failures = s.iter().filter(|x| x.failed).count();
     m.fell = rec.fall.is_some();
     m.fall = rec.fall.clone();
+    if let Some(w) = &rec.walk {
+        m.steps_planned = w.footsteps.len();
+        m.steps_landed = w.landings.len();
+        m.landing_timeouts = w.landings.iter().filter(|l| l.timeout).count();
+        for l in &w.landings {
+            m.max_landing_error = m.max_landing_error.max(l.position_error);
+            if m.max_landing_error.is_nan() {
+                m.max_landing_error = l.position_error;
+            }
+            m.max_landing_yaw = m.max_landing_yaw.max(l.yaw_error.abs());
+            if m.max_landing_yaw.is_nan() {
+                m.max_landing_yaw = l.yaw_error.abs();
+            }
+        }
+        if let (Some(a), Some(b)) = (s.first(), s.last()) {
+            m.com_travel = ((b.com[0] - a.com[0]).powi(2) + (b.com[1] - a.com[1]).powi(2)).sqrt();
+        }
+    }
     m
+}
+
+/// Per-footstep landing table (markdown): planned and measured placement, errors, timing.
+pub fn landing_table(rec: &Recording) -> String {
+    let Some(w) = &rec.walk else {
+        return String::new();
+    };
+    let mut s = String::from(
+        "| step | foot | planned x, y (m), yaw (°) | landed x, y (m), yaw (°) | position error | yaw error | touch-down planned / actual (s) |\n|---|---|---|---|---|---|---|\n",
+    );
+    for l in &w.landings {
+        s.push_str(&format!(
+            "| {} | {} | {:.3}, {:.3}, {:.1} | {:.3}, {:.3}, {:.1} | {:.1} mm | {:.2}° | {:.3} / {:.3}{} |\n",
+            l.step + 1,
+            l.side.name(),
+            l.planned.x,
+            l.planned.y,
+            l.planned.yaw.to_degrees(),
+            l.actual.x,
+            l.actual.y,
+            l.actual.yaw.to_degrees(),
+            l.position_error * 1e3,
+            l.yaw_error.to_degrees(),
+            l.planned_t,
+            l.t,
+            if l.timeout { " (timeout)" } else { "" }
+        ));
+    }
+    s
 }
 
 /// One criterion checked.
@@ -191,6 +261,43 @@ pub fn check(m: &Metrics, c: &Criteria) -> Vec<Check> {
             pass: m.min_cop_margin >= b,
         });
     }
+    if let Some(b) = c.landing_position {
+        out.push(Check {
+            name: "max landing position error".into(),
+            value: mm(m.max_landing_error),
+            bound: format!("≤ {}", mm(b)),
+            pass: m.max_landing_error <= b,
+        });
+    }
+    if let Some(b) = c.landing_yaw_deg {
+        out.push(Check {
+            name: "max landing yaw error".into(),
+            value: format!("{:.2}°", m.max_landing_yaw.to_degrees()),
+            bound: format!("≤ {b:.2}°"),
+            pass: m.max_landing_yaw.to_degrees() <= b,
+        });
+    }
+    if let Some(b) = c.support_cop_margin {
+        out.push(Check {
+            name: "min CoP margin in the support polygon".into(),
+            value: mm(m.min_support_margin),
+            bound: format!("≥ {}", mm(b)),
+            pass: m.min_support_margin >= b,
+        });
+    }
+    if c.all_steps_landed == Some(true) {
+        out.push(Check {
+            name: "footsteps landed".into(),
+            value: format!(
+                "{} of {} ({} by timeout)",
+                m.steps_landed, m.steps_planned, m.landing_timeouts
+            ),
+            bound: "all, none by timeout".into(),
+            pass: m.steps_planned > 0
+                && m.steps_landed == m.steps_planned
+                && m.landing_timeouts == 0,
+        });
+    }
     if c.no_fall == Some(true) {
         out.push(Check {
             name: "no fall".into(),
@@ -238,6 +345,10 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
         ),
         ("max foot slip", mm(m.max_slip)),
         (
+            "min CoP margin in the support polygon",
+            mm(m.min_support_margin),
+        ),
+        (
             "min normal force measured / planned",
             format!("{:.1} N / {:.1} N", m.min_normal, m.min_planned_normal),
         ),
@@ -268,6 +379,37 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
             format!("{} / {} / {}", us(m.cpu_p50), us(m.cpu_p99), us(m.cpu_max)),
         ),
         ("solver failures", format!("{}", m.failures)),
+        (
+            "footsteps landed / planned",
+            if m.steps_planned > 0 {
+                format!(
+                    "{} / {} ({} by timeout)",
+                    m.steps_landed, m.steps_planned, m.landing_timeouts
+                )
+            } else {
+                "–".into()
+            },
+        ),
+        (
+            "max landing error position / yaw",
+            if m.steps_planned > 0 {
+                format!(
+                    "{} / {:.2}°",
+                    mm(m.max_landing_error),
+                    m.max_landing_yaw.to_degrees()
+                )
+            } else {
+                "–".into()
+            },
+        ),
+        (
+            "CoM travel",
+            if m.steps_planned > 0 {
+                format!("{:.3} m", m.com_travel)
+            } else {
+                "–".into()
+            },
+        ),
         (
             "fell",
             match &m.fall {

@@ -1,9 +1,9 @@
 //! Controller programs built in code for the closed-loop scenarios (until the spec compiler
 //! writes them from `examples/*.toml`): TALOS or G1 balancing on both feet, or standing on one
-//! foot with a frame task on the other.
+//! foot with a frame task on the other, or walking with a frame task on each foot.
 //!
 //! The stack follows the examples: level 0 holds the CoM and the torso orientation, level 1 the
-//! posture and (single support) the swing-foot pose. Soles:
+//! posture and (single support, walking) the foot poses. Soles:
 //!
 //! * TALOS: the `*_sole_link` frames, a ±0.10 × ±0.065 m rectangle centred on them;
 //! * G1: a frame `*_sole` added to the model at the centre of the four collision spheres of the
@@ -35,6 +35,9 @@ pub enum Behaviour {
     Balance,
     /// Same, plus a 6D frame task on the right foot (to lift it once its contact is released).
     SingleSupport,
+    /// Both feet in contact and a 6D frame task on each foot: the walking pattern of the
+    /// scenario's `[walk]` releases, swings and lands them in turn.
+    Walk,
 }
 
 /// Gains and weights of a code-built program (the scenario may override them).
@@ -102,8 +105,10 @@ pub mod names {
     pub const COM: &str = "com";
     /// Torso orientation task.
     pub const TORSO: &str = "torso";
-    /// Right (swing) foot frame task of single-support programs.
+    /// Right (swing) foot frame task of single-support and walking programs.
     pub const SWING: &str = "right_foot_pose";
+    /// Left foot frame task of walking programs.
+    pub const LEFT_SWING: &str = "left_foot_pose";
     /// Posture task.
     pub const POSTURE: &str = "posture";
 }
@@ -228,7 +233,18 @@ pub fn program(
             tuning.torso_kp,
         ),
     ];
-    if behaviour == Behaviour::SingleSupport {
+    if behaviour == Behaviour::Walk {
+        tasks.push(task(
+            names::LEFT_SWING,
+            TaskKind::Frame {
+                frame: model.frame_index(lf).expect("sole frame"),
+            },
+            6,
+            tuning.foot_weight,
+            tuning.foot_kp,
+        ));
+    }
+    if behaviour != Behaviour::Balance {
         tasks.push(task(
             names::SWING,
             TaskKind::Frame {
@@ -249,20 +265,18 @@ pub fn program(
         tuning.posture_weight,
         tuning.posture_kp,
     ));
-    // The swing-foot task sits with the posture in the last level: a task of a higher level
+    // The swing-foot tasks sit with the posture in the last level: a task of a higher level
     // becomes an equality of the levels below, and while its foot is still in contact those rows
     // repeat the contact's own rows (a rank-deficient equality block, which the interior-point
     // backend does not always survive).
-    let swing = (behaviour == Behaviour::SingleSupport).then_some(posture - 1);
+    let swing: Vec<usize> = (2..posture).collect();
     let top: Vec<(usize, f64)> = (0..posture)
-        .filter(|t| Some(*t) != swing || !tuning.strict_posture)
+        .filter(|t| !swing.contains(t) || !tuning.strict_posture)
         .map(|t| (t, 1.0))
         .collect();
     let levels = if tuning.strict_posture {
-        let mut last = vec![(posture, 1.0)];
-        if let Some(s) = swing {
-            last.insert(0, (s, 1.0));
-        }
+        let mut last: Vec<(usize, f64)> = swing.iter().map(|&s| (s, 1.0)).collect();
+        last.push((posture, 1.0));
         vec![LevelProgram { tasks: top }, LevelProgram { tasks: last }]
     } else {
         let mut all = top;

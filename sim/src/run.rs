@@ -14,9 +14,13 @@ use wbc_runtime::controller::{ContactHandle, Controller, TaskHandle};
 use wbc_runtime::dynamics::{compute_all, frame_placement, Data};
 use wbc_runtime::program::{Program, TaskKind};
 
+use wbc_gait::footsteps::{Footstep, Pose2, Side};
+use wbc_gait::pattern::PhaseKind;
+
 use crate::convention::Convention;
 use crate::scenario::{Push, Reference, Scenario, ScenarioError};
 use crate::scene::{build_scene, polygon_margin, Scene};
+use crate::walk::{FootMeasure, Landing, WalkTick, Walker};
 
 /// Measured normal force below which a foot's CoP and friction use are not evaluated (N).
 pub const FORCE_FLOOR: f64 = 10.0;
@@ -46,6 +50,8 @@ pub struct FootSample {
     pub touching: bool,
     /// Sole frame origin, world (m).
     pub sole: [f64; 3],
+    /// Sole frame yaw, world (rad).
+    pub yaw: f64,
 }
 
 /// One control tick.
@@ -76,6 +82,28 @@ pub struct Sample {
     pub non_foot_contact: bool,
     /// Position error of the swing-foot frame task (m); NaN without one.
     pub swing_error: f64,
+    /// Measured CoP of all feet together, world (x, y); NaN without force.
+    pub cop_total: [f64; 2],
+    /// Signed distance of `cop_total` to the edge of the support polygon (the convex hull of
+    /// the soles that carry more than [`FORCE_FLOOR`]; m, > 0 inside); NaN without force.
+    pub support_margin: f64,
+    /// The walker's references (walks only).
+    pub walk: Option<WalkTick>,
+}
+
+/// What a walk planned and where its feet landed.
+#[derive(Clone, Debug)]
+pub struct WalkRecord {
+    /// Initial sole placements `[left, right]`.
+    pub start_feet: [Pose2; 2],
+    /// Planned footsteps, in order.
+    pub footsteps: Vec<Footstep>,
+    /// Landings, in order.
+    pub landings: Vec<Landing>,
+    /// Scenario time of the pattern's start and end (s).
+    pub span: (f64, f64),
+    /// Single-support intervals (scenario time, s) with the swinging foot.
+    pub swings: Vec<(f64, f64, Side)>,
 }
 
 /// Everything a run produced.
@@ -117,6 +145,8 @@ pub struct Recording {
     pub sole_notes: Vec<String>,
     /// Contact settling time excluded from the force metrics (s).
     pub settle: f64,
+    /// The walk, if the scenario has one.
+    pub walk: Option<WalkRecord>,
 }
 
 /// Why a run could not start.
@@ -375,6 +405,24 @@ pub fn run_with_pushes(
     let mut data0 = Data::new(model);
     compute_all(model, &mut data0, &q0, &vec![0.0; nv]);
     let plans = plans(scenario, program, &controller, &data0)?;
+    let mut walker = match &scenario.walk {
+        Some(w) => {
+            let walker = Walker::new(w, program, &controller, &data0)?;
+            if scenario.duration + 1e-9 < walker.end() {
+                return Err(ScenarioError::Invalid(format!(
+                    "`duration` = {} s ends before the walk does ({:.3} s: [walk] start {} s + \
+                     pattern {:.3} s)",
+                    scenario.duration,
+                    walker.end(),
+                    walker.start,
+                    walker.pattern.duration()
+                ))
+                .into());
+            }
+            Some(walker)
+        }
+        None => None,
+    };
 
     let mut data = MjData::new(mj);
     {
@@ -484,7 +532,9 @@ pub fn run_with_pushes(
             .map(|f| format!("{}: {}", f.name, f.note))
             .collect(),
         settle: scenario.settle,
+        walk: None,
     };
+    let mut walk_tick: Option<WalkTick> = None;
 
     for tick in 0..ticks {
         let t = tick as f64 * program.dt;
@@ -536,6 +586,29 @@ pub fn run_with_pushes(
                     ramps[ci] = None;
                 }
             }
+        }
+        if let Some(w) = &mut walker {
+            let meas: [FootMeasure; 2] = match rec.samples.last() {
+                Some(last) => [0, 1].map(|k| {
+                    let f = &last.feet[k];
+                    FootMeasure {
+                        touching: f.touching,
+                        normal: f.normal,
+                        pos: f.sole,
+                        yaw: f.yaw,
+                    }
+                }),
+                None => [0, 1].map(|k| {
+                    let (r, o) = &sole_start[k];
+                    FootMeasure {
+                        touching: true,
+                        normal: 0.5 * weight,
+                        pos: [o.x, o.y, o.z],
+                        yaw: r[(1, 0)].atan2(r[(0, 0)]),
+                    }
+                }),
+            };
+            walk_tick = Some(w.update(t, &mut controller, &meas));
         }
         let mut com_ref = [f64::NAN; 3];
         for p in &plans {
@@ -629,6 +702,7 @@ pub fn run_with_pushes(
             moment_xy[f][1] += fw.z * c.pos[1];
         }
         let mut feet = Vec::with_capacity(nfeet);
+        let mut support_pts: Vec<[f64; 2]> = Vec::with_capacity(8 * nfeet);
         for f in 0..nfeet {
             let (rot, o) = sole_world(&data, f);
             if active[f] && slip_origin[f].is_none() && t >= scenario.settle {
@@ -666,8 +740,26 @@ pub fn run_with_pushes(
                 slip,
                 touching: touching[f],
                 sole: [o.x, o.y, o.z],
+                yaw: rot[(1, 0)].atan2(rot[(0, 0)]),
             });
+            if normal > FORCE_FLOOR {
+                for p in &scene.feet[f].polygon {
+                    let w = rot * Vector3::new(p[0], p[1], 0.0) + o;
+                    support_pts.push([w.x, w.y]);
+                }
+            }
         }
+        let fz_total: f64 = fz_sum.iter().sum();
+        let (cop_total, support_margin) = if fz_total > FORCE_FLOOR {
+            let c = [
+                moment_xy.iter().map(|m| m[0]).sum::<f64>() / fz_total,
+                moment_xy.iter().map(|m| m[1]).sum::<f64>() / fz_total,
+            ];
+            let hull = wbc_gait::polygon::convex_hull(&support_pts);
+            (c, wbc_gait::polygon::margin(&hull, c))
+        } else {
+            ([f64::NAN; 2], f64::NAN)
+        };
         let base_height = data.qpos()[2];
         rec.samples.push(Sample {
             t,
@@ -682,6 +774,9 @@ pub fn run_with_pushes(
             base_height,
             non_foot_contact: non_foot,
             swing_error,
+            cop_total,
+            support_margin,
+            walk: walk_tick,
         });
         if rec.fall.is_none() {
             let fd = &scenario.fall;
@@ -704,6 +799,26 @@ pub fn run_with_pushes(
                 }
             }
         }
+    }
+    if let Some(w) = walker {
+        let swings = w
+            .pattern
+            .phases
+            .iter()
+            .filter_map(|p| match p.kind {
+                PhaseKind::Single { stance, .. } => {
+                    Some((p.start + w.start, p.end + w.start, stance.other()))
+                }
+                _ => None,
+            })
+            .collect();
+        rec.walk = Some(WalkRecord {
+            start_feet: w.pattern.plan.start,
+            footsteps: w.pattern.plan.steps.clone(),
+            span: (w.start, w.end()),
+            swings,
+            landings: w.landings,
+        });
     }
     Ok(rec)
 }

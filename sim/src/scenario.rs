@@ -32,6 +32,7 @@ use wbc_runtime::program::{Backend, Cone, Program};
 
 use crate::programs::{self, Behaviour, Feet, Tuning};
 use crate::scene::SimOptions;
+use crate::walk::WalkSpec;
 
 /// A closed-loop scenario.
 #[derive(Clone, Debug, Deserialize)]
@@ -77,6 +78,9 @@ pub struct Scenario {
     /// Push-recovery search (bisection of the push force per direction).
     #[serde(default)]
     pub push_search: Option<PushSearch>,
+    /// A walk (see [`crate::walk`]): footsteps, ZMP preview, swing feet, contact switches.
+    #[serde(default)]
+    pub walk: Option<WalkSpec>,
     /// Pass criteria.
     #[serde(default)]
     pub criteria: Criteria,
@@ -96,6 +100,8 @@ pub struct Short {
     pub duration: f64,
     /// Factor on every waypoint, contact event and push time (sinusoid frequencies unchanged).
     pub time_scale: f64,
+    /// Footsteps of the shortened walk (a regular plan's `steps`, or the first explicit ones).
+    pub walk_steps: Option<usize>,
 }
 
 impl Default for Short {
@@ -103,6 +109,7 @@ impl Default for Short {
         Self {
             duration: 3.0,
             time_scale: 1.0,
+            walk_steps: None,
         }
     }
 }
@@ -113,7 +120,7 @@ impl Default for Short {
 pub struct ProgramChoice {
     /// `talos` or `g1`.
     pub robot: String,
-    /// `balance` or `single_support`.
+    /// `balance`, `single_support` or `walk`.
     pub behaviour: Behaviour,
     /// `wrench_cone` or `four_forces`.
     pub feet: Feet,
@@ -313,6 +320,15 @@ pub struct Criteria {
     pub max_solver_failures: Option<usize>,
     /// Swing-foot (frame task) position error RMS, after its last waypoint (m).
     pub swing_rms: Option<f64>,
+    /// Walks: largest horizontal distance of a landed sole from its planned placement (m).
+    pub landing_position: Option<f64>,
+    /// Walks: largest yaw error of a landed sole (degrees).
+    pub landing_yaw_deg: Option<f64>,
+    /// Walks: smallest margin of the measured total CoP inside the support polygon (convex hull
+    /// of the soles on the ground, m).
+    pub support_cop_margin: Option<f64>,
+    /// Walks: every planned footstep must land.
+    pub all_steps_landed: Option<bool>,
 }
 
 /// When the robot counts as fallen.
@@ -361,6 +377,8 @@ impl Scenario {
             toml::from_str(&text).map_err(|e| ScenarioError::Parse(path.into(), e.to_string()))?;
         s.dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         s.robot()?;
+        s.check_walk()
+            .map_err(|e| ScenarioError::Invalid(format!("{}: {e}", path.display())))?;
         Ok(s)
     }
 
@@ -370,7 +388,42 @@ impl Scenario {
             .map_err(|e| ScenarioError::Parse(dir.join("<text>"), e.to_string()))?;
         s.dir = dir.to_path_buf();
         s.robot()?;
+        s.check_walk()?;
         Ok(s)
+    }
+
+    /// The `[walk]` section alone: its values, the walking program it needs, and no contact
+    /// events beside it.
+    fn check_walk(&self) -> Result<(), ScenarioError> {
+        let Some(w) = &self.walk else {
+            if self.program.as_ref().map(|p| p.behaviour) == Some(Behaviour::Walk) {
+                return Err(ScenarioError::Invalid(
+                    "behaviour \"walk\" needs a `[walk]` section".into(),
+                ));
+            }
+            return Ok(());
+        };
+        w.validate()?;
+        if self.program.as_ref().map(|p| p.behaviour) != Some(Behaviour::Walk) {
+            return Err(ScenarioError::Invalid(
+                "[walk] needs `[program] behaviour = \"walk\"` (both feet in contact, a pose task \
+                 per foot)"
+                    .into(),
+            ));
+        }
+        if !self.contact_event.is_empty() {
+            return Err(ScenarioError::Invalid(
+                "[walk] switches the foot contacts itself: remove the `[[contact_event]]`s".into(),
+            ));
+        }
+        if let Some(n) = self.short.walk_steps {
+            if n == 0 {
+                return Err(ScenarioError::Invalid(
+                    "[short] `walk_steps`: at least one step".into(),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The robot: `[program].robot`, else the robot whose URDF the spec names.
@@ -488,6 +541,13 @@ impl Scenario {
         }
         for p in &mut s.push {
             p.start *= k;
+        }
+        if let (Some(w), Some(n)) = (&mut s.walk, self.short.walk_steps) {
+            if w.steps.is_some() {
+                w.steps = Some(n);
+            } else {
+                w.footstep.truncate(n);
+            }
         }
         s
     }

@@ -130,8 +130,16 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
         for (t, f) in rec.failures.iter().take(3) {
             println!("failure at {t:.3} s: {f}");
         }
+        let landings = metrics::landing_table(&rec);
+        if !landings.is_empty() {
+            print!("\n{landings}");
+        }
         let checks = metrics::check(&m, &scenario.criteria);
         let mut text = table.clone();
+        if !landings.is_empty() {
+            text.push('\n');
+            text.push_str(&landings);
+        }
         text.push_str("\n| criterion | value | bound | pass |\n|---|---|---|---|\n");
         for c in &checks {
             text.push_str(&format!(
