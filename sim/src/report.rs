@@ -1,7 +1,9 @@
 //! Files of a run: `samples.csv` (one row per tick), `metrics.md` and SVG plots (plotters, SVG
 //! backend only): `com.svg` (CoM vs reference), `cop.svg` (measured CoP inside the soles, top
 //! view), `forces.svg` (normal forces), `torques.svg` (joint torques against their limits),
-//! `solve_time.svg` (histogram).
+//! `solve_time.svg` (histogram); walks add `walk.svg` (footprints planned and landed, ZMP
+//! reference, measured CoP, CoM planned and measured, on the ground plane) and `gait.svg` (foot
+//! heights and normal forces with their bounds through the contact switches).
 
 use std::error::Error;
 use std::fs::File;
@@ -39,6 +41,14 @@ pub fn write_all(rec: &Recording, metrics: &Metrics, table: &str, dir: &Path) ->
         let p = dir.join(name);
         f(rec, metrics, &p)?;
         files.push(p);
+    }
+    if rec.walk.is_some() {
+        let walk: [(&str, PlotFn); 2] = [("walk.svg", plot_walk), ("gait.svg", plot_gait)];
+        for (name, f) in walk {
+            let p = dir.join(name);
+            f(rec, metrics, &p)?;
+            files.push(p);
+        }
     }
     Ok(files)
 }
@@ -464,6 +474,266 @@ pub fn plot_solve_time(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
             COLORS[0].filled(),
         )
     }))?;
+    root.present()?;
+    Ok(())
+}
+
+/// A sole polygon (sole frame) placed at `pose` on the ground: world `(x, y)` points, closed.
+fn placed(poly: &[[f64; 2]], pose: &wbc_gait::footsteps::Pose2) -> Vec<(f64, f64)> {
+    let (sn, cs) = pose.yaw.sin_cos();
+    let mut out: Vec<(f64, f64)> = poly
+        .iter()
+        .map(|p| {
+            (
+                pose.x + cs * p[0] - sn * p[1],
+                pose.y + sn * p[0] + cs * p[1],
+            )
+        })
+        .collect();
+    if let Some(&first) = out.first() {
+        out.push(first);
+    }
+    out
+}
+
+/// Top view of a walk: planned footprints (grey), landed soles (outlined), the ZMP reference,
+/// the measured CoP of both feet together, the planned and measured CoM.
+pub fn plot_walk(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
+    let Some(w) = &rec.walk else {
+        return Ok(());
+    };
+    let side_poly = |side: wbc_gait::footsteps::Side| &rec.polygons[side.index()];
+    let mut planned: Vec<Vec<(f64, f64)>> = Vec::new();
+    for (k, p) in w.start_feet.iter().enumerate() {
+        planned.push(placed(&rec.polygons[k], p));
+    }
+    for f in &w.footsteps {
+        planned.push(placed(side_poly(f.side), &f.pose));
+    }
+    let landed: Vec<(usize, Vec<(f64, f64)>)> = w
+        .landings
+        .iter()
+        .map(|l| (l.side.index(), placed(side_poly(l.side), &l.actual)))
+        .collect();
+    let pts = || planned.iter().flatten().copied();
+    let (x0, x1) = range(pts().map(|p| p.0), 0.08);
+    let (y0, y1) = range(pts().map(|p| p.1), 0.15);
+    // Equal axes: world x across, world y up; room above the footprints for the legend.
+    let width = 1000u32;
+    let (lm, bm) = (70u32, 45u32);
+    let px_per_m = (width - lm - 20) as f64 / (x1 - x0);
+    let y1 = y1 + 150.0 / px_per_m;
+    let height =
+        ((((y1 - y0) / (x1 - x0)) * (width - lm - 20) as f64) as u32 + bm + 40).clamp(260, 1200);
+    let root = SVGBackend::new(path, (width, height)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let caption = format!(
+        "{} — landing error ≤ {:.1} mm / {:.2}°, CoP margin in the support polygon ≥ {:.1} mm",
+        title(rec, "walk"),
+        m.max_landing_error * 1e3,
+        m.max_landing_yaw.to_degrees(),
+        m.min_support_margin * 1e3
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 15))
+        .margin(10)
+        .x_label_area_size(bm)
+        .y_label_area_size(lm)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc("world x (m)")
+        .y_desc("world y (m)")
+        .draw()?;
+    let grey = RGBColor(200, 200, 200);
+    for (i, p) in planned.iter().enumerate() {
+        let series = chart.draw_series(std::iter::once(Polygon::new(p.clone(), grey.mix(0.5))))?;
+        if i == 0 {
+            series
+                .label("planned footprints")
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], grey.filled()));
+        }
+    }
+    for (i, (k, p)) in landed.iter().enumerate() {
+        let c = COLORS[*k % 8];
+        let series = chart.draw_series(LineSeries::new(p.clone(), c.stroke_width(1)))?;
+        if i < 2 {
+            series
+                .label(format!("{} sole as landed", rec.feet[*k]))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+        }
+    }
+    let step = (rec.samples.len() / 3000).max(1);
+    chart
+        .draw_series(
+            rec.samples
+                .iter()
+                .step_by(step)
+                .filter(|s| s.cop_total[0].is_finite() && s.t >= rec.settle)
+                .map(|s| Circle::new((s.cop_total[0], s.cop_total[1]), 1, COLORS[2].filled())),
+        )?
+        .label("measured CoP (both feet)")
+        .legend(|(x, y)| Circle::new((x + 10, y), 3, COLORS[2].filled()));
+    chart
+        .draw_series(LineSeries::new(
+            rec.samples
+                .iter()
+                .filter_map(|s| s.walk.map(|w| (w.zmp_ref[0], w.zmp_ref[1]))),
+            BLACK.stroke_width(2),
+        ))?
+        .label("ZMP reference")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    chart
+        .draw_series(LineSeries::new(
+            rec.samples
+                .iter()
+                .filter_map(|s| s.walk.map(|w| (w.com[0], w.com[1]))),
+            COLORS[1].stroke_width(3),
+        ))?
+        .label("CoM planned (preview control)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLORS[1].stroke_width(3)));
+    chart
+        .draw_series(LineSeries::new(
+            rec.samples.iter().map(|s| (s.com[0], s.com[1])),
+            COLORS[4].stroke_width(1),
+        ))?
+        .label("CoM measured")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLORS[4]));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A time chart with the single supports shaded in the swinging foot's colour.
+fn gait_chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    t1: f64,
+    lo: f64,
+    hi: f64,
+    y: &str,
+    swings: &[(f64, f64, wbc_gait::footsteps::Side)],
+) -> Res<Chart<'a, 'b>> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t1, lo..hi)?;
+    chart.configure_mesh().x_desc("t (s)").y_desc(y).draw()?;
+    chart.draw_series(swings.iter().map(|(a, b, side)| {
+        Rectangle::new(
+            [(*a, lo), (*b, hi)],
+            COLORS[side.index()].mix(0.08).filled(),
+        )
+    }))?;
+    Ok(chart)
+}
+
+/// Foot heights (measured and referenced) and normal forces (measured, planned and the
+/// walker's upper bound) against time, single supports shaded.
+pub fn plot_gait(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
+    let Some(w) = &rec.walk else {
+        return Ok(());
+    };
+    let root = SVGBackend::new(path, (1000, 760)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (top, rest) = root.split_vertically(30);
+    top.titled(
+        &title(
+            rec,
+            "feet: height (thin measured, thick reference) and normal force (thin measured, thick planned, dashed bound); single supports shaded",
+        ),
+        ("sans-serif", 14),
+    )?;
+    let (upper, lower) = rest.split_vertically(330);
+    let t1 = rec.samples.last().map_or(1.0, |s| s.t);
+    let ground = w.landings.first().map_or(0.0, |_| {
+        rec.sole_start.iter().map(|s| s.1.z).sum::<f64>() / 2.0
+    });
+    let (_, hmax) = range(
+        rec.samples
+            .iter()
+            .flat_map(|s| s.feet.iter().map(move |f| f.sole[2] - ground)),
+        0.1,
+    );
+    let mut h = gait_chart(
+        &upper,
+        t1,
+        -0.005,
+        hmax.max(0.01),
+        "sole height (m)",
+        &w.swings,
+    )?;
+    for f in 0..rec.feet.len().min(2) {
+        let c = COLORS[f % 8];
+        h.draw_series(LineSeries::new(
+            rec.samples
+                .iter()
+                .filter_map(|s| s.walk.map(|w| (s.t, w.foot_ref[f][2] - ground))),
+            c.mix(0.5).stroke_width(3),
+        ))?
+        .label(format!("{} reference", rec.feet[f]))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+        h.draw_series(LineSeries::new(
+            rec.samples
+                .iter()
+                .map(|s| (s.t, s.feet[f].sole[2] - ground)),
+            c.stroke_width(1),
+        ))?
+        .label(format!("{} measured", rec.feet[f]))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+    }
+    h.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    let fmax = rec.weight * 1.6;
+    let mut fc = gait_chart(&lower, t1, 0.0, fmax, "normal force (N)", &w.swings)?;
+    for f in 0..rec.feet.len().min(2) {
+        let c = COLORS[f % 8];
+        fc.draw_series(LineSeries::new(
+            rec.samples.iter().map(|s| (s.t, s.feet[f].planned[2])),
+            c.mix(0.5).stroke_width(3),
+        ))?
+        .label(format!("{} planned", rec.feet[f]))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+        fc.draw_series(LineSeries::new(
+            rec.samples.iter().map(|s| (s.t, s.feet[f].normal)),
+            c.stroke_width(1),
+        ))?
+        .label(format!("{} measured", rec.feet[f]))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+        fc.draw_series(DashedLineSeries::new(
+            rec.samples
+                .iter()
+                .filter_map(|s| s.walk.map(|w| (s.t, w.fmax[f].min(fmax)))),
+            4,
+            4,
+            c.stroke_width(1),
+        ))?;
+    }
+    fc.draw_series(LineSeries::new(
+        [(0.0, rec.weight), (t1, rec.weight)],
+        BLACK.mix(0.4),
+    ))?
+    .label("weight")
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
+    fc.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
     root.present()?;
     Ok(())
 }
