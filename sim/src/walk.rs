@@ -223,6 +223,17 @@ impl WalkSpec {
                 return Err(bad("load_ramp", format!("{r} s must be in (0, 5] s")));
             }
         }
+        // Timing, swing and preview values, on a stand-in robot (the footsteps themselves are
+        // checked against the robot's feet when the run starts).
+        let feet = [Pose2::new(0.0, 0.1, 0.0), Pose2::new(0.0, -0.1, 0.0)];
+        let stand_in = FootstepPlan {
+            start: feet,
+            steps: vec![Footstep {
+                side: Side::Right,
+                pose: Pose2::new(0.1, -0.1, 0.0),
+            }],
+        };
+        WalkPattern::new(stand_in, self.params(), [0.0, 0.0, 0.8], 0.0).map_err(gait)?;
         for (key, x, lo, hi) in [
             ("touch_force", self.touch_force, 0.0, 1e4),
             ("touchdown_speed", self.touchdown_speed, 0.0, 1.0),
