@@ -578,6 +578,7 @@ pub fn plot_walk(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
         .draw_series(LineSeries::new(
             rec.samples
                 .iter()
+                .step_by(step)
                 .filter_map(|s| s.walk.map(|w| (w.zmp_ref[0], w.zmp_ref[1]))),
             BLACK.stroke_width(2),
         ))?
@@ -587,6 +588,7 @@ pub fn plot_walk(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
         .draw_series(LineSeries::new(
             rec.samples
                 .iter()
+                .step_by(step)
                 .filter_map(|s| s.walk.map(|w| (w.com[0], w.com[1]))),
             COLORS[1].stroke_width(3),
         ))?
@@ -594,7 +596,10 @@ pub fn plot_walk(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLORS[1].stroke_width(3)));
     chart
         .draw_series(LineSeries::new(
-            rec.samples.iter().map(|s| (s.com[0], s.com[1])),
+            rec.samples
+                .iter()
+                .step_by(step)
+                .map(|s| (s.com[0], s.com[1])),
             COLORS[4].stroke_width(1),
         ))?
         .label("CoM measured")
@@ -657,6 +662,8 @@ pub fn plot_gait(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
     )?;
     let (upper, lower) = rest.split_vertically(330);
     let t1 = rec.samples.last().map_or(1.0, |s| s.t);
+    // One point per 5 ms is plenty for these curves (and keeps the SVG small).
+    let step = ((0.005 / rec.dt).round() as usize).max(1);
     let ground = w.landings.first().map_or(0.0, |_| {
         rec.sole_start.iter().map(|s| s.1.z).sum::<f64>() / 2.0
     });
@@ -679,6 +686,7 @@ pub fn plot_gait(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
         h.draw_series(LineSeries::new(
             rec.samples
                 .iter()
+                .step_by(step)
                 .filter_map(|s| s.walk.map(|w| (s.t, w.foot_ref[f][2] - ground))),
             c.mix(0.5).stroke_width(3),
         ))?
@@ -703,13 +711,19 @@ pub fn plot_gait(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
     for f in 0..rec.feet.len().min(2) {
         let c = COLORS[f % 8];
         fc.draw_series(LineSeries::new(
-            rec.samples.iter().map(|s| (s.t, s.feet[f].planned[2])),
+            rec.samples
+                .iter()
+                .step_by(step)
+                .map(|s| (s.t, s.feet[f].planned[2])),
             c.mix(0.5).stroke_width(3),
         ))?
         .label(format!("{} planned", rec.feet[f]))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
         fc.draw_series(LineSeries::new(
-            rec.samples.iter().map(|s| (s.t, s.feet[f].normal)),
+            rec.samples
+                .iter()
+                .step_by(step)
+                .map(|s| (s.t, s.feet[f].normal)),
             c.stroke_width(1),
         ))?
         .label(format!("{} measured", rec.feet[f]))
@@ -717,6 +731,7 @@ pub fn plot_gait(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
         fc.draw_series(DashedLineSeries::new(
             rec.samples
                 .iter()
+                .step_by(step)
                 .filter_map(|s| s.walk.map(|w| (s.t, w.fmax[f].min(fmax)))),
             4,
             4,
