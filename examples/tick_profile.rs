@@ -30,7 +30,10 @@ fn main() {
         c.step(&q, &v, &mut cmd).unwrap();
         let com = c.task("com").unwrap();
         let c0 = c.reference(com).to_vec();
-        let n = 20_000;
+        let n: usize = std::env::var("WBC_TICKS")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(20_000);
         let (mut total, mut dynm, mut asm, mut sol, mut its) =
             (vec![], vec![], vec![], vec![], vec![]);
         for i in 0..n {

@@ -53,6 +53,9 @@ fn shifted_tick(feet: Feet, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec
     // internal-force directions are nearly flat for an interior-point method.
     p.limits.reg_acceleration = 1e-3;
     p.limits.reg_wrench = 1e-4;
+    // The interior-point oracle run to 1e-13 (gap and feasibility): at its default 1e-8 it stops
+    // ~1e-3 rad/s² away along the weakly weighted gripper accelerations.
+    p.solver.tolerance = 1e-13;
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
@@ -71,7 +74,7 @@ fn shifted_tick(feet: Feet, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
     let mut x = cmd.vdot.clone();
     x.extend(&cmd.forces);
-    let objective = c.level_problem(0).objective(&x);
+    let objective = c.full_problem(0).objective(&x);
     (cmd.vdot.clone(), cmd.forces.clone(), objective, info.active)
 }
 
@@ -89,12 +92,9 @@ fn dense_backend_matches_clarabel_with_and_without_active_inequalities() {
             println!(
                 "TALOS {feet:?} {case}: {active} active inequalities; max |Δw| = {dw:.2e} N (scale {scale:.0} N), max |Δv̇| = {da:.2e}, objective dense {od:.12e} clarabel {oc:.12e}"
             );
-            // Forces agree to 1e-6 of their scale. Accelerations of weakly weighted, light
-            // joints (the grippers) are where clarabel, stopping at its duality-gap tolerance,
-            // lands up to ~1e-3 rad/s² away; the active set is exact: its objective is never
-            // higher.
-            assert!(dw <= 1e-6 * scale, "{feet:?} {case}: forces differ by {dw}");
-            assert!(da <= 2e-3, "{feet:?} {case}: accelerations differ by {da}");
+            // The same QP, the same optimum: every primal variable (N, N m, m/s², rad/s²) to 1e-6.
+            assert!(dw <= 1e-6, "{feet:?} {case}: forces differ by {dw}");
+            assert!(da <= 1e-6, "{feet:?} {case}: accelerations differ by {da}");
             assert!(
                 od <= oc + 1e-12 * oc.abs().max(1.0),
                 "dense objective above clarabel's"

@@ -13,8 +13,7 @@ use super::contact::ContactRows;
 use super::{Controller, RowMap, MIN_REGULARIZATION};
 use crate::dynamics::Data;
 use crate::program::Program;
-use crate::qp::kernels::gemm;
-use crate::qp::kernels::{axpy, dot};
+use crate::qp::kernels::{axpy, dot, gemm, gemm_lower, householder_qr, wy_triangle};
 use crate::qp::QpProblem;
 use faer::{Mat, MatRef};
 
@@ -85,45 +84,8 @@ impl NullSpace {
             scale = scale.max(dot(col(&self.qr, i), col(&self.qr, i)));
         }
         let tol = 1e-12 * scale.sqrt().max(1.0);
-        // Householder QR, column by column.
-        for i in 0..m {
-            let (alpha, tail2) = {
-                let c = col(&self.qr, i);
-                (c[i], dot(&c[i + 1..], &c[i + 1..]))
-            };
-            let norm = (alpha * alpha + tail2).sqrt();
-            // Also rejects NaN.
-            if norm.is_nan() || norm <= tol {
-                return Err(i);
-            }
-            let beta = if alpha > 0.0 { -norm } else { norm };
-            let tau = (beta - alpha) / beta;
-            self.tau[i] = tau;
-            let inv = 1.0 / (alpha - beta);
-            let (left, mut right) = self.qr.as_mut().split_at_col_mut(i + 1);
-            let ci = left
-                .col_mut(i)
-                .try_as_col_major_mut()
-                .expect("column-major")
-                .as_slice_mut();
-            ci[i] = beta;
-            for x in &mut ci[i + 1..] {
-                *x *= inv;
-            }
-            let vi = &ci[i + 1..];
-            for j in 0..m - i - 1 {
-                let cj = right
-                    .as_mut()
-                    .col_mut(j)
-                    .try_as_col_major_mut()
-                    .expect("column-major")
-                    .as_slice_mut();
-                let w = tau * (cj[i] + dot(vi, &cj[i + 1..]));
-                cj[i] -= w;
-                axpy(-w, vi, &mut cj[i + 1..]);
-            }
-        }
-        // V explicit, and T (forward, columnwise): T[..i, i] = −τ_i T[..i, ..i] V[:, ..i]ᵀ v_i.
+        householder_qr(self.qr.as_mut(), &mut self.tau, tol)?;
+        // V explicit (unit diagonal, zeros above) and the WY triangle T.
         for i in 0..m {
             let src = col(&self.qr, i);
             let dst = col_mut(&mut self.v, i);
@@ -131,19 +93,7 @@ impl NullSpace {
             dst[i] = 1.0;
             dst[i + 1..].copy_from_slice(&src[i + 1..]);
         }
-        for i in 0..m {
-            for k in 0..i {
-                self.y[k] = dot(&col(&self.v, k)[i..], &col(&self.v, i)[i..]);
-            }
-            for r in 0..i {
-                let mut s = 0.0;
-                for k in r..i {
-                    s += self.t[(r, k)] * self.y[k];
-                }
-                self.t[(r, i)] = -self.tau[i] * s;
-            }
-            self.t[(i, i)] = self.tau[i];
-        }
+        wy_triangle(self.v.as_ref(), &self.tau, self.t.as_mut(), &mut self.y);
         // x_p = Q [y; 0] with Rᵀ y = e (forward substitution on the transposed triangle).
         for i in 0..m {
             let r = col(&self.qr, i);
@@ -356,7 +306,7 @@ impl Condensed {
             self.h[(i, i)] = dv;
         }
         if nw > 0 && dw != dv {
-            gemm(
+            gemm_lower(
                 self.h.as_mut(),
                 zt.subcols(nv, nw),
                 z.subrows(nv, nw),
@@ -365,7 +315,7 @@ impl Condensed {
         }
         let et = lim.reg_torque;
         if et > 0.0 {
-            gemm(self.h.as_mut(), self.tzt.as_ref(), self.tz.as_ref(), et);
+            gemm_lower(self.h.as_mut(), self.tzt.as_ref(), self.tz.as_ref(), et);
         }
         // Zᵀ D x_p = (d_w − d_v) Z_wᵀ x_p,w: x_p, the minimum-norm solution, is orthogonal to
         // the null space (Zᵀ x_p = 0).
@@ -471,7 +421,7 @@ impl Controller {
                     .as_slice_mut();
                 dst.copy_from_slice(col(&c.h, j));
             }
-            gemm(h, yt, c.y.as_ref().subrows(0, p), 1.0);
+            gemm_lower(h, yt, c.y.as_ref().subrows(0, p), 1.0);
         }
         {
             let g = qp.g_mut();

@@ -304,6 +304,91 @@ pub(crate) fn bordered_cholesky(
 
 /// Reductions written with AVX2/FMA intrinsics (the auto-vectoriser keeps them 2-wide).
 #[inline(always)]
+fn householder_qr_imp<A: Arith>(
+    mut a: MatMut<'_, f64>,
+    tau: &mut [f64],
+    tol: f64,
+) -> Result<(), usize> {
+    let m = a.ncols();
+    for i in 0..m {
+        let (alpha, tail2) = {
+            let c = col(a.as_ref(), i);
+            (c[i], dot_imp::<A>(&c[i + 1..], &c[i + 1..]))
+        };
+        let norm = (alpha * alpha + tail2).sqrt();
+        // Also rejects NaN.
+        if norm.is_nan() || norm <= tol {
+            return Err(i);
+        }
+        let beta = if alpha > 0.0 { -norm } else { norm };
+        let t = (beta - alpha) / beta;
+        tau[i] = t;
+        let inv = 1.0 / (alpha - beta);
+        let (left, mut right) = a.as_mut().split_at_col_mut(i + 1);
+        let ci = left
+            .col_mut(i)
+            .try_as_col_major_mut()
+            .expect("column-major storage")
+            .as_slice_mut();
+        ci[i] = beta;
+        for x in &mut ci[i + 1..] {
+            *x *= inv;
+        }
+        let vi = &ci[i + 1..];
+        for j in 0..m - i - 1 {
+            let cj = right
+                .as_mut()
+                .col_mut(j)
+                .try_as_col_major_mut()
+                .expect("column-major storage")
+                .as_slice_mut();
+            let w = t * (cj[i] + dot_imp::<A>(vi, &cj[i + 1..]));
+            cj[i] -= w;
+            axpy_imp::<A>(-w, vi, &mut cj[i + 1..]);
+        }
+    }
+    Ok(())
+}
+
+kernel!(
+    /// Householder QR in place (LAPACK layout): `R` in the upper triangle, the vectors `v_i`
+    /// (implicit unit head) below, `H_i = I − τ_i v_i v_iᵀ`. Fails with the first column whose
+    /// remaining norm is at most `tol` (dependent on the columns before it) or NaN.
+    fn householder_qr => householder_qr_imp(a: MatMut<'_, f64>, tau: &mut [f64], tol: f64) -> Result<(), usize>
+);
+
+#[inline(always)]
+fn wy_triangle_imp<A: Arith>(
+    v: MatRef<'_, f64>,
+    tau: &[f64],
+    mut t: MatMut<'_, f64>,
+    y: &mut [f64],
+) {
+    let m = v.ncols();
+    for i in 0..m {
+        let vi = col(v, i);
+        for k in 0..i {
+            y[k] = dot_imp::<A>(&col(v, k)[i..], &vi[i..]);
+        }
+        for r in 0..i {
+            let mut s = 0.0;
+            for k in r..i {
+                s = A::madd(t[(r, k)], y[k], s);
+            }
+            t[(r, i)] = -tau[i] * s;
+        }
+        t[(i, i)] = tau[i];
+    }
+}
+
+kernel!(
+    /// The upper-triangular `T` of the compact WY form `H_0 ⋯ H_{m−1} = I − V T Vᵀ` (forward,
+    /// columnwise: `T[..i, i] = −τ_i T[..i, ..i] V[:, ..i]ᵀ v_i`), `V` with explicit unit
+    /// diagonal and zeros above; `y` is scratch of length `m`.
+    fn wy_triangle => wy_triangle_imp(v: MatRef<'_, f64>, tau: &[f64], t: MatMut<'_, f64>, y: &mut [f64])
+);
+
+#[inline(always)]
 fn gemm_imp<A: Arith>(mut c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
     for j in 0..b.ncols() {
         let cj = c
@@ -327,6 +412,23 @@ fn gemm_imp<A: Arith>(mut c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, 
 /// micro-kernels whose frequency and state transitions, interleaved with the rest of a control
 /// tick, cost ten times their arithmetic (measured: ~50 µs instead of ~3 µs for `Z = Q [0; I]`).
 pub(crate) fn gemm(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
+    gemm_dispatch(c, a, b, alpha, false)
+}
+
+/// [`gemm`] for a symmetric result (`B = Aᵀ` in value): only tiles touching the lower triangle of
+/// the square `C` are computed; the strict upper triangle is left partly stale.
+pub(crate) fn gemm_lower(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
+    assert!(c.nrows() == c.ncols(), "gemm_lower needs a square result");
+    gemm_dispatch(c, a, b, alpha, true)
+}
+
+fn gemm_dispatch(
+    c: MatMut<'_, f64>,
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    alpha: f64,
+    lower: bool,
+) {
     assert!(
         a.nrows() == c.nrows() && b.nrows() == a.ncols() && b.ncols() == c.ncols(),
         "gemm dimensions"
@@ -334,7 +436,7 @@ pub(crate) fn gemm(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, a
     #[cfg(target_arch = "x86_64")]
     if has_avx2_fma() {
         // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
-        return unsafe { avx::gemm(c, a, b, alpha) };
+        return unsafe { avx::gemm(c, a, b, alpha, lower) };
     }
     gemm_imp::<Plain>(c, a, b, alpha)
 }
@@ -602,6 +704,7 @@ mod avx {
         a: MatRef<'_, f64>,
         b: MatRef<'_, f64>,
         alpha: f64,
+        lower: bool,
     ) {
         let (m, k, n) = (a.nrows(), a.ncols(), b.ncols());
         if m == 0 || n == 0 || k == 0 {
@@ -617,7 +720,8 @@ mod avx {
         let av = _mm256_set1_pd(alpha);
         let mut j = 0;
         while j + 4 <= n {
-            let mut i = 0;
+            // Lower only: skip the tiles strictly above the diagonal (i + 8 ≤ j).
+            let mut i = if lower { (j / 8) * 8 } else { 0 };
             while i + 8 <= m {
                 let mut acc = [[_mm256_setzero_pd(); 2]; 4];
                 for kk in 0..k {
@@ -701,6 +805,22 @@ mod tests {
             gemm(big.as_mut().subrows_mut(1, m), a.as_ref(), b.as_ref(), 1.0);
             let want = &a * &b;
             assert!((big.as_ref().subrows(1, m) - &want).norm_max() < 1e-12);
+        }
+        // The lower triangle of a Gram product.
+        for (p, k) in [(32, 38), (13, 5), (4, 9)] {
+            let a = Mat::from_fn(p, k, |i, j| ((i * 3 + j * 17) % 11) as f64 - 5.0);
+            let at = a.transpose().to_owned();
+            let mut c = Mat::<f64>::zeros(p, p);
+            gemm_lower(c.as_mut(), a.as_ref(), at.as_ref(), 2.0);
+            let want = &a * &at * faer::Scale(2.0);
+            for j in 0..p {
+                for i in j..p {
+                    assert!(
+                        (c[(i, j)] - want[(i, j)]).abs() < 1e-12,
+                        "{p}x{k} ({i}, {j})"
+                    );
+                }
+            }
         }
     }
 
