@@ -17,6 +17,16 @@
 //! An inactive contact keeps its rows: its kinematic rows become `w = 0` and its normal-force
 //! bound `[0, 0]`, so switching never reallocates or rebuilds solver structures.
 //!
+//! # Condensing (dense backend)
+//!
+//! The hard equalities (floating-base rows and contact rows) are the same in every level, so with
+//! the dense backend they are eliminated once per tick: `x = x_p + Z z` with `Z` an orthonormal
+//! basis of their null space (Householder QR of `Eᵀ`), and every level solves a QP over `z`
+//! (`n − 18` variables on two 6D feet) with no hard equality, its inequality rows `C Z` and its
+//! Hessian `Zᵀ H Z` built from the weighted task rows times `Z`. The active-set solver then spends
+//! its iterations on inequalities only (see `condense.rs`). The conic backend solves the full QP
+//! (`full.rs`); [`Controller::full_problem`] rebuilds it for any backend, for tests.
+//!
 //! # Failure and the safe command
 //!
 //! On any error `step` still writes a defined **safe command** into the output: gravity
