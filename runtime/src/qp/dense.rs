@@ -4,7 +4,8 @@
 //!
 //! With `H = L Lᵀ` (faer Cholesky, in preallocated storage) the change of variables `ξ = Lᵀ x`
 //! turns the QP into a least-distance problem `min ½‖ξ‖² + g̃ᵀξ` with `g̃ = L⁻¹ g` and constraint
-//! normals `G = L⁻¹ [Aᵀ Cᵀ]` (one multi-right-hand-side triangular solve per factorization). The
+//! normals `G = L⁻¹ [Aᵀ Cᵀ]` (the equality part bordered onto the factorization, an inequality
+//! row's only when it enters the active set: one triangular solve). The
 //! dual method of Goldfarb and Idnani starts at the unconstrained minimum `ξ = −g̃`, adds the
 //! equalities, then repeatedly adds the most violated inequality (violations scaled by the row
 //! norm of `C`), taking partial steps that drop active inequalities whose multiplier would turn
@@ -90,9 +91,13 @@ pub struct DenseBackend {
     m_eq: usize,
     m_in: usize,
     opts: DenseOptions,
-    /// `[L; Gᵀ]`: Cholesky factor of `H + ρI` (lower triangle of the top `n × n` block) over
-    /// the transformed normals `Gᵀ = [A; C] L⁻ᵀ` (rows `n..n+m_eq`, then `n+m_eq..`).
+    /// `[L; G_eqᵀ]`: Cholesky factor of `H + ρI` (lower triangle of the top `n × n` block) over
+    /// the transformed equality normals `G_eqᵀ = A L⁻ᵀ` (rows `n..n+m_eq`). Inequality normals
+    /// are transformed only when their row enters the active set ([`Self::load_normal`]): most
+    /// rows never do, and the bordered factorization would cost `m_in n²/2` for all of them.
     t: Mat<f64>,
+    /// Scratch `L⁻ᵀ v` (n).
+    dx: Vec<f64>,
     /// Row `j` of `L` during the factorization.
     lrow: Vec<f64>,
     /// `1 / ‖C[i, :]‖` (1 for zero rows), scaling the violations.
@@ -167,7 +172,8 @@ impl DenseBackend {
             m_eq,
             m_in,
             opts,
-            t: Mat::zeros(n + m_eq + m_in, n),
+            t: Mat::zeros(n + m_eq, n),
+            dx: vec![0.0; n],
             lrow: vec![0.0; 4 * n],
             inv_cnorm: vec![1.0; m_in],
             fact_key: None,
@@ -236,15 +242,24 @@ impl DenseBackend {
                 qp.b()[i]
             }
             ConstraintRef::Lower(i) => {
-                self.copy_row(self.n + self.m_eq + i, 1.0);
+                self.transform_row(qp, i, 1.0);
                 qp.l()[i]
             }
             ConstraintRef::Upper(i) => {
-                self.copy_row(self.n + self.m_eq + i, -1.0);
+                self.transform_row(qp, i, -1.0);
                 -qp.u()[i]
             }
             ConstraintRef::Cone(_) => unreachable!("the dense backend has no cone rows"),
         }
+    }
+
+    /// `w = sign · L⁻¹ C[i, :]ᵀ`: the transformed normal of inequality row `i`.
+    fn transform_row(&mut self, qp: &QpProblem, i: usize, sign: f64) {
+        let c = qp.c();
+        for (j, w) in self.w.iter_mut().enumerate() {
+            *w = sign * c[(i, j)];
+        }
+        trsv_lower(self.t.as_ref().subrows(0, self.n), &mut self.w);
     }
 
     /// `w = sign · T[r, :]`.
@@ -369,33 +384,34 @@ impl DenseBackend {
         self.uact.remove(pos);
     }
 
-    /// `cx += t · G_inᵀ w2` (the change of `C x` for a step `t · w2` in `ξ`).
-    fn update_cx(&mut self, t: f64) {
-        let gin = self.t.as_ref().subrows(self.n + self.m_eq, self.m_in);
-        gemv_n(&mut self.cx, gin, &self.w2, t);
+    /// `cx += t · C L⁻ᵀ w2` (the change of `C x` for a step `t · w2` in `ξ`).
+    fn update_cx(&mut self, qp: &QpProblem, t: f64) {
+        self.dx.copy_from_slice(&self.w2);
+        trsv_lower_t(self.t.as_ref().subrows(0, self.n), &mut self.dx);
+        gemv_n(&mut self.cx, qp.c(), &self.dx, t);
     }
 
-    /// `cx = G_inᵀ ξ`.
-    fn recompute_cx(&mut self) {
-        let gin = self.t.as_ref().subrows(self.n + self.m_eq, self.m_in);
+    /// `cx = C L⁻ᵀ ξ = C x`.
+    fn recompute_cx(&mut self, qp: &QpProblem) {
+        self.dx.copy_from_slice(&self.xi);
+        trsv_lower_t(self.t.as_ref().subrows(0, self.n), &mut self.dx);
         self.cx.fill(0.0);
-        gemv_n(&mut self.cx, gin, &self.xi, 1.0);
+        gemv_n(&mut self.cx, qp.c(), &self.dx, 1.0);
     }
 
-    /// Cholesky of `H + ρI` bordered by the constraint rows, and the row scales.
+    /// Cholesky of `H + ρI` bordered by the equality rows, and the inequality row scales.
     ///
-    /// Left-looking Cholesky over the first `n` columns of the tall matrix `T = [H; A; C]`:
+    /// Left-looking Cholesky over the first `n` columns of the tall matrix `T = [H; A]`:
     /// column `j` gets `T[j.., j] −= T[j.., ..j] · L[j, ..j]ᵀ` (one SIMD matrix-vector product)
-    /// and is scaled by its pivot. The top block becomes `L`, and the bottom blocks
-    /// `[A; C] L⁻ᵀ = Gᵀ`, the transformed constraint normals, at no extra pass. faer's matvec
+    /// and is scaled by its pivot. The top block becomes `L`, and the bottom block
+    /// `A L⁻ᵀ = G_eqᵀ`, the transformed equality normals, at no extra pass. faer's matvec
     /// kernels use no scratch, so this allocates nothing on any thread.
     fn factor(&mut self, qp: &QpProblem) -> Result<(), QpError> {
         self.fact_key = None;
         self.set_valid = false;
-        let (n, me, mi) = (self.n, self.m_eq, self.m_in);
+        let (n, me) = (self.n, self.m_eq);
         self.t.as_mut().subrows_mut(0, n).copy_from(qp.h());
         self.t.as_mut().subrows_mut(n, me).copy_from(qp.a());
-        self.t.as_mut().subrows_mut(n + me, mi).copy_from(qp.c());
         bordered_cholesky(self.t.as_mut(), n, self.opts.regularization, &mut self.lrow)
             .map_err(|pivot| QpError::Numerical(Numerical::NotPositiveDefinite { pivot }))?;
         let c = qp.c();
@@ -549,7 +565,7 @@ impl DenseBackend {
                 }
             }
         }
-        self.recompute_cx();
+        self.recompute_cx(qp);
 
         // Drop active inequalities with negative multipliers (after a warm start).
         loop {
@@ -575,7 +591,7 @@ impl DenseBackend {
             for j in 0..self.act.len() {
                 self.uact[j] += uk * self.rv[j];
             }
-            self.update_cx(-uk);
+            self.update_cx(qp, -uk);
         }
 
         // Goldfarb–Idnani iterations.
@@ -652,7 +668,7 @@ impl DenseBackend {
                 if !dependent {
                     axpy(t, &self.w2, &mut self.xi);
                     s_p += t * nw2 * nw2;
-                    self.update_cx(t);
+                    self.update_cx(qp, t);
                 }
                 if t2 <= t1 {
                     if q >= self.n {
