@@ -358,26 +358,26 @@ kernel!(
 );
 
 #[inline(always)]
-fn wy_triangle_imp<A: Arith>(
-    v: MatRef<'_, f64>,
-    tau: &[f64],
-    mut t: MatMut<'_, f64>,
-    y: &mut [f64],
-) {
+fn wy_triangle_imp<A: Arith>(v: MatRef<'_, f64>, tau: &[f64], mut t: MatMut<'_, f64>, y: &mut [f64]) {
     let m = v.ncols();
     for i in 0..m {
         let vi = col(v, i);
+        // y = V[:, ..i]ᵀ v_i (v_i is zero above row i).
         for k in 0..i {
             y[k] = dot_imp::<A>(&col(v, k)[i..], &vi[i..]);
         }
-        for r in 0..i {
-            let mut s = 0.0;
-            for k in r..i {
-                s = A::madd(t[(r, k)], y[k], s);
-            }
-            t[(r, i)] = -tau[i] * s;
+        // T[..i, i] = −τ_i T[..i, ..i] y, by columns of the triangle (contiguous).
+        let (left, right) = t.as_mut().split_at_col_mut(i);
+        let ti = right
+            .col_mut(0)
+            .try_as_col_major_mut()
+            .expect("column-major storage")
+            .as_slice_mut();
+        ti[..i].fill(0.0);
+        for (k, &yk) in y.iter().enumerate().take(i) {
+            axpy_imp::<A>(-tau[i] * yk, &col(left.as_ref(), k)[..=k], &mut ti[..=k]);
         }
-        t[(i, i)] = tau[i];
+        ti[i] = tau[i];
     }
 }
 
