@@ -10,7 +10,7 @@
 //! All storage is sized in [`NullSpace::new`]; [`NullSpace::factor`] allocates nothing.
 
 use super::contact::ContactRows;
-use super::{Controller, RowMap, MIN_REGULARIZATION};
+use super::{level_rows, Controller, RowMap, MIN_REGULARIZATION};
 use crate::dynamics::Data;
 use crate::program::Program;
 use crate::qp::kernels::{axpy, dot, gemm, gemm_lower, householder_qr, wy_triangle};
@@ -390,21 +390,15 @@ impl Controller {
         let level = &mut rest[0];
         let xp = c.ns.xp();
         let mut p = 0;
-        for &(t, mult) in &self.program.levels[k].tasks {
-            let tp = &self.program.tasks[t];
+        for (t, r, w) in level_rows(&self.program, k) {
             let task = &self.tasks[t];
-            for r in 0..task.dim {
-                if !tp.mask[r] {
-                    continue;
-                }
-                let s = (mult * tp.weight[r]).max(0.0).sqrt();
-                let yc = col_mut(&mut c.yt, p);
-                yc.fill(0.0);
-                c.ns.add_row_times_z(&task.support, |cc| s * task.j(r, cc), yc);
-                let jx: f64 = task.support.iter().map(|&cc| task.j(r, cc) * xp[cc]).sum();
-                c.yr[p] = s * (jx - task.rhs[r]);
-                p += 1;
-            }
+            let s = w.max(0.0).sqrt();
+            let yc = col_mut(&mut c.yt, p);
+            yc.fill(0.0);
+            c.ns.add_row_times_z(&task.support, |cc| s * task.j(r, cc), yc);
+            let jx: f64 = task.support.iter().map(|&cc| task.j(r, cc) * xp[cc]).sum();
+            c.yr[p] = s * (jx - task.rhs[r]);
+            p += 1;
         }
         let qp = &mut level.qp;
         {

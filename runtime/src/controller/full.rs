@@ -2,7 +2,7 @@
 //! oracle, fallback), and what [`Controller::full_problem`] shows for diagnostics.
 
 use super::task::TaskRows;
-use super::{Controller, MIN_REGULARIZATION};
+use super::{level_rows, Controller, MIN_REGULARIZATION};
 use crate::program::Program;
 use crate::qp::QpProblem;
 
@@ -138,22 +138,15 @@ impl Objective<'_> {
                 };
                 h[(i, i)] += reg.max(MIN_REGULARIZATION);
             }
-            for &(t, mult) in &self.program.levels[k].tasks {
-                let tp = &self.program.tasks[t];
+            for (t, r, w) in level_rows(self.program, k) {
                 let task = &self.tasks[t];
-                for r in 0..task.dim {
-                    if !tp.mask[r] {
+                for &ci in &task.support {
+                    let a = w * task.j(r, ci);
+                    if a == 0.0 {
                         continue;
                     }
-                    let w = mult * tp.weight[r];
-                    for &ci in &task.support {
-                        let a = w * task.j(r, ci);
-                        if a == 0.0 {
-                            continue;
-                        }
-                        for &cj in &task.support {
-                            h[(ci, cj)] += a * task.j(r, cj);
-                        }
+                    for &cj in &task.support {
+                        h[(ci, cj)] += a * task.j(r, cj);
                     }
                 }
             }
@@ -171,17 +164,10 @@ impl Objective<'_> {
                 *gc += lim.reg_torque * s;
             }
         }
-        for &(t, mult) in &self.program.levels[k].tasks {
-            let tp = &self.program.tasks[t];
+        for (t, r, w) in level_rows(self.program, k) {
             let task = &self.tasks[t];
-            for r in 0..task.dim {
-                if !tp.mask[r] {
-                    continue;
-                }
-                let w = mult * tp.weight[r];
-                for &c in &task.support {
-                    g[c] -= w * task.j(r, c) * task.rhs[r];
-                }
+            for &c in &task.support {
+                g[c] -= w * task.j(r, c) * task.rhs[r];
             }
         }
     }

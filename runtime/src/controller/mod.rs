@@ -838,6 +838,17 @@ impl Controller {
     }
 }
 
+/// The weighted rows of priority level `k`: `(task, row, weight)` for every masked-in row of its
+/// tasks, the weight being the level multiplier times the row's weight.
+fn level_rows(program: &Program, k: usize) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+    program.levels[k].tasks.iter().flat_map(move |&(t, mult)| {
+        let tp = &program.tasks[t];
+        (0..tp.mask.len())
+            .filter(move |&r| tp.mask[r])
+            .map(move |r| (t, r, mult * tp.weight[r]))
+    })
+}
+
 /// Acceleration bounds of joint `j` from its position and velocity limits over the horizon:
 /// `q + v h + ½ a h² ∈ [q_min, q_max]` and `v + a h ∈ [−v_max, v_max]`. When the state is already
 /// outside (the interval is empty) the bound that pushes back wins.

@@ -358,7 +358,12 @@ kernel!(
 );
 
 #[inline(always)]
-fn wy_triangle_imp<A: Arith>(v: MatRef<'_, f64>, tau: &[f64], mut t: MatMut<'_, f64>, y: &mut [f64]) {
+fn wy_triangle_imp<A: Arith>(
+    v: MatRef<'_, f64>,
+    tau: &[f64],
+    mut t: MatMut<'_, f64>,
+    y: &mut [f64],
+) {
     let m = v.ncols();
     for i in 0..m {
         let vi = col(v, i);
