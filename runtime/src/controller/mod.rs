@@ -29,9 +29,11 @@ mod condense;
 mod contact;
 mod error;
 mod full;
+mod nullspace;
 mod task;
 
 pub use error::{Block, RowRef, StateField, StepError};
+pub use nullspace::NullspaceReport;
 
 use crate::dynamics::{self, Data, Reference};
 use crate::model::Root;
@@ -148,6 +150,8 @@ pub struct Controller {
     /// Scratch of the hard-constraint check: `A x`, `C x`, `K x + d`.
     check: (Vec<f64>, Vec<f64>, Vec<f64>),
     initialized: bool,
+    /// State of the `nullspace` formulation (METHOD.md §3); `None` runs the QP.
+    nullspace: Option<nullspace::Nullspace>,
 }
 
 /// Why a program cannot be instantiated.
@@ -183,11 +187,6 @@ impl Controller {
             return Err(ProgramError::Version {
                 found: program.version,
             });
-        }
-        if program.formulation != crate::program::Formulation::InverseDynamics {
-            return Err(ProgramError::Unsupported(
-                "the nullspace formulation (not implemented yet: use inverse_dynamics)",
-            ));
         }
         if program.contacts.iter().any(|c| c.other_frame.is_some()) {
             return Err(ProgramError::Unsupported(
@@ -316,6 +315,8 @@ impl Controller {
             ),
             hard: QpProblem::with_cones(n, rows.eq, rows.ineq, &cone_dims),
             condensed: condense.then(|| Condensed::new(n, rows.eq, nj, rows.ineq, task_rows_max)),
+            nullspace: (program.formulation == crate::program::Formulation::Nullspace)
+                .then(|| nullspace::Nullspace::new(program, &contacts, n)),
             contacts,
             tasks,
             levels,
@@ -497,7 +498,12 @@ impl Controller {
             }
             self.initialized = true;
         }
-        match self.solve(q, v, cmd) {
+        let result = if self.nullspace.is_some() {
+            self.solve_nullspace(q, v, cmd)
+        } else {
+            self.solve(q, v, cmd)
+        };
+        match result {
             Ok(mut info) => {
                 info.dynamics_time = dynamics_time;
                 Ok(info)

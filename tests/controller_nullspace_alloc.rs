@@ -1,0 +1,86 @@
+//! A counting global allocator around 1,000 ticks of the `nullspace` formulation on TALOS (both
+//! feet, CoM swaying, the right foot released and re-activated): zero allocations after
+//! `Controller::new`.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::{standing_program, Feet};
+use wbc_compiler::robots::Robot;
+use wbc_runtime::configuration::integrate;
+use wbc_runtime::controller::Controller;
+use wbc_runtime::program::{Backend, Cone, Formulation};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn a_thousand_nullspace_ticks_allocate_nothing() {
+    for feet in [Feet::Wrench, Feet::FourForces] {
+        let robot = Robot::Talos;
+        let mut p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, true);
+        p.formulation = Formulation::Nullspace;
+        let q0 = robot.standing(&p.model);
+        let mut q = q0.clone();
+        let mut v = vec![0.0; p.model.nv()];
+        let mut qn = q.clone();
+        let mut c = Controller::new(&p).unwrap();
+        let mut cmd = c.command();
+        let com = c.task("com").unwrap();
+        let right = c.contact("right_foot").unwrap();
+        c.step(&q, &v, &mut cmd).unwrap();
+        let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+        let dt = p.dt;
+        let mut ok = 0;
+        let before = ALLOCS.load(Ordering::SeqCst);
+        for i in 0..1_000 {
+            let w = std::f64::consts::PI;
+            let t = i as f64 * dt;
+            let (s, co) = (w * t).sin_cos();
+            c.set_reference(
+                com,
+                &[c0[0], c0[1] + 0.04 * s, c0[2]],
+                &[0.0, 0.04 * w * co, 0.0],
+                &[0.0, -0.04 * w * w * s, 0.0],
+            );
+            match i {
+                400 => c.set_contact_active(right, false),
+                430 => c.set_contact_active(right, true),
+                _ => {}
+            }
+            if c.step(&q, &v, &mut cmd).is_ok() {
+                ok += 1;
+            }
+            let _ = c.nullspace_report();
+            for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+                *vi += ai * dt;
+            }
+            integrate(&p.model, &q, &v, dt, &mut qn);
+            q.copy_from_slice(&qn);
+        }
+        let allocs = ALLOCS.load(Ordering::SeqCst) - before;
+        println!("{feet:?}: {ok} nullspace ticks, {allocs} allocations");
+        assert_eq!(ok, 1_000);
+        assert_eq!(allocs, 0, "allocations in 1,000 nullspace ticks");
+        let _ = q0;
+    }
+}
