@@ -1,7 +1,8 @@
 //! Metrics of a [`Recording`] and the pass criteria of a scenario.
 
-use crate::run::Recording;
+use crate::run::{Recording, FORCE_FLOOR};
 use crate::scenario::Criteria;
+use crate::scene::polygon_margin;
 
 /// Summary numbers of one run.
 #[derive(Clone, Debug, Default)]
@@ -26,6 +27,11 @@ pub struct Metrics {
     pub min_cop_margin: f64,
     /// Largest measured friction use `|f_t| / (μ f_n)`.
     pub max_friction_use: f64,
+    /// Smallest margin of the planned CoP (controller wrench, `(−n_y, n_x)/f_z`) to the sole edge
+    /// (m), over ticks whose planned normal force exceeds [`FORCE_FLOOR`].
+    pub min_planned_cop_margin: f64,
+    /// Largest planned friction use `‖f_t‖ / (μ f_n)` over the same ticks.
+    pub max_planned_friction_use: f64,
     /// Largest `|τ| / τ_max` over joints and ticks.
     pub max_torque_use: f64,
     /// Joint of the largest torque use.
@@ -80,6 +86,7 @@ pub fn compute(rec: &Recording) -> Metrics {
         min_normal: f64::INFINITY,
         min_planned_normal: f64::INFINITY,
         min_cop_margin: f64::INFINITY,
+        min_planned_cop_margin: f64::INFINITY,
         swing_rms: f64::NAN,
         swing_max: f64::NAN,
         min_support_margin: f64::NAN,
@@ -108,12 +115,21 @@ pub fn compute(rec: &Recording) -> Metrics {
                 };
             }
         }
-        for f in &x.feet {
+        for (k, f) in x.feet.iter().enumerate() {
             if !f.active || x.t < rec.settle {
                 continue;
             }
             m.min_normal = m.min_normal.min(f.normal);
             m.min_planned_normal = m.min_planned_normal.min(f.planned[2]);
+            let w = &f.planned;
+            if w[2] > FORCE_FLOOR {
+                let cop = [-w[4] / w[2], w[3] / w[2]];
+                m.min_planned_cop_margin = m
+                    .min_planned_cop_margin
+                    .min(polygon_margin(&rec.polygons[k], cop));
+                let fu = (w[0] * w[0] + w[1] * w[1]).sqrt() / (rec.mu[k] * w[2]);
+                m.max_planned_friction_use = m.max_planned_friction_use.max(fu);
+            }
             if f.touching {
                 m.max_slip = m.max_slip.max(f.slip);
             }
@@ -352,12 +368,20 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
             "min normal force measured / planned",
             format!("{:.1} N / {:.1} N", m.min_normal, m.min_planned_normal),
         ),
-        ("min CoP margin to the sole edge", mm(m.min_cop_margin)),
         (
-            "max friction use ‖f_t‖/(μ f_n)",
+            "min CoP margin to the sole edge measured / planned",
             format!(
-                "{:.3} (μ = {})",
+                "{} / {}",
+                mm(m.min_cop_margin),
+                mm(m.min_planned_cop_margin)
+            ),
+        ),
+        (
+            "max friction use ‖f_t‖/(μ f_n) measured / planned",
+            format!(
+                "{:.3} / {:.3} (μ = {})",
                 m.max_friction_use,
+                m.max_planned_friction_use,
                 rec.mu.first().copied().unwrap_or(f64::NAN)
             ),
         ),
@@ -450,6 +474,39 @@ pub fn comparison(runs: &[(String, Metrics)]) -> String {
             m.cpu_p99 * 1e6,
             m.failures,
             if m.fell { "yes" } else { "no" }
+        ));
+    }
+    s
+}
+
+/// Side-by-side table of what the contacts and motors were asked for and got: planned and
+/// measured normal force, CoP margin and friction use, torque-limit use (e.g. QP vs nullspace).
+pub fn constraint_comparison(runs: &[(String, Metrics)]) -> String {
+    let mut s = String::from("| run | simulated | CoM RMS | min f_n planned / measured | min CoP margin planned / measured | max friction use planned / measured | max torque use | fell |\n|---|---|---|---|---|---|---|---|\n");
+    let mm = |x: f64| {
+        if x.is_finite() {
+            format!("{:.1} mm", x * 1e3)
+        } else {
+            "–".into()
+        }
+    };
+    for (name, m) in runs {
+        s.push_str(&format!(
+            "| {name} | {:.2} s | {} | {:.0} N / {:.0} N | {} / {} | {:.2} / {:.2} | {:.0} % ({}) | {} |\n",
+            m.simulated,
+            mm(m.com_rms),
+            m.min_planned_normal,
+            m.min_normal,
+            mm(m.min_planned_cop_margin),
+            mm(m.min_cop_margin),
+            m.max_planned_friction_use,
+            m.max_friction_use,
+            100.0 * m.max_torque_use,
+            m.max_torque_joint,
+            match &m.fall {
+                Some((t, _)) => format!("yes, {t:.2} s"),
+                None => "no".into(),
+            }
         ));
     }
     s

@@ -849,9 +849,14 @@ pub fn program_summary(p: &Program) -> String {
         wbc_runtime::program::ContactModel::Point => "point".to_string(),
     });
     let cone = c.map_or("-".to_string(), |c| format!("{:?}", c.cone).to_lowercase());
+    let solver = match p.formulation {
+        wbc_runtime::program::Formulation::Nullspace => "nullspace (no QP)".to_string(),
+        wbc_runtime::program::Formulation::InverseDynamics => {
+            format!("{:?} backend", p.solver.backend)
+        }
+    };
     format!(
-        "{model}, {cone} cone, {:?} backend, {} levels, {} tasks",
-        p.solver.backend,
+        "{model}, {cone} cone, {solver}, {} levels, {} tasks",
         p.levels.len(),
         p.tasks.len()
     )

@@ -13,6 +13,7 @@
 //! feet = "wrench_cone"
 //! cone = "pyramid"
 //! backend = "dense"
+//! # formulation = "nullspace"             # the METHOD.md §3 baseline instead of the QP
 //!
 //! [[reference]]
 //! task = "com"
@@ -28,7 +29,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use wbc_compiler::robots::Robot;
-use wbc_runtime::program::{Backend, Cone, Program};
+use wbc_runtime::program::{Backend, Cone, Formulation, Program};
 
 use crate::programs::{self, Behaviour, Feet, Tuning};
 use crate::scene::SimOptions;
@@ -133,6 +134,9 @@ pub struct ProgramChoice {
     /// Gains and weights.
     #[serde(default)]
     pub tuning: Tuning,
+    /// `inverse_dynamics` (the QP, default) or `nullspace` (the METHOD.md §3 baseline).
+    #[serde(default)]
+    pub formulation: Option<FormulationChoice>,
 }
 
 /// Changes to a compiled program (every contact).
@@ -143,6 +147,25 @@ pub struct Overrides {
     pub cone: Option<ConeChoice>,
     /// QP backend.
     pub backend: Option<BackendChoice>,
+    /// Formulation: `inverse_dynamics` or `nullspace` (the baseline; it ignores the backend).
+    pub formulation: Option<FormulationChoice>,
+}
+
+/// How the controller turns tasks into torques.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FormulationChoice {
+    /// The whole-body inverse-dynamics QP (METHOD.md §5).
+    InverseDynamics,
+    /// Pseudoinverse + null-space projection, no inequalities (METHOD.md §3).
+    Nullspace,
+}
+
+fn formulation(f: FormulationChoice) -> Formulation {
+    match f {
+        FormulationChoice::InverseDynamics => Formulation::InverseDynamics,
+        FormulationChoice::Nullspace => Formulation::Nullspace,
+    }
 }
 
 /// Friction cone of the program.
@@ -497,6 +520,13 @@ impl Scenario {
         }
         if let Some(b) = self.overrides.backend {
             program.solver.backend = backend(b);
+        }
+        if let Some(f) = self
+            .overrides
+            .formulation
+            .or(self.program.as_ref().and_then(|p| p.formulation))
+        {
+            program.formulation = formulation(f);
         }
         if program.contacts.iter().any(|c| c.cone == Cone::Exact)
             && program.solver.backend == Backend::Dense

@@ -172,6 +172,10 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
     }
     if rows.len() > 1 {
         println!("\n## side by side\n\n{}", metrics::comparison(&rows));
+        println!(
+            "\n## contacts and motors: planned vs measured\n\n{}",
+            metrics::constraint_comparison(&rows)
+        );
     }
     if all_pass {
         ExitCode::SUCCESS
