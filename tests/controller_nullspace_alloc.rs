@@ -4,34 +4,15 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
+use common::alloc::allocations;
 use common::{standing_program, Feet};
 use wbc_compiler::robots::Robot;
 use wbc_runtime::configuration::integrate;
 use wbc_runtime::controller::Controller;
 use wbc_runtime::program::{Backend, Cone, Formulation};
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 
 #[test]
 fn a_thousand_nullspace_ticks_allocate_nothing() {
@@ -51,7 +32,7 @@ fn a_thousand_nullspace_ticks_allocate_nothing() {
         let c0: [f64; 3] = c.reference(com).try_into().unwrap();
         let dt = p.dt;
         let mut ok = 0;
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = allocations();
         for i in 0..1_000 {
             let w = std::f64::consts::PI;
             let t = i as f64 * dt;
@@ -77,7 +58,7 @@ fn a_thousand_nullspace_ticks_allocate_nothing() {
             integrate(&p.model, &q, &v, dt, &mut qn);
             q.copy_from_slice(&qn);
         }
-        let allocs = ALLOCS.load(Ordering::SeqCst) - before;
+        let allocs = allocations() - before;
         println!("{feet:?}: {ok} nullspace ticks, {allocs} allocations");
         assert_eq!(ok, 1_000);
         assert_eq!(allocs, 0, "allocations in 1,000 nullspace ticks");

@@ -6,38 +6,15 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
+use common::alloc::{allocations, trace_next};
 use common::{standing_program, Feet};
 use wbc_compiler::robots::Robot;
 use wbc_runtime::configuration::integrate;
 use wbc_runtime::controller::Controller;
 use wbc_runtime::program::{Backend, Cone};
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-static TRACE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        if TRACE.swap(false, Ordering::SeqCst) {
-            eprintln!("{}", std::backtrace::Backtrace::force_capture());
-        }
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 
 #[test]
 fn ten_thousand_ticks_allocate_nothing() {
@@ -57,7 +34,7 @@ fn ten_thousand_ticks_allocate_nothing() {
         let c0: [f64; 3] = c.reference(com).try_into().unwrap();
         let (mut ok, mut failed) = (0, 0);
         let dt = p.dt;
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = allocations();
         for i in 0..10_000 {
             let t = i as f64 * dt;
             let w = std::f64::consts::PI; // 0.5 Hz
@@ -86,7 +63,7 @@ fn ten_thousand_ticks_allocate_nothing() {
                 _ => {}
             }
             if std::env::var_os("WBC_TRACE_ALLOC").is_some() && i == 100 {
-                TRACE.store(true, Ordering::SeqCst);
+                trace_next();
             }
             match c.step(&q, &v, &mut cmd) {
                 Ok(_) => ok += 1,
@@ -106,7 +83,7 @@ fn ten_thousand_ticks_allocate_nothing() {
                 v.fill(0.0);
             }
         }
-        let allocs = ALLOCS.load(Ordering::SeqCst) - before;
+        let allocs = allocations() - before;
         println!("{feet:?}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations");
         assert!(failed >= 1, "the infeasible tick must fail");
         assert!(ok >= 9_900, "only {ok} ticks solved");

@@ -1,9 +1,6 @@
 //! A counting global allocator around 10,000 full dynamics updates on TALOS and G1: zero
 //! allocations after `Data::new`.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use wbc_compiler::robots::Robot;
@@ -11,25 +8,12 @@ use wbc_compiler::urdf::load_model;
 use wbc_runtime::dynamics::{self as dyn_, Data, Reference};
 use wbc_runtime::model::Root;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+#[path = "../../tests/common/alloc.rs"]
+mod alloc;
+use alloc::allocations;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: alloc::Counting = alloc::Counting;
 
 #[test]
 fn full_dynamics_updates_allocate_nothing() {
@@ -57,7 +41,7 @@ fn full_dynamics_updates_allocate_nothing() {
             .collect();
         let mut jac = vec![0.0; 6 * model.nv()];
         let mut tau = vec![0.0; model.nv()];
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = allocations();
         let mut check = 0.0;
         for i in 0..10_000 {
             let (q, v) = &states[i % states.len()];
@@ -69,7 +53,7 @@ fn full_dynamics_updates_allocate_nothing() {
             tau.copy_from_slice(dyn_::rnea(&model, &mut data, q, v, v));
             check += tau[0] + jac[0];
         }
-        let after = ALLOCS.load(Ordering::SeqCst);
+        let after = allocations();
         assert!(check.is_finite());
         assert_eq!(
             after - before,

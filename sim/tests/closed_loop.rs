@@ -3,49 +3,17 @@
 
 use std::path::PathBuf;
 
-use wbc_sim::metrics;
-use wbc_sim::run::run;
+mod common;
+
+use common::passes;
 use wbc_sim::scenario::Scenario;
-
-fn scenario_file(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(format!("{name}.toml"))
-}
-
-fn passes(name: &str) {
-    let scenario = Scenario::load(scenario_file(name))
-        .expect("scenario file")
-        .shortened();
-    let program = scenario.build_program().expect("program");
-    let rec = run(&scenario, &program).expect("closed loop");
-    let m = metrics::compute(&rec);
-    println!("{}", metrics::table(&rec, &m));
-    let checks = metrics::check(&m, &scenario.criteria);
-    assert!(!checks.is_empty(), "{name}: no criteria");
-    let failed: Vec<String> = checks
-        .iter()
-        .filter(|c| !c.pass)
-        .map(|c| format!("{}: {} (bound {})", c.name, c.value, c.bound))
-        .collect();
-    assert!(
-        failed.is_empty(),
-        "{name}: {failed:?}; first failures {:?}",
-        &rec.failures[..rec.failures.len().min(3)]
-    );
-    // The short runs cover the whole schedule up to the cut: no fall means every tick ran.
-    assert!(
-        m.simulated >= scenario.duration - 1e-9,
-        "{name}: stopped early"
-    );
-}
 
 macro_rules! scenario_tests {
     ($($test:ident => $file:literal),* $(,)?) => {
         $(
             #[test]
             fn $test() {
-                passes($file);
+                passes($file, &[]);
             }
         )*
     };

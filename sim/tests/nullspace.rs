@@ -10,18 +10,11 @@
 //! * the feet then roll and the robot falls within the first sway period, which the QP on the
 //!   same scenario does not (`closed_loop.rs` asserts its criteria).
 
-use std::path::PathBuf;
+mod common;
 
+use common::scenario;
 use wbc_sim::metrics;
 use wbc_sim::run::run;
-use wbc_sim::scenario::Scenario;
-
-fn scenario(name: &str) -> Scenario {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(format!("{name}.toml"));
-    Scenario::load(path).expect("scenario file").shortened()
-}
 
 #[test]
 fn talos_stand_sway_nullspace_baseline() {

@@ -2,60 +2,29 @@
 //! in place, the whole 30° turn) on TALOS and G1 must meet every pass criterion of their files,
 //! and bad `[walk]` sections must be refused with the key and the reason.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 
 use wbc_gait::footsteps::{Pose2, Side};
 use wbc_sim::metrics::{self, Metrics};
 use wbc_sim::run::{run, Recording};
 use wbc_sim::scenario::Scenario;
 
-fn scenario_file(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(format!("{name}.toml"))
-}
-
 fn passes(name: &str) -> (Recording, Metrics) {
-    let scenario = Scenario::load(scenario_file(name))
-        .expect("scenario file")
-        .shortened();
-    let program = scenario.build_program().expect("program");
-    let rec = run(&scenario, &program).expect("closed loop");
-    let m = metrics::compute(&rec);
-    println!(
-        "{}\n{}",
-        metrics::table(&rec, &m),
-        metrics::landing_table(&rec)
+    let (rec, m) = common::passes(
+        name,
+        &[
+            "no fall",
+            "solver failures",
+            "max slip",
+            "max landing position error",
+            "max landing yaw error",
+            "min CoP margin in the support polygon",
+            "footsteps landed",
+        ],
     );
-    let checks = metrics::check(&m, &scenario.criteria);
-    for key in [
-        "no fall",
-        "solver failures",
-        "max slip",
-        "max landing position error",
-        "max landing yaw error",
-        "min CoP margin in the support polygon",
-        "footsteps landed",
-    ] {
-        assert!(
-            checks.iter().any(|c| c.name == key),
-            "{name}: criterion `{key}` missing"
-        );
-    }
-    let failed: Vec<String> = checks
-        .iter()
-        .filter(|c| !c.pass)
-        .map(|c| format!("{}: {} (bound {})", c.name, c.value, c.bound))
-        .collect();
-    assert!(
-        failed.is_empty(),
-        "{name}: {failed:?}; first failures {:?}",
-        &rec.failures[..rec.failures.len().min(3)]
-    );
-    assert!(
-        m.simulated >= scenario.duration - 1e-9,
-        "{name}: stopped early"
-    );
+    println!("{}", metrics::landing_table(&rec));
     (rec, m)
 }
 

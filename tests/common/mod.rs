@@ -2,6 +2,8 @@
 #![allow(dead_code)]
 #![allow(clippy::needless_range_loop)]
 
+pub mod alloc;
+
 use wbc_compiler::robots::Robot;
 use wbc_runtime::model::{Model, Root};
 use wbc_runtime::program::*;

@@ -1,11 +1,16 @@
-//! Shared test helpers: the two robots on both sides, random states.
+//! Shared test helpers: the two robots on both sides, random states, and scenario runs against
+//! their own pass criteria.
 #![allow(dead_code)]
 
 use mujoco_rs::prelude::MjModel;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use std::path::PathBuf;
 use wbc_runtime::model::{Model, Root};
 use wbc_sim::load::{load_urdf, LoadOptions};
+use wbc_sim::metrics::{self, Metrics};
+use wbc_sim::run::{run, Recording};
+use wbc_sim::scenario::Scenario;
 
 /// TALOS reduced, relative to the robots folder.
 pub const TALOS_REDUCED: &str = "talos_data/robots/talos_reduced.urdf";
@@ -77,4 +82,52 @@ pub fn max_diff(a: &[f64], b: &[f64]) -> f64 {
         .zip(b)
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max)
+}
+
+/// `scenarios/<name>.toml`.
+pub fn scenario_file(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../scenarios")
+        .join(format!("{name}.toml"))
+}
+
+/// The shortened (CI) variant of `scenarios/<name>.toml`.
+pub fn scenario(name: &str) -> Scenario {
+    Scenario::load(scenario_file(name))
+        .expect("scenario file")
+        .shortened()
+}
+
+/// Runs the CI variant of a scenario and asserts every pass criterion of its file (the ones
+/// named in `required` must be among them) and that the run reached its end.
+pub fn passes(name: &str, required: &[&str]) -> (Recording, Metrics) {
+    let scenario = scenario(name);
+    let program = scenario.build_program().expect("program");
+    let rec = run(&scenario, &program).expect("closed loop");
+    let m = metrics::compute(&rec);
+    println!("{}", metrics::table(&rec, &m));
+    let checks = metrics::check(&m, &scenario.criteria);
+    assert!(!checks.is_empty(), "{name}: no criteria");
+    for key in required {
+        assert!(
+            checks.iter().any(|c| c.name == *key),
+            "{name}: criterion `{key}` missing"
+        );
+    }
+    let failed: Vec<String> = checks
+        .iter()
+        .filter(|c| !c.pass)
+        .map(|c| format!("{}: {} (bound {})", c.name, c.value, c.bound))
+        .collect();
+    assert!(
+        failed.is_empty(),
+        "{name}: {failed:?}; first failures {:?}",
+        &rec.failures[..rec.failures.len().min(3)]
+    );
+    // The short runs cover the whole schedule up to the cut: no fall means every tick ran.
+    assert!(
+        m.simulated >= scenario.duration - 1e-9,
+        "{name}: stopped early"
+    );
+    (rec, m)
 }
