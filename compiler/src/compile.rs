@@ -10,10 +10,12 @@ use crate::resolve::Resolver;
 use crate::sole;
 use wbc_runtime::model::{Frame, Model, Root};
 use wbc_runtime::program::{
-    self as prog, Backend, ContactModel, ContactProgram, LevelProgram, LimitsProgram, Program,
-    SolverSettings, TaskKind, TaskProgram, PROGRAM_VERSION,
+    self as prog, Backend, ContactModel, ContactProgram, JointMotor, LevelProgram, LimitsProgram,
+    LoadTermProgram, MarginProgram, Program, SolverSettings, TaskKind, TaskProgram, ThermalProgram,
+    PROGRAM_VERSION,
 };
 use wbc_runtime::spatial::{Se3, M3, V3};
+use wbc_runtime::thermal::MotorThermal;
 use wbc_spec::{
     Contact, Diagnostic, Diagnostics, LoadTerm, Orientation, Posture, Sole, SourceMap, Span, Spec,
     Task,
@@ -141,7 +143,7 @@ pub fn compile_cached(
         }
     };
     model.frames.extend(synthetic);
-    let loads = built.loads;
+    let loads = layout_loads(built.thermal.as_ref(), built.levels.len());
     let layout = layout::build(&LayoutInput {
         model: &model,
         controlled: &built.controlled,
@@ -196,6 +198,7 @@ pub fn compile_cached(
         levels: built.levels,
         limits: built.limits,
         layout,
+        thermal: built.thermal,
     };
     Ok((program, diags))
 }
@@ -207,7 +210,24 @@ struct Built {
     levels: Vec<LevelProgram>,
     limits: LimitsProgram,
     solver: SolverSettings,
-    loads: Vec<Vec<LoadRows>>,
+    thermal: Option<ThermalProgram>,
+}
+
+/// The layout's load rows per level, from the program's thermal terms (minimax first).
+fn layout_loads(thermal: Option<&ThermalProgram>, levels: usize) -> Vec<Vec<LoadRows>> {
+    (0..levels)
+        .map(|li| {
+            thermal
+                .into_iter()
+                .flat_map(|th| {
+                    th.terms_in_level(li).map(|(kind, _)| LoadRows {
+                        minimax: kind == prog::LoadKind::Minimax,
+                        joints: th.load_joints.clone(),
+                    })
+                })
+                .collect()
+        })
+        .collect()
 }
 
 struct Compiler<'a, 'm> {
@@ -238,7 +258,7 @@ impl Compiler<'_, '_> {
             .map(|t| self.task(t, &controlled))
             .collect();
         let limits = self.limits(&controlled);
-        let loads = self.thermal(&controlled);
+        let thermal = self.thermal(&controlled);
         let solver = self.solver();
         let levels = spec
             .levels
@@ -254,7 +274,7 @@ impl Compiler<'_, '_> {
             levels,
             limits,
             solver,
-            loads,
+            thermal,
         })
     }
 
@@ -645,22 +665,43 @@ impl Compiler<'_, '_> {
         }
     }
 
-    fn thermal(&mut self, controlled: &[usize]) -> Vec<Vec<LoadRows>> {
-        let Some(th) = &self.spec.thermal else {
-            return vec![Vec::new(); self.spec.levels.len()];
-        };
+    fn thermal(&mut self, controlled: &[usize]) -> Option<ThermalProgram> {
+        let th = self.spec.thermal.as_ref()?;
         for m in &th.motors {
             self.r.globs(&m.joints, "[[thermal.motor]]");
         }
-        let with_data: Vec<usize> = controlled
+        let names = self.r.joint_names();
+        let motors: Vec<Option<JointMotor>> = names
+            .iter()
+            .map(|name| {
+                th.motor_for(name).map(|m| {
+                    let motor = MotorThermal {
+                        c1: m.c1.value,
+                        c2: m.c2.value,
+                        r1: m.r1.value,
+                        r2: m.r2.value,
+                        re: m.re.value,
+                        k: m.k.value,
+                        t_max: m.t_max.value,
+                        t_air: m.t_air.value,
+                    };
+                    JointMotor {
+                        motor,
+                        tau_mct: motor.tau_mct(),
+                        source: m.source.as_ref().map_or(String::new(), |s| s.value.clone()),
+                    }
+                })
+            })
+            .collect();
+        let load_joints: Vec<usize> = controlled
             .iter()
             .copied()
-            .filter(|&k| th.motor_for(self.r.joint_names()[k]).is_some())
+            .filter(|&k| motors[k].is_some())
             .collect();
+        let mut terms = [None, None];
         let mut reported = false;
-        let mut out = Vec::new();
-        for level in &self.spec.levels {
-            if !level.loads.is_empty() && with_data.is_empty() && !reported {
+        for (li, level) in self.spec.levels.iter().enumerate() {
+            if !level.loads.is_empty() && load_joints.is_empty() && !reported {
                 reported = true;
                 self.r.diags.push(
                     Diagnostic::error(
@@ -672,18 +713,29 @@ impl Compiler<'_, '_> {
                     .with_hint("make `[[thermal.motor]] joints` match controlled joints"),
                 );
             }
-            out.push(
-                level
-                    .loads
-                    .iter()
-                    .map(|(term, _)| LoadRows {
-                        minimax: *term == LoadTerm::Minimax,
-                        joints: with_data.clone(),
-                    })
-                    .collect(),
-            );
+            for &(term, multiplier) in &level.loads {
+                let slot = match term {
+                    LoadTerm::Minimax => 0,
+                    LoadTerm::Weighted => 1,
+                };
+                let weight = th.load_term(term).map_or(1.0, |t| t.weight.value);
+                terms[slot] = Some(LoadTermProgram {
+                    level: li,
+                    weight,
+                    multiplier,
+                });
+            }
         }
-        out
+        Some(ThermalProgram {
+            motors,
+            load_joints,
+            minimax: terms[0],
+            weighted: terms[1],
+            margin: th.margin.as_ref().map(|m| MarginProgram {
+                threshold: m.threshold.value,
+                max_scale: m.max_scale.value,
+            }),
+        })
     }
 
     fn solver(&mut self) -> SolverSettings {

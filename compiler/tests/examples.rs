@@ -163,3 +163,57 @@ fn contact_variants() {
     let p = compile("g1_four_forces");
     assert_eq!(p.layout.n, 35 + 24);
 }
+
+#[test]
+fn thermal_program() {
+    let p = compile("talos_thermal");
+    let th = p.thermal.as_ref().expect("thermal program");
+    let nj = p.model.nj();
+    assert_eq!(th.motors.len(), nj);
+    let name = |k: usize| p.model.joint(k).name.clone();
+    for k in 0..nj {
+        let leg = name(k).starts_with("leg_");
+        assert_eq!(th.motors[k].is_some(), leg, "{}", name(k));
+        if let Some(m) = &th.motors[k] {
+            m.motor.validate().unwrap();
+            assert_eq!(m.tau_mct, m.motor.tau_mct());
+            assert!(!m.source.is_empty());
+        }
+    }
+    // Every leg joint is controlled: the load terms cover all of them.
+    let legs: Vec<usize> = (0..nj).filter(|&k| name(k).starts_with("leg_")).collect();
+    assert_eq!(th.load_joints, legs);
+    // "thermal.minimax + 0.01*thermal.weighted + com + 0.5*torso / posture"
+    let mm = th.minimax.unwrap();
+    assert_eq!((mm.level, mm.weight, mm.multiplier), (0, 100.0, 1.0));
+    let w = th.weighted.unwrap();
+    assert_eq!((w.level, w.weight, w.multiplier), (0, 1.0, 0.01));
+    let kinds: Vec<_> = th.terms_in_level(0).map(|(k, _)| k).collect();
+    assert_eq!(
+        kinds,
+        [
+            wbc_runtime::program::LoadKind::Minimax,
+            wbc_runtime::program::LoadKind::Weighted
+        ]
+    );
+    assert_eq!(th.terms_in_level(1).count(), 0);
+    let margin = th.margin.unwrap();
+    assert_eq!((margin.threshold, margin.max_scale), (20.0, 10.0));
+    assert_eq!(th.scale(50.0), 1.0);
+    assert_eq!(th.scale(10.0), 5.5);
+    assert_eq!(th.scale(-3.0), 10.0);
+    let k = legs[0];
+    let mct = th.tau_mct(k).unwrap();
+    assert!((th.weighted_weight(k, 0.0) - 0.01 * 10.0 / (mct * mct)).abs() < 1e-15);
+    assert_eq!(th.minimax_weight(100.0), 100.0);
+    // The layout's load blocks cover the same joints.
+    assert_eq!(block(&p, "load:thermal.minimax").kind, RowKind::Inequality);
+    let rows = p.layout.levels[0]
+        .iter()
+        .find(|b| b.name == "load:thermal.weighted")
+        .unwrap()
+        .rows;
+    assert_eq!(rows, legs.len());
+    // Without [thermal] there is no thermal program.
+    assert!(compile("talos_balance").thermal.is_none());
+}

@@ -13,3 +13,4 @@ pub mod model;
 pub mod program;
 pub mod qp;
 pub mod spatial;
+pub mod thermal;

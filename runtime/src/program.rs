@@ -12,11 +12,12 @@
 
 use crate::model::Model;
 use crate::spatial::V3;
+use crate::thermal::MotorThermal;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
 /// Version of the program format; the runtime refuses other versions.
-pub const PROGRAM_VERSION: u32 = 1;
+pub const PROGRAM_VERSION: u32 = 2;
 
 /// How tasks become joint torques.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -293,4 +294,142 @@ pub struct Program {
     pub limits: LimitsProgram,
     /// The QP layout.
     pub layout: Layout,
+    /// Motor thermal data and joint-load terms (METHOD.md §6); `None` without `[thermal]`.
+    pub thermal: Option<ThermalProgram>,
+}
+
+/// The thermal data of one joint's motor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JointMotor {
+    /// Two-resistor parameters, joint side.
+    pub motor: MotorThermal,
+    /// Maximum continuous torque `τmct` (N m), computed by the compiler from `motor`.
+    pub tau_mct: f64,
+    /// The data sheet cited by the spec; empty when none is given.
+    pub source: String,
+}
+
+/// A joint-load term placed in a priority level.
+///
+/// Its weight in the level's objective is `weight · multiplier`, times the margin factor of
+/// [`ThermalProgram::margin`] when given. It covers the joints [`ThermalProgram::load_joints`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LoadTermProgram {
+    /// Index into [`Program::levels`] of the level whose objective holds the term.
+    pub level: usize,
+    /// The term's own weight (`thermal.minimax.weight` / `thermal.weighted.weight`).
+    pub weight: f64,
+    /// The stack multiplier (`0.01*thermal.weighted`; 1 in the priority form).
+    pub multiplier: f64,
+}
+
+impl LoadTermProgram {
+    /// `weight · multiplier`, before the margin factor.
+    pub fn base_weight(&self) -> f64 {
+        self.weight * self.multiplier
+    }
+}
+
+/// Load-term weights that grow as a core temperature nears its `t_max`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MarginProgram {
+    /// Margin `t_max − T1` (K) below which the weights start to grow (> 0).
+    pub threshold: f64,
+    /// Weight factor at zero margin (≥ 1).
+    pub max_scale: f64,
+}
+
+impl MarginProgram {
+    /// The factor at margin `margin` (K): `1 + (max_scale − 1)·clamp((threshold − m)/threshold,
+    /// 0, 1)`; 1 for an infinite margin (no motor data), `max_scale` for a NaN margin.
+    pub fn scale(&self, margin: f64) -> f64 {
+        let u = (self.threshold - margin) / self.threshold;
+        let u = if u.is_nan() { 1.0 } else { u.clamp(0.0, 1.0) };
+        1.0 + (self.max_scale - 1.0) * u
+    }
+}
+
+/// Motor thermal data and joint-load terms (METHOD.md §6, eqs. 2, 14–17).
+///
+/// # How the QP side uses it
+///
+/// The load terms are not listed in [`LevelProgram::tasks`]: each enabled term names its level
+/// ([`LoadTermProgram::level`]), so a term lives in exactly one level and the task lists stay
+/// as they are. Both terms act on the joint torques `τ_i = M_a,i v̇ + n_a,i − J_a,iᵀ w` of
+/// [`Self::load_joints`] (the actuated rows already used for the torque limits); `τ` is the
+/// controller's torque of the tick (`τ^a + Δτ^c` in the paper's position-controlled form):
+///
+/// * minimax (eq. 2, first term): an epigraph variable `t` appended after the contact forces
+///   (the compiler's layout names its block `t:thermal.minimax`), the level's inequality rows
+///   `±τ_i/τmct,i − t ≤ 0` for every load joint, and the objective `W_l t²` with
+///   `W_l = base_weight · scale(min_i margin_i)` (one scalar term: the hottest load joint's
+///   margin). A strictly lower level keeps `t` at or below its optimum like any objective row.
+/// * weighted (eq. 17): objective rows `√W_τ,i · τ_i` with
+///   `W_τ,i = base_weight · scale(margin_i) / τmct,i²`.
+///
+/// With [`Self::margin`] absent every scale is 1. The margins come from a
+/// [`crate::thermal::ThermalModel`] stepped by the caller with the applied torques.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ThermalProgram {
+    /// Motor data per joint (length `nj`, joint order); `None` for a joint without any. Locked
+    /// joints may have motor data too: their temperatures are modelled but not optimised.
+    pub motors: Vec<Option<JointMotor>>,
+    /// Controlled joints with motor data, ascending: the joints both load terms cover.
+    pub load_joints: Vec<usize>,
+    /// The minimax load-ratio term `max_i |τ_i|/τmct,i`, if enabled.
+    pub minimax: Option<LoadTermProgram>,
+    /// The `1/τmct²`-weighted torque term (eq. 17), if enabled.
+    pub weighted: Option<LoadTermProgram>,
+    /// Margin-dependent weights, if given.
+    pub margin: Option<MarginProgram>,
+}
+
+impl ThermalProgram {
+    /// `τmct` of joint `joint` (N m), if it has motor data.
+    pub fn tau_mct(&self, joint: usize) -> Option<f64> {
+        self.motors.get(joint)?.as_ref().map(|m| m.tau_mct)
+    }
+
+    /// The margin factor at `margin` (K); 1 without [`Self::margin`].
+    pub fn scale(&self, margin: f64) -> f64 {
+        self.margin.map_or(1.0, |m| m.scale(margin))
+    }
+
+    /// Weight of the minimax term given the smallest margin of the load joints (K); 0 when
+    /// the term is disabled.
+    pub fn minimax_weight(&self, min_margin: f64) -> f64 {
+        self.minimax
+            .map_or(0.0, |t| t.base_weight() * self.scale(min_margin))
+    }
+
+    /// `W_τ,i` of the weighted term for joint `joint` at its margin (K); 0 when the term is
+    /// disabled or the joint has no motor data.
+    pub fn weighted_weight(&self, joint: usize, margin: f64) -> f64 {
+        match (self.weighted, self.tau_mct(joint)) {
+            (Some(t), Some(mct)) => t.base_weight() * self.scale(margin) / (mct * mct),
+            _ => 0.0,
+        }
+    }
+
+    /// The load terms placed in level `level`: minimax first, then weighted.
+    pub fn terms_in_level(
+        &self,
+        level: usize,
+    ) -> impl Iterator<Item = (LoadKind, LoadTermProgram)> {
+        [
+            (LoadKind::Minimax, self.minimax),
+            (LoadKind::Weighted, self.weighted),
+        ]
+        .into_iter()
+        .filter_map(move |(k, t)| t.filter(|t| t.level == level).map(|t| (k, t)))
+    }
+}
+
+/// Which joint-load term.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LoadKind {
+    /// `max_i |τ_i|/τmct,i` through an epigraph variable.
+    Minimax,
+    /// `Σ_i τ_i²/τmct,i²` (eq. 17).
+    Weighted,
 }

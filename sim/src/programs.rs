@@ -311,6 +311,7 @@ pub fn program(
             levels: vec![],
         },
         model,
+        thermal: None,
     }
 }
 

@@ -127,6 +127,7 @@ pub fn standing_program(
             levels: vec![],
         },
         model,
+        thermal: None,
     }
 }
 
