@@ -172,16 +172,17 @@ fn thermal_program() {
     assert_eq!(th.motors.len(), nj);
     let name = |k: usize| p.model.joint(k).name.clone();
     for k in 0..nj {
-        let leg = name(k).starts_with("leg_");
-        assert_eq!(th.motors[k].is_some(), leg, "{}", name(k));
+        // Legs and torso have motor data.
+        let motor = name(k).starts_with("leg_") || name(k).starts_with("torso_");
+        assert_eq!(th.motors[k].is_some(), motor, "{}", name(k));
         if let Some(m) = &th.motors[k] {
             m.motor.validate().unwrap();
             assert_eq!(m.tau_mct, m.motor.tau_mct());
-            assert!(!m.source.is_empty());
+            assert!(m.source.contains("maxon"), "{}", m.source);
         }
     }
-    // Every leg joint is controlled: the load terms cover all of them.
-    let legs: Vec<usize> = (0..nj).filter(|&k| name(k).starts_with("leg_")).collect();
+    // Every joint is controlled: the load terms cover all joints with motor data.
+    let legs: Vec<usize> = (0..nj).filter(|&k| th.motors[k].is_some()).collect();
     assert_eq!(th.load_joints, legs);
     // "thermal.minimax + 0.01*thermal.weighted + com + 0.5*torso / posture"
     let mm = th.minimax.unwrap();
@@ -202,8 +203,11 @@ fn thermal_program() {
     assert_eq!(th.scale(50.0), 1.0);
     assert_eq!(th.scale(10.0), 5.5);
     assert_eq!(th.scale(-3.0), 10.0);
-    let k = legs[0];
+    let knee = p.model.joint_index("leg_left_4_joint");
+    let k = knee.unwrap();
     let mct = th.tau_mct(k).unwrap();
+    // The legs' catalogue motor behind 1:160 (examples/talos_thermal.toml).
+    assert!((mct - 28.2).abs() < 0.05, "{mct}");
     assert!((th.weighted_weight(k, 0.0) - 0.01 * 10.0 / (mct * mct)).abs() < 1e-15);
     assert_eq!(th.minimax_weight(100.0), 100.0);
     // The layout's load blocks cover the same joints.
