@@ -3,7 +3,8 @@
 //! view), `forces.svg` (normal forces), `torques.svg` (joint torques against their limits),
 //! `solve_time.svg` (histogram); walks add `walk.svg` (footprints planned and landed, ZMP
 //! reference, measured CoP, CoM planned and measured, on the ground plane) and `gait.svg` (foot
-//! heights and normal forces with their bounds through the contact switches).
+//! heights and normal forces with their bounds through the contact switches); programs with
+//! thermal data add `temperatures.svg` (motor core temperatures against `t_max`).
 
 use std::error::Error;
 use std::fs::File;
@@ -40,6 +41,11 @@ pub fn write_all(rec: &Recording, metrics: &Metrics, table: &str, dir: &Path) ->
     for (name, f) in plots {
         let p = dir.join(name);
         f(rec, metrics, &p)?;
+        files.push(p);
+    }
+    if rec.thermal.is_some() {
+        let p = dir.join("temperatures.svg");
+        plot_temperatures(rec, metrics, &p)?;
         files.push(p);
     }
     if rec.walk.is_some() {
@@ -95,6 +101,10 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
     for j in &rec.joints {
         head.push(format!("tau_{j}"));
     }
+    let thermal: &[usize] = rec.thermal.as_ref().map_or(&[], |t| &t.joints);
+    for &k in thermal {
+        head.push(format!("temp_{}", rec.joints[k]));
+    }
     for c in [
         "solve_us",
         "solve_cpu_us",
@@ -128,6 +138,7 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
             row.push((f.touching as u8).to_string());
         }
         row.extend(s.tau.iter().map(|x| format!("{x:.3}")));
+        row.extend(s.core_temp.iter().map(|x| format!("{x:.4}")));
         row.push(format!("{:.1}", s.solve * 1e6));
         row.push(format!("{:.1}", s.solve_cpu * 1e6));
         row.push(s.iterations.to_string());
@@ -417,6 +428,78 @@ pub fn plot_torques(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
             ))?
             .label(rec.joints[j].clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Core temperatures of the motors that come closest to their `t_max` (the simulator's own
+/// thermal model, from the applied torques), with each one's `t_max`.
+pub fn plot_temperatures(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
+    let Some(th) = &rec.thermal else {
+        return Ok(());
+    };
+    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let t1 = rec.samples.last().map_or(1.0, |s| s.t).max(rec.dt);
+    let n = th.joints.len();
+    // Closest approach to t_max per recorded joint.
+    let mut near: Vec<(usize, f64)> = (0..n)
+        .map(|i| {
+            let hottest = rec
+                .samples
+                .iter()
+                .filter_map(|s| s.core_temp.get(i).copied())
+                .fold(f64::NEG_INFINITY, f64::max);
+            (i, th.t_max[i] - hottest)
+        })
+        .collect();
+    near.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let shown: Vec<usize> = near.iter().take(8).map(|x| x.0).collect();
+    let values = shown
+        .iter()
+        .flat_map(|&i| {
+            rec.samples
+                .iter()
+                .filter_map(move |s| s.core_temp.get(i).copied())
+        })
+        .chain(shown.iter().map(|&i| th.t_max[i]));
+    let (lo, hi) = range(values, 0.05);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            title(rec, "motor core temperatures (simulator model, 8 hottest)"),
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t1, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("T1 (°C)")
+        .draw()?;
+    for (c, &i) in shown.iter().enumerate() {
+        let color = COLORS[c % 8];
+        chart
+            .draw_series(LineSeries::new(
+                rec.samples
+                    .iter()
+                    .filter_map(|s| s.core_temp.get(i).map(|&x| (s.t, x))),
+                color.stroke_width(1),
+            ))?
+            .label(rec.joints[th.joints[i]].clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        chart.draw_series(LineSeries::new(
+            [(0.0, th.t_max[i]), (t1, th.t_max[i])],
+            color.mix(0.5).stroke_width(1),
+        ))?;
     }
     chart
         .configure_series_labels()

@@ -13,6 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 use wbc_runtime::controller::{ContactHandle, Controller, TaskHandle};
 use wbc_runtime::dynamics::{compute_all, frame_placement, Data};
 use wbc_runtime::program::{Program, TaskKind};
+use wbc_runtime::thermal::ThermalModel;
 
 use wbc_gait::footsteps::{Footstep, Pose2, Side};
 use wbc_gait::pattern::PhaseKind;
@@ -89,6 +90,21 @@ pub struct Sample {
     pub support_margin: f64,
     /// The walker's references (walks only).
     pub walk: Option<WalkTick>,
+    /// Core temperature (°C) per joint of [`ThermalRecord::joints`], integrated by the simulator
+    /// from the torques MuJoCo applied; empty without thermal data.
+    pub core_temp: Vec<f64>,
+}
+
+/// The simulator's own thermal model: the program's motor model integrated every MuJoCo step
+/// from the actuator forces actually applied (after clamping), not the controller's torques.
+#[derive(Clone, Debug)]
+pub struct ThermalRecord {
+    /// Joints with motor data (our joint order).
+    pub joints: Vec<usize>,
+    /// Maximum core temperature per recorded joint (°C).
+    pub t_max: Vec<f64>,
+    /// Maximum continuous torque per recorded joint (N m).
+    pub tau_mct: Vec<f64>,
 }
 
 /// What a walk planned and where its feet landed.
@@ -147,6 +163,8 @@ pub struct Recording {
     pub settle: f64,
     /// The walk, if the scenario has one.
     pub walk: Option<WalkRecord>,
+    /// The simulator's thermal model, if the program has thermal data.
+    pub thermal: Option<ThermalRecord>,
 }
 
 /// Why a run could not start.
@@ -397,6 +415,15 @@ pub fn run_with_pushes(
     let model = &program.model;
     let conv = Convention::new(model, mj)?;
     let mut controller = Controller::new(program).map_err(|e| RunError::Program(e.to_string()))?;
+    // The judged temperatures: our own copy of the motor model, stepped at the MuJoCo timestep
+    // from the applied actuator forces.
+    let mut heat = match &program.thermal {
+        Some(th) => Some(
+            ThermalModel::new(th, scenario.sim.timestep)
+                .map_err(|e| RunError::Program(e.to_string()))?,
+        ),
+        None => None,
+    };
     let mut cmd = controller.command();
     let (nq, nv, nj) = (model.nq(), model.nv(), model.nj());
 
@@ -533,7 +560,19 @@ pub fn run_with_pushes(
             .collect(),
         settle: scenario.settle,
         walk: None,
+        thermal: program.thermal.as_ref().map(|th| {
+            let joints: Vec<usize> = (0..nj).filter(|&k| th.motors[k].is_some()).collect();
+            ThermalRecord {
+                t_max: joints
+                    .iter()
+                    .filter_map(|&k| th.motors[k].as_ref().map(|m| m.motor.t_max))
+                    .collect(),
+                tau_mct: joints.iter().filter_map(|&k| th.tau_mct(k)).collect(),
+                joints,
+            }
+        }),
     };
+    let mut applied = vec![0.0; nj];
     let mut walk_tick: Option<WalkTick> = None;
 
     for tick in 0..ticks {
@@ -661,6 +700,17 @@ pub fn run_with_pushes(
                 data.xfrc_applied_mut()[b] = [f[0], f[1], f[2], 0.0, 0.0, 0.0];
             }
             data.step();
+            if let Some(h) = &mut heat {
+                applied.fill(0.0);
+                let nu = ctrl.len();
+                for (a, f) in data.actuator_force().iter().take(nu).enumerate() {
+                    if let Some(k) = conv.actuator_joint(a) {
+                        applied[k] += f;
+                    }
+                }
+                h.step(&applied)
+                    .map_err(|e| RunError::Program(e.to_string()))?;
+            }
         }
 
         // Measured contacts (last substep).
@@ -777,6 +827,14 @@ pub fn run_with_pushes(
             cop_total,
             support_margin,
             walk: walk_tick,
+            core_temp: match (&heat, &rec.thermal) {
+                (Some(h), Some(th)) => th
+                    .joints
+                    .iter()
+                    .map(|&k| h.core_temperatures()[k])
+                    .collect(),
+                _ => Vec::new(),
+            },
         });
         if rec.fall.is_none() {
             let fd = &scenario.fall;
