@@ -129,6 +129,7 @@ pub fn standing_program(
             levels: vec![],
         },
         model,
+        thermal: None,
     }
 }
 
