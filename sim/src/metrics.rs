@@ -78,6 +78,17 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i]
 }
 
+/// [`compute`] over the ticks from `t0` on (a handover's post-switch window): the samples before
+/// `t0` are dropped and the settling time becomes `t0` (force, CoP and friction metrics start
+/// there too); `simulated` stays the run's end time, the fall the run's.
+pub fn compute_after(rec: &Recording, t0: f64) -> Metrics {
+    let mut r = rec.clone();
+    r.samples.retain(|x| x.t >= t0 - 1e-9);
+    r.settle = r.settle.max(t0);
+    r.swing_settled = r.swing_settled.map(|t| t.max(t0));
+    compute(&r)
+}
+
 /// Computes the metrics of a recording.
 pub fn compute(rec: &Recording) -> Metrics {
     let s = &rec.samples;

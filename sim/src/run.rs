@@ -13,6 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 use wbc_runtime::controller::{ContactHandle, Controller, TaskHandle};
 use wbc_runtime::dynamics::{compute_all, frame_placement, Data};
 use wbc_runtime::program::{Program, TaskKind};
+use wbc_runtime::spatial::{Se3, V3};
 
 use wbc_gait::footsteps::{Footstep, Pose2, Side};
 use wbc_gait::pattern::PhaseKind;
@@ -147,6 +148,8 @@ pub struct Recording {
     pub settle: f64,
     /// The walk, if the scenario has one.
     pub walk: Option<WalkRecord>,
+    /// `[handover]`: switch time (s) and the second program's summary.
+    pub handover: Option<(f64, String)>,
 }
 
 /// Why a run could not start.
@@ -286,7 +289,7 @@ impl Plan {
 }
 
 fn plans(
-    scenario: &Scenario,
+    references: &[Reference],
     program: &Program,
     controller: &Controller,
     data: &Data,
@@ -298,8 +301,7 @@ fn plans(
         Some([x.trans.x, x.trans.y])
     };
     let mut out = Vec::new();
-    for r in &scenario.reference {
-        let r: &Reference = r;
+    for r in references {
         let tp = program
             .tasks
             .iter()
@@ -404,7 +406,7 @@ pub fn run_with_pushes(
     let q0 = robot.standing(model);
     let mut data0 = Data::new(model);
     compute_all(model, &mut data0, &q0, &vec![0.0; nv]);
-    let plans = plans(scenario, program, &controller, &data0)?;
+    let mut plans = plans(&scenario.reference, program, &controller, &data0)?;
     let mut walker = match &scenario.walk {
         Some(w) => {
             let walker = Walker::new(w, program, &controller, &data0)?;
@@ -461,7 +463,7 @@ pub fn run_with_pushes(
         .iter()
         .map(|c| controller.contact(&c.name).expect("contact exists"))
         .collect();
-    let swing = plans
+    let mut swing = plans
         .iter()
         .find(|p| !p.is_com && p.dim == 6)
         .map(|p| p.handle);
@@ -471,7 +473,7 @@ pub fn run_with_pushes(
         .zip(&plans)
         .find(|(_, p)| !p.is_com && p.dim == 6)
         .and_then(|(r, _)| r.waypoints.iter().map(|w| w.t).reduce(f64::max));
-    let com_task = program
+    let mut com_task = program
         .tasks
         .iter()
         .find(|t| t.kind == TaskKind::Com)
@@ -533,13 +535,43 @@ pub fn run_with_pushes(
             .collect(),
         settle: scenario.settle,
         walk: None,
+        handover: None,
     };
     let mut walk_tick: Option<WalkTick> = None;
+    let mut handover = prepare_handover(scenario, program)?;
+    // Per simulated foot: the running controller's contact and the rigid transform from its
+    // contact frame to the foot's (identity before a handover).
+    let mut foot_contacts: Vec<Option<(ContactHandle, Se3)>> =
+        contacts.iter().map(|&h| Some((h, Se3::IDENTITY))).collect();
 
     for tick in 0..ticks {
         let t = tick as f64 * program.dt;
         conv.q_from_qpos(data.qpos(), &mut q);
         conv.v_from_qvel(&q, data.qvel(), &mut v);
+        if handover.as_ref().is_some_and(|h| t >= h.t - 1e-9) {
+            let h = handover.take().expect("checked");
+            let mut d2 = Data::new(&h.program.model);
+            compute_all(&h.program.model, &mut d2, &q, &v);
+            let refs = &scenario.handover.as_ref().expect("a handover").reference;
+            plans = self::plans(refs, &h.program, &h.controller, &d2)?;
+            controller = h.controller;
+            cmd = controller.command();
+            foot_contacts = h.feet;
+            ramps.iter_mut().for_each(|r| *r = None);
+            swing = h
+                .program
+                .tasks
+                .iter()
+                .find(|t| matches!(t.kind, TaskKind::Frame { .. }))
+                .and_then(|t| controller.task(&t.name));
+            com_task = h
+                .program
+                .tasks
+                .iter()
+                .find(|t| t.kind == TaskKind::Com)
+                .and_then(|t| controller.task(&t.name));
+            rec.handover = Some((t, program_summary(&h.program)));
+        }
         while next_event < events.len() && events[next_event].t <= t + 1e-12 {
             let e = &events[next_event];
             let ci = program
@@ -643,13 +675,20 @@ pub fn run_with_pushes(
             let e = controller.task_error(h);
             (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
         });
-        let planned: Vec<[f64; 6]> = contacts
+        let planned: Vec<[f64; 6]> = foot_contacts
             .iter()
-            .map(|&h| controller.contact_wrench(h, &cmd))
+            .map(|c| {
+                c.as_ref().map_or([0.0; 6], |(h, x)| {
+                    wrench_in(x, &controller.contact_wrench(*h, &cmd))
+                })
+            })
             .collect();
-        let active: Vec<bool> = contacts
+        let active: Vec<bool> = foot_contacts
             .iter()
-            .map(|&h| controller.contact_active(h))
+            .map(|c| {
+                c.as_ref()
+                    .is_some_and(|(h, _)| controller.contact_active(*h))
+            })
             .collect();
 
         conv.ctrl_from_joint_torques(&cmd.tau, &mut ctrl);
@@ -821,6 +860,64 @@ pub fn run_with_pushes(
         });
     }
     Ok(rec)
+}
+
+/// The second controller of a `[handover]`, ready before the run starts.
+struct Handover {
+    t: f64,
+    program: Program,
+    controller: Controller,
+    /// Per simulated foot (first program's contact order): the second program's contact of that
+    /// name and the transform from its frame to the first program's contact frame.
+    feet: Vec<Option<(ContactHandle, Se3)>>,
+}
+
+fn prepare_handover(scenario: &Scenario, first: &Program) -> Result<Option<Handover>, RunError> {
+    let Some(program) = scenario.build_handover_program(first)? else {
+        return Ok(None);
+    };
+    let t = scenario.handover.as_ref().expect("a handover").t;
+    if t >= scenario.duration {
+        return Err(ScenarioError::Invalid(format!(
+            "[handover] t = {t} s is not before `duration` = {} s (with --short: [short] duration)",
+            scenario.duration
+        ))
+        .into());
+    }
+    let controller = Controller::new(&program).map_err(|e| RunError::Program(e.to_string()))?;
+    let mut feet = Vec::with_capacity(first.contacts.len());
+    for c1 in &first.contacts {
+        let Some(c2) = program.contacts.iter().find(|c| c.name == c1.name) else {
+            feet.push(None);
+            continue;
+        };
+        let f1 = &first.model.frames[c1.frame];
+        let f2 = &program.model.frames[c2.frame];
+        if f1.body != f2.body {
+            return Err(ScenarioError::Invalid(format!(
+                "[handover] contact `{}`: frame `{}` is on another body than the first program's \
+                 `{}`",
+                c1.name, f2.name, f1.name
+            ))
+            .into());
+        }
+        let x = f1.placement.inverse().compose(&f2.placement);
+        let h = controller.contact(&c2.name).expect("contact exists");
+        feet.push(Some((h, x)));
+    }
+    Ok(Some(Handover {
+        t,
+        program,
+        controller,
+        feet,
+    }))
+}
+
+/// A wrench `(f, n)` given in frame 2 expressed in frame 1, `x` the placement of 2 in 1.
+fn wrench_in(x: &Se3, w: &[f64; 6]) -> [f64; 6] {
+    let f = x.rot * V3::new(w[0], w[1], w[2]);
+    let n = x.rot * V3::new(w[3], w[4], w[5]) + x.trans.cross(&f);
+    [f.x, f.y, f.z, n.x, n.y, n.z]
 }
 
 /// CPU time consumed by the calling thread (s); NaN where unavailable.

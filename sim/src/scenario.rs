@@ -88,6 +88,9 @@ pub struct Scenario {
     /// Fall detection.
     #[serde(default)]
     pub fall: FallDetection,
+    /// A controller handover: at `t` a second program (compiled from its own spec) takes over.
+    #[serde(default)]
+    pub handover: Option<Handover>,
     /// Folder of the scenario file (set by [`Scenario::load`]).
     #[serde(skip)]
     pub dir: PathBuf,
@@ -137,6 +140,28 @@ pub struct ProgramChoice {
     /// `inverse_dynamics` (the QP, default) or `nullspace` (the METHOD.md §3 baseline).
     #[serde(default)]
     pub formulation: Option<FormulationChoice>,
+}
+
+/// `[handover]`: at scenario time `t` the running controller is replaced by a second one,
+/// compiled from `spec` (relative to the scenario file) with `overrides`. Every task reference of
+/// the second program is cleared, so its controller captures them from the state at its first
+/// tick (the switch); `[[handover.reference]]` then moves them (times are scenario times, bases
+/// the values at the switch). Its contacts take over the simulator's feet of the same name (the
+/// others count as released); it runs at the first program's period. No contact event may act
+/// at or after `t`, and walks cannot hand over.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Handover {
+    /// Scenario time of the switch (s).
+    pub t: f64,
+    /// Spec of the second program (relative to the scenario file).
+    pub spec: PathBuf,
+    /// Changes to the second program.
+    #[serde(default)]
+    pub overrides: Overrides,
+    /// References of the second program's tasks, from the switch on.
+    #[serde(default)]
+    pub reference: Vec<Reference>,
 }
 
 /// Changes to a compiled program (every contact).
@@ -401,6 +426,7 @@ impl Scenario {
         s.dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         s.robot()?;
         s.check_walk()
+            .and_then(|_| s.check_handover())
             .map_err(|e| ScenarioError::Invalid(format!("{}: {e}", path.display())))?;
         Ok(s)
     }
@@ -412,6 +438,7 @@ impl Scenario {
         s.dir = dir.to_path_buf();
         s.robot()?;
         s.check_walk()?;
+        s.check_handover()?;
         Ok(s)
     }
 
@@ -500,32 +527,150 @@ impl Scenario {
                 let spec = self.spec_path().ok_or_else(|| {
                     ScenarioError::Invalid("a scenario needs `spec` or `[program]`".into())
                 })?;
-                let mut sources = wbc_spec::SourceMap::new();
-                match wbc_compiler::compile::compile_file(&spec, &mut sources) {
-                    Ok((p, _warnings)) => p,
-                    Err(diags) => {
-                        return Err(ScenarioError::Invalid(format!(
-                            "{} does not compile:\n{}",
-                            spec.display(),
-                            diags.render(&sources)
-                        )))
-                    }
-                }
+                compile_spec(&spec)?
             }
         };
-        if let Some(c) = self.overrides.cone {
+        let formulation = self
+            .overrides
+            .formulation
+            .or(self.program.as_ref().and_then(|p| p.formulation));
+        apply_overrides(&mut program, &self.overrides, formulation)?;
+        Ok(program)
+    }
+
+    /// The second program of `[handover]` (None without one): compiled, overridden, its task
+    /// references cleared (captured at the switch) and its period set to `dt`, the first
+    /// program's.
+    pub fn build_handover_program(
+        &self,
+        first: &Program,
+    ) -> Result<Option<Program>, ScenarioError> {
+        let Some(h) = &self.handover else {
+            return Ok(None);
+        };
+        let spec = self.dir.join(&h.spec);
+        let mut p = compile_spec(&spec)
+            .map_err(|e| ScenarioError::Invalid(format!("[handover] spec: {e}")))?;
+        apply_overrides(&mut p, &h.overrides, h.overrides.formulation)?;
+        let (a, b) = (&first.model, &p.model);
+        let same = a.nq() == b.nq()
+            && a.nv() == b.nv()
+            && (0..a.nj()).all(|k| a.joint(k).name == b.joint(k).name);
+        if !same {
+            return Err(ScenarioError::Invalid(format!(
+                "[handover] {}: another robot or joint order than the first program's",
+                spec.display()
+            )));
+        }
+        for c in &p.contacts {
+            if !first.contacts.iter().any(|f| f.name == c.name) {
+                return Err(ScenarioError::Invalid(format!(
+                    "[handover] contact `{}`: the first program has no contact (simulated foot) \
+                     of that name",
+                    c.name
+                )));
+            }
+        }
+        for t in &mut p.tasks {
+            t.reference.clear();
+        }
+        p.dt = first.dt;
+        for r in &h.reference {
+            if !p.tasks.iter().any(|t| t.name == r.task) {
+                return Err(ScenarioError::Invalid(format!(
+                    "[handover] reference for unknown task `{}` (the second program has: {})",
+                    r.task,
+                    p.tasks
+                        .iter()
+                        .map(|t| t.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+            check_reference(r, &p)?;
+        }
+        Ok(Some(p))
+    }
+
+    /// The `[handover]` section alone: its time inside the run, no walk, no contact event at or
+    /// after the switch.
+    fn check_handover(&self) -> Result<(), ScenarioError> {
+        let Some(h) = &self.handover else {
+            return Ok(());
+        };
+        if !(h.t.is_finite() && h.t > self.settle && h.t < self.duration) {
+            return Err(ScenarioError::Invalid(format!(
+                "[handover] t = {} s: must lie after `settle` ({} s) and before `duration` ({} s)",
+                h.t, self.settle, self.duration
+            )));
+        }
+        if self.walk.is_some() {
+            return Err(ScenarioError::Invalid(
+                "[handover] and [walk] cannot be combined".into(),
+            ));
+        }
+        for e in &self.contact_event {
+            if e.t + e.ramp >= h.t {
+                return Err(ScenarioError::Invalid(format!(
+                    "contact event at {} s (ramp {} s) for `{}` acts at or after the handover at \
+                     {} s",
+                    e.t, e.ramp, e.contact, h.t
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Compiles a spec file into a program (compiler warnings dropped).
+fn compile_spec(spec: &Path) -> Result<Program, ScenarioError> {
+    let mut sources = wbc_spec::SourceMap::new();
+    match wbc_compiler::compile::compile_file(spec, &mut sources) {
+        Ok((p, _warnings)) => Ok(p),
+        Err(diags) => Err(ScenarioError::Invalid(format!(
+            "{} does not compile:\n{}",
+            spec.display(),
+            diags.render(&sources)
+        ))),
+    }
+}
+
+/// A reference's own consistency: a sinusoid or waypoints, `over` naming a contact of `program`.
+fn check_reference(r: &Reference, program: &Program) -> Result<(), ScenarioError> {
+    if r.sinusoid.is_some() != r.waypoints.is_empty() {
+        return Err(ScenarioError::Invalid(format!(
+            "reference of `{}`: give either a sinusoid or waypoints",
+            r.task
+        )));
+    }
+    for w in &r.waypoints {
+        if let Some(c) = &w.over {
+            if !program.contacts.iter().any(|x| &x.name == c) {
+                return Err(ScenarioError::Invalid(format!(
+                    "waypoint over unknown contact `{c}`"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Applies `[overrides]` (and a formulation) to a program.
+fn apply_overrides(
+    program: &mut Program,
+    o: &Overrides,
+    formulation_choice: Option<FormulationChoice>,
+) -> Result<(), ScenarioError> {
+    {
+        if let Some(c) = o.cone {
             for contact in &mut program.contacts {
                 contact.cone = cone(c);
             }
         }
-        if let Some(b) = self.overrides.backend {
+        if let Some(b) = o.backend {
             program.solver.backend = backend(b);
         }
-        if let Some(f) = self
-            .overrides
-            .formulation
-            .or(self.program.as_ref().and_then(|p| p.formulation))
-        {
+        if let Some(f) = formulation_choice {
             program.formulation = formulation(f);
         }
         if program.contacts.iter().any(|c| c.cone == Cone::Exact)
@@ -535,9 +680,11 @@ impl Scenario {
                 "exact cones need the clarabel backend".into(),
             ));
         }
-        Ok(program)
     }
+    Ok(())
+}
 
+impl Scenario {
     /// Where the program comes from, for reports.
     pub fn program_source(&self) -> String {
         match (&self.program, self.spec_path()) {
@@ -572,6 +719,18 @@ impl Scenario {
         for p in &mut s.push {
             p.start *= k;
         }
+        if let Some(h) = &mut s.handover {
+            h.t *= k;
+            for r in &mut h.reference {
+                for w in &mut r.waypoints {
+                    w.t *= k;
+                }
+                if let Some(sin) = &mut r.sinusoid {
+                    sin.start *= k;
+                    sin.ramp *= k;
+                }
+            }
+        }
         if let (Some(w), Some(n)) = (&mut s.walk, self.short.walk_steps) {
             if w.steps.is_some() {
                 w.steps = Some(n);
@@ -591,21 +750,7 @@ impl Scenario {
                     r.task
                 )));
             }
-            if r.sinusoid.is_some() != r.waypoints.is_empty() {
-                return Err(ScenarioError::Invalid(format!(
-                    "reference of `{}`: give either a sinusoid or waypoints",
-                    r.task
-                )));
-            }
-            for w in &r.waypoints {
-                if let Some(c) = &w.over {
-                    if !program.contacts.iter().any(|x| &x.name == c) {
-                        return Err(ScenarioError::Invalid(format!(
-                            "waypoint over unknown contact `{c}`"
-                        )));
-                    }
-                }
-            }
+            check_reference(r, program)?;
         }
         for e in &self.contact_event {
             if e.active.is_none() && e.fmax.is_none() {

@@ -168,7 +168,16 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
                 return ExitCode::from(2);
             }
         }
+        let after = rec.handover.as_ref().map(|(t, summary)| {
+            let ma = metrics::compute_after(&rec, *t);
+            println!(
+                "\nafter the handover at {t:.3} s to {summary}:\n\n{}",
+                metrics::table(&rec, &ma)
+            );
+            (format!("{} after {t:.1} s ({summary})", scenario.name), ma)
+        });
         rows.push((format!("{} ({})", scenario.name, rec.program), m));
+        rows.extend(after);
     }
     if rows.len() > 1 {
         println!("\n## side by side\n\n{}", metrics::comparison(&rows));
