@@ -21,7 +21,11 @@ fn pct(v: &mut [f64], p: f64) -> f64 {
 }
 
 fn main() {
+    let only = std::env::var("WBC_ROBOT").ok();
     for robot in Robot::ALL {
+        if only.as_deref().is_some_and(|o| o != robot.name()) {
+            continue;
+        }
         let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
         let q = robot.standing(&p.model);
         let v = vec![0.0; p.model.nv()];

@@ -752,16 +752,34 @@ mod avx {
                 }
                 i += 8;
             }
-            for i in i..m {
-                for jj in 0..4 {
-                    let mut s = 0.0;
-                    for kk in 0..k {
-                        unsafe {
-                            s = (*pa.add(kk * lda + i)).mul_add(*pb.add((j + jj) * ldb + kk), s)
-                        };
+            // Row tail (< 8 rows): 4-row tiles, the last one masked.
+            while i < m {
+                let r = (m - i).min(4) as i64;
+                let mask = _mm256_set_epi64x(
+                    if r > 3 { -1 } else { 0 },
+                    if r > 2 { -1 } else { 0 },
+                    if r > 1 { -1 } else { 0 },
+                    -1,
+                );
+                let mut acc = [_mm256_setzero_pd(); 4];
+                for kk in 0..k {
+                    // SAFETY: masked lanes stay below m; kk < k, j + 4 ≤ n.
+                    unsafe {
+                        let a0 = _mm256_maskload_pd(pa.add(kk * lda + i), mask);
+                        for (jj, accj) in acc.iter_mut().enumerate() {
+                            let bv = _mm256_set1_pd(*pb.add((j + jj) * ldb + kk));
+                            *accj = _mm256_fmadd_pd(a0, bv, *accj);
+                        }
                     }
-                    unsafe { *pc.add((j + jj) * ldc + i) += alpha * s };
                 }
+                for (jj, accj) in acc.iter().enumerate() {
+                    unsafe {
+                        let cp = pc.add((j + jj) * ldc + i);
+                        let cv = _mm256_maskload_pd(cp, mask);
+                        _mm256_maskstore_pd(cp, mask, _mm256_fmadd_pd(av, *accj, cv));
+                    }
+                }
+                i += r as usize;
             }
             j += 4;
         }
