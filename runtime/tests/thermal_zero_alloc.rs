@@ -1,31 +1,15 @@
 //! A counting global allocator around 10,000 `ThermalModel::step` calls (and the per-joint
 //! accessors a caller reads every tick): zero allocations after `ThermalModel::new`.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use wbc_runtime::program::{JointMotor, ThermalProgram};
 use wbc_runtime::thermal::{MotorThermal, ThermalModel};
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+#[path = "../../tests/common/alloc.rs"]
+mod alloc;
+use alloc::allocations;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: alloc::Counting = alloc::Counting;
 
 #[test]
 fn ten_thousand_steps_allocate_nothing() {
@@ -59,7 +43,7 @@ fn ten_thousand_steps_allocate_nothing() {
     let mut model = ThermalModel::new(&program, 1e-3).unwrap();
     let mut tau = vec![0.0; nj];
     let mut sink = 0.0;
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocations();
     for n in 0..10_000 {
         for (k, t) in tau.iter_mut().enumerate() {
             *t = 150.0 * ((n + k) as f64 * 1e-3).sin();
@@ -71,7 +55,7 @@ fn ten_thousand_steps_allocate_nothing() {
         // An error path allocates nothing either.
         sink += model.step(&tau[..3]).is_err() as u8 as f64;
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocations();
     assert!(sink.is_finite());
     assert_eq!(after - before, 0, "{} allocations", after - before);
     assert!(model.core_temperatures()[0] > 25.0);

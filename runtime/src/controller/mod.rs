@@ -802,7 +802,6 @@ impl Controller {
                 }
             }
         }
-        let model = &self.program.model;
         let x = &self.levels[self.levels.len() - 1].x;
         // Hard constraints of the returned solution, checked independently of the solver.
         let (ax, cx, kx) = &mut self.check;
@@ -815,14 +814,19 @@ impl Controller {
                 violation: worst,
             });
         }
-        // τ = T x + n_a.
-        let nj = model.nj();
-        let nv = model.nv();
-        let bnv = model.base_nv();
-        let n = self.n;
+        self.write_command(x, cmd)?;
+        info.solve_time = solve_time;
+        info.assembly_time = t0.elapsed().as_secs_f64() - solve_time;
+        Ok(info)
+    }
+
+    /// `τ = T x + n_a` and the solution `x` into `cmd`; a non-finite torque is an error.
+    fn write_command(&self, x: &[f64], cmd: &mut Command) -> Result<(), StepError> {
+        let model = &self.program.model;
+        let (nj, nv, bnv) = (model.nj(), model.nv(), model.base_nv());
         for j in 0..nj {
             let mut t = self.data.nonlinear[bnv + j];
-            for col in 0..n {
+            for col in 0..self.n {
                 t += self.tmat[col * nj + j] * x[col];
             }
             if !t.is_finite() {
@@ -833,9 +837,7 @@ impl Controller {
         cmd.vdot.copy_from_slice(&x[..nv]);
         cmd.forces.copy_from_slice(&x[nv..]);
         cmd.safe = false;
-        info.solve_time = solve_time;
-        info.assembly_time = t0.elapsed().as_secs_f64() - solve_time;
-        Ok(info)
+        Ok(())
     }
 
     /// Human-readable description of an error, with block and task names (allocates: for logs).

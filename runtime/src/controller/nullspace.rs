@@ -495,21 +495,7 @@ impl Controller {
             report.friction_cone = report.friction_cone.max(v.max(0.0));
         }
         ns.report = report;
-        let model = &self.program.model;
-        let (nv, bnv, n) = (model.nv(), model.base_nv(), self.n);
-        for j in 0..nj {
-            let mut t = self.data.nonlinear[bnv + j];
-            for col in 0..n {
-                t += self.tmat[col * nj + j] * x[col];
-            }
-            if !t.is_finite() {
-                return Err(StepError::NonFiniteOutput { joint: j });
-            }
-            cmd.tau[j] = t;
-        }
-        cmd.vdot.copy_from_slice(&x[..nv]);
-        cmd.forces.copy_from_slice(&x[nv..]);
-        cmd.safe = false;
+        self.write_command(x, cmd)?;
         Ok(TickInfo {
             levels: self.program.levels.len(),
             worst_violation: worst,
