@@ -4,6 +4,8 @@
 //! [`compiler`] (URDF + spec → program), [`runtime`] (executes a program every tick), [`gait`]
 //! (walking pattern generator: footsteps, ZMP preview control, swing trajectories).
 
+#![warn(missing_docs)]
+
 pub use wbc_compiler as compiler;
 pub use wbc_gait as gait;
 pub use wbc_runtime as runtime;

@@ -5,6 +5,7 @@
 
 // Index loops mirror the equations (rows, columns of the same matrices); iterators would hide them.
 #![allow(clippy::needless_range_loop)]
+#![warn(missing_docs)]
 
 pub mod configuration;
 pub mod controller;
