@@ -176,6 +176,25 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - pad * span, hi + pad * span)
 }
 
+/// Draws a chart's series legend in the report's style (translucent white box, black border).
+fn legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Res<()>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(position)
+        .draw()?;
+    Ok(())
+}
+
 fn title(rec: &Recording, what: &str) -> String {
     format!("{} ({}): {what}", rec.scenario, rec.robot)
 }
@@ -308,12 +327,7 @@ pub fn plot_cop(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
         ))?
         .label("CoM ground track")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperMiddle)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperMiddle)?;
     root.present()?;
     Ok(())
 }
@@ -367,11 +381,7 @@ pub fn plot_forces(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
         ))?
         .label("weight")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::MiddleRight)?;
     root.present()?;
     Ok(())
 }
@@ -429,12 +439,7 @@ pub fn plot_torques(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
             .label(rec.joints[j].clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     root.present()?;
     Ok(())
 }
@@ -501,12 +506,7 @@ pub fn plot_temperatures(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
             color.mix(0.5).stroke_width(1),
         ))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     root.present()?;
     Ok(())
 }
@@ -687,12 +687,7 @@ pub fn plot_walk(rec: &Recording, m: &Metrics, path: &Path) -> Res<()> {
         ))?
         .label("CoM measured")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLORS[4]));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present()?;
     Ok(())
 }
@@ -784,11 +779,7 @@ pub fn plot_gait(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
         .label(format!("{} measured", rec.feet[f]))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
     }
-    h.configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
+    legend(&mut h, SeriesLabelPosition::UpperRight)?;
     let fmax = rec.weight * 1.6;
     let mut fc = gait_chart(&lower, t1, 0.0, fmax, "normal force (N)", &w.swings)?;
     for f in 0..rec.feet.len().min(2) {
@@ -827,11 +818,7 @@ pub fn plot_gait(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
     ))?
     .label("weight")
     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
-    fc.configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
+    legend(&mut fc, SeriesLabelPosition::UpperRight)?;
     root.present()?;
     Ok(())
 }
