@@ -16,6 +16,8 @@ fn example_specs_run_a_standing_tick() {
         ("talos_four_forces.toml", Robot::Talos),
         ("talos_exact_cone.toml", Robot::Talos),
         ("talos_single_support.toml", Robot::Talos),
+        ("talos_thermal.toml", Robot::Talos),
+        ("talos_hand_support.toml", Robot::Talos),
         ("g1_balance.toml", Robot::G1),
         ("g1_four_forces.toml", Robot::G1),
         ("g1_single_support.toml", Robot::G1),

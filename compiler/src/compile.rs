@@ -154,27 +154,31 @@ pub fn compile_cached(
         joint_limits: built.limits.position || built.limits.velocity,
     });
     let budgets = layout::budget(&layout);
-    let last = budgets.len().saturating_sub(1);
     for (i, b) in budgets.iter().enumerate() {
         // The lowest level may be over-determined (a posture regulariser is); it only warns
-        // when nothing is left for it at all.
-        if b.over() && (i < last || b.left <= 0) {
+        // when nothing is left for it at all. Levels of joint-load terms alone below it still
+        // have the internal wrench.
+        let starves = budgets[i + 1..].iter().any(|x| x.task_rows > 0);
+        if b.over() && (starves || b.left <= 0) {
             let span = spec.levels.get(i).map(|l| l.span);
             diags.push(
                 Diagnostic::warning(
                     codes::DOF_BUDGET,
                     span,
                     format!(
-                        "priority level {i} asks {} rows but only {} DoF are left (n = {}, {} hard equality rows, {} rows in higher levels)",
+                        "priority level {i} asks {} rows but only {} DoF are left ({}, {} rows in higher levels)",
                         b.rows,
                         b.left.max(0),
-                        layout.n,
-                        layout::equality_rows(&layout),
+                        if b.rows > b.task_rows {
+                            "accelerations and internal wrench the hard equalities leave"
+                        } else {
+                            "accelerations the contacts leave"
+                        },
                         budgets[..i].iter().map(|x| x.rows).sum::<usize>()
                     ),
                 )
                 .with_label("over its DoF budget")
-                .with_hint(if i < last {
+                .with_hint(if starves {
                     "the levels below get no DoF: mask axes, or move tasks to a lower level or into one weighted level"
                 } else {
                     "this level has no effect: move its tasks up or free DoF in higher levels"

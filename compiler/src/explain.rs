@@ -226,7 +226,7 @@ pub fn explain(program: &Program, spec_name: &str) -> String {
     );
     let _ = writeln!(
         out,
-        "\nDoF budget (n − {} hard equality rows − rows of higher levels)",
+        "\nDoF budget (task rows: accelerations the {} hard equality rows leave; load rows: also the internal wrench; minus rows of higher levels)",
         layout::equality_rows(l)
     );
     let last = budget.len().saturating_sub(1);

@@ -478,9 +478,13 @@ pub fn build(inp: &LayoutInput<'_>) -> Layout {
 /// The DoF budget of one level.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Budget {
-    /// Objective rows the level asks.
+    /// Objective rows the level asks (task rows and joint-load rows).
     pub rows: usize,
-    /// DoF left for it: `n` − hard equality rows − objective rows of all higher levels.
+    /// Of these, task rows (they act on `v̇` only).
+    pub task_rows: usize,
+    /// DoF left for it. Task rows act on the motion DoF (`v̇` minus the contact and locked-joint
+    /// rows); joint-load rows act on the torques, so they also have the internal wrench (force
+    /// variables and `t` minus the floating-base rows). Higher levels' rows are subtracted.
     pub left: isize,
 }
 
@@ -503,19 +507,54 @@ pub fn equality_rows(layout: &Layout) -> usize {
 
 /// The DoF budget of every level, highest first.
 pub fn budget(layout: &Layout) -> Vec<Budget> {
-    let mut left = layout.n as isize - equality_rows(layout) as isize;
+    let cols = |name: &str| -> isize {
+        layout
+            .variables
+            .iter()
+            .filter(|v| v.name == name)
+            .map(|v| v.cols.len() as isize)
+            .sum()
+    };
+    let eq_rows = |pred: &dyn Fn(&str) -> bool| -> isize {
+        layout
+            .constraints
+            .iter()
+            .filter(|b| b.kind == RowKind::Equality && pred(&b.name))
+            .map(|b| b.rows as isize)
+            .sum()
+    };
+    let base = eq_rows(&|n| n.starts_with("dynamics"));
+    let mut motion = cols("v̇") - (equality_rows(layout) as isize - base);
+    let mut wrench = layout.n as isize - cols("v̇") - base;
     layout
         .levels
         .iter()
         .map(|blocks| {
-            let rows = blocks
-                .iter()
-                .filter(|b| b.kind == RowKind::Objective)
-                .map(|b| b.rows)
-                .sum();
-            let b = Budget { rows, left };
-            left -= rows as isize;
-            b
+            let objective = |load: bool| -> usize {
+                blocks
+                    .iter()
+                    .filter(|b| b.kind == RowKind::Objective && b.name.starts_with("load:") == load)
+                    .map(|b| b.rows)
+                    .sum()
+            };
+            let (task_rows, load_rows) = (objective(false), objective(true));
+            let left = if load_rows > 0 {
+                motion + wrench
+            } else {
+                motion
+            };
+            // An over-determined level uses up what is left, no more.
+            motion = (motion - task_rows as isize).max(0);
+            wrench -= load_rows as isize;
+            if wrench < 0 {
+                motion += wrench;
+                wrench = 0;
+            }
+            Budget {
+                rows: task_rows + load_rows,
+                task_rows,
+                left,
+            }
         })
         .collect()
 }

@@ -116,7 +116,7 @@ fn talos_balance_layout() {
     let b = layout::budget(l);
     assert_eq!(
         (b[0].left, b[0].rows, b[1].left, b[1].rows),
-        (32, 6, 26, 32)
+        (26, 6, 20, 32)
     );
     assert_eq!(p.limits.torque_upper[left_leg - 6 + 3], 300.0); // knee effort from the URDF
     assert_eq!(p.tasks[0].reference, vec![0.0, 0.0, 0.88]);
@@ -184,12 +184,12 @@ fn thermal_program() {
     // Every joint is controlled: the load terms cover all joints with motor data.
     let legs: Vec<usize> = (0..nj).filter(|&k| th.motors[k].is_some()).collect();
     assert_eq!(th.load_joints, legs);
-    // "thermal.minimax + 0.01*thermal.weighted + com + 0.5*torso / posture"
+    // "com + 0.5*torso / posture / thermal.minimax + 0.01*thermal.weighted"
     let mm = th.minimax.unwrap();
-    assert_eq!((mm.level, mm.weight, mm.multiplier), (0, 100.0, 1.0));
+    assert_eq!((mm.level, mm.weight, mm.multiplier), (2, 100.0, 1.0));
     let w = th.weighted.unwrap();
-    assert_eq!((w.level, w.weight, w.multiplier), (0, 1.0, 0.01));
-    let kinds: Vec<_> = th.terms_in_level(0).map(|(k, _)| k).collect();
+    assert_eq!((w.level, w.weight, w.multiplier), (2, 1.0, 0.01));
+    let kinds: Vec<_> = th.terms_in_level(2).map(|(k, _)| k).collect();
     assert_eq!(
         kinds,
         [
@@ -197,6 +197,7 @@ fn thermal_program() {
             wbc_runtime::program::LoadKind::Weighted
         ]
     );
+    assert_eq!(th.terms_in_level(0).count(), 0);
     assert_eq!(th.terms_in_level(1).count(), 0);
     let margin = th.margin.unwrap();
     assert_eq!((margin.threshold, margin.max_scale), (20.0, 10.0));
@@ -212,7 +213,7 @@ fn thermal_program() {
     assert_eq!(th.minimax_weight(100.0), 100.0);
     // The layout's load blocks cover the same joints.
     assert_eq!(block(&p, "load:thermal.minimax").kind, RowKind::Inequality);
-    let rows = p.layout.levels[0]
+    let rows = p.layout.levels[2]
         .iter()
         .find(|b| b.name == "load:thermal.weighted")
         .unwrap()

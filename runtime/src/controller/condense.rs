@@ -10,7 +10,8 @@
 //! All storage is sized in [`NullSpace::new`]; [`NullSpace::factor`] allocates nothing.
 
 use super::contact::ContactRows;
-use super::{level_rows, Controller, RowMap, MIN_REGULARIZATION};
+use super::load::{level_rows, Loads, RowView};
+use super::{Controller, RowMap, MIN_REGULARIZATION};
 use crate::dynamics::Data;
 use crate::program::Program;
 use crate::qp::kernels::{axpy, dot, gemm, gemm_lower, householder_qr, wy_triangle};
@@ -218,6 +219,18 @@ fn col_mut(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
         .as_slice_mut()
 }
 
+/// The hard rows of a tick and what they are built from.
+pub(super) struct HardRows<'a> {
+    /// Hard equality and inequality rows over the full `x`.
+    pub qp: &'a QpProblem,
+    /// Where each block starts.
+    pub rows: &'a RowMap,
+    /// The contacts' constant rows.
+    pub contacts: &'a [ContactRows],
+    /// `T` (`nj × n`, column-major).
+    pub tmat: &'a [f64],
+}
+
 /// The per-tick condensed pieces shared by every level (sized once).
 pub(super) struct Condensed {
     /// `x = x_p + Z z`.
@@ -243,6 +256,21 @@ pub(super) struct Condensed {
     yr: Vec<f64>,
     /// One row times `Z`.
     jz: Vec<f64>,
+}
+
+/// `out = s · a Z` for the objective row `a` (a torque row is a row of `T Z`, already formed).
+fn row_times_z(ns: &NullSpace, tzt: &Mat<f64>, row: &RowView<'_>, s: f64, out: &mut [f64]) {
+    match row.torque_joint() {
+        Some(j) => {
+            for (o, &v) in out.iter_mut().zip(col(tzt, j)) {
+                *o = s * v;
+            }
+        }
+        None => {
+            out.fill(0.0);
+            ns.add_row_times_z(row.support, |c| s * row.a(c), out);
+        }
+    }
 }
 
 impl Condensed {
@@ -271,13 +299,17 @@ impl Condensed {
     /// torque map, the regularisation and the inequality rows. Fails with a dependent row.
     pub fn condense_hard(
         &mut self,
-        hard: &QpProblem,
-        rows: &RowMap,
-        contacts: &[ContactRows],
-        tmat: &[f64],
+        h: HardRows<'_>,
         data: &Data,
         program: &Program,
+        loads: &Loads,
     ) -> Result<(), usize> {
+        let HardRows {
+            qp: hard,
+            rows,
+            contacts,
+            tmat,
+        } = h;
         self.ns.factor(hard.a(), hard.b())?;
         let model = &program.model;
         let lim = &program.limits;
@@ -376,6 +408,23 @@ impl Condensed {
                 self.uz[r0 + r] = u[r0 + r] - cx;
             }
         }
+        // Epigraph rows ±T_j Z/τmct,j − Z_t (eq. 2): rows of T Z scaled, minus the row of t.
+        if let (Some(r0), Some(tc)) = (rows.load, loads.t_col) {
+            let zt_row = ns.z_row(tc);
+            for (i, (&j, &inv)) in loads.joints.iter().zip(&loads.inv_mct).enumerate() {
+                let tzj = col(&self.tzt, j);
+                for (jj, (&a, &e)) in tzj.iter().zip(zt_row).enumerate() {
+                    self.cz[(r0 + 2 * i, jj)] = inv * a - e;
+                    self.cz[(r0 + 2 * i + 1, jj)] = -inv * a - e;
+                }
+                let tx = inv * (self.txp[j] - data.nonlinear[bnv + j]);
+                for (row, sign) in [(r0 + 2 * i, 1.0), (r0 + 2 * i + 1, -1.0)] {
+                    let cx = sign * tx - xp[tc];
+                    self.lz[row] = l[row] - cx;
+                    self.uz[row] = u[row] - cx;
+                }
+            }
+        }
         Ok(())
     }
 }
@@ -389,15 +438,20 @@ impl Controller {
         let (before, rest) = self.levels.split_at_mut(k);
         let level = &mut rest[0];
         let xp = c.ns.xp();
+        let (nj, bnv) = (self.program.model.nj(), self.program.model.base_nv());
+        let na = &self.data.nonlinear[bnv..bnv + nj];
+        let view = |src| RowView::new(src, &self.tasks, &self.loads, &self.tmat, na);
         let mut p = 0;
-        for (t, r, w) in level_rows(&self.program, k) {
-            let task = &self.tasks[t];
+        for (src, w) in level_rows(&self.program, &self.loads, k) {
+            let row = view(src);
             let s = w.max(0.0).sqrt();
-            let yc = col_mut(&mut c.yt, p);
-            yc.fill(0.0);
-            c.ns.add_row_times_z(&task.support, |cc| s * task.j(r, cc), yc);
-            let jx: f64 = task.support.iter().map(|&cc| task.j(r, cc) * xp[cc]).sum();
-            c.yr[p] = s * (jx - task.rhs[r]);
+            row_times_z(&c.ns, &c.tzt, &row, s, col_mut(&mut c.yt, p));
+            // a x_p − b; for a torque row that is T_j x_p + n_a,j, already formed.
+            let ax = match row.torque_joint() {
+                Some(j) => c.txp[j],
+                None => row.dot(xp) - row.b(),
+            };
+            c.yr[p] = s * ax;
             p += 1;
         }
         let qp = &mut level.qp;
@@ -426,11 +480,10 @@ impl Controller {
         }
         if k > 0 {
             let prev = &before[k - 1].x;
-            for (i, &(t, r)) in level.inherited.iter().enumerate() {
-                let task = &self.tasks[t];
-                c.jz.fill(0.0);
-                c.ns.add_row_times_z(&task.support, |cc| task.j(r, cc), &mut c.jz);
-                let full: f64 = task.support.iter().map(|&cc| task.j(r, cc).powi(2)).sum();
+            for (i, &src) in level.inherited.iter().enumerate() {
+                let row = view(src);
+                row_times_z(&c.ns, &c.tzt, &row, 1.0, &mut c.jz);
+                let full: f64 = row.support.iter().map(|&cc| row.a(cc).powi(2)).sum();
                 // A row the hard equalities already fix (a pose task on a foot in contact)
                 // leaves only rounding noise: keep it out of the active set.
                 let fixed = eliminated(&mut c.jz, full);
@@ -438,10 +491,10 @@ impl Controller {
                 for (j, &v) in c.jz.iter().enumerate() {
                     a[(i, j)] = v;
                 }
-                let b: f64 = task
+                let b: f64 = row
                     .support
                     .iter()
-                    .map(|&cc| task.j(r, cc) * (prev[cc] - xp[cc]))
+                    .map(|&cc| row.a(cc) * (prev[cc] - xp[cc]))
                     .sum();
                 qp.b_mut()[i] = if fixed { 0.0 } else { b };
             }
@@ -460,6 +513,18 @@ impl Controller {
         let (l, u) = qp.bounds_mut();
         l.copy_from_slice(&c.lz);
         u.copy_from_slice(&c.uz);
+        relax_epigraph(&self.rows, &self.loads, k, l, u);
+    }
+}
+
+/// Above the minimax term's level the epigraph rows are not constraints yet: `t` is free there.
+pub(super) fn relax_epigraph(rows: &RowMap, loads: &Loads, k: usize, l: &mut [f64], u: &mut [f64]) {
+    if let Some(r0) = rows.load {
+        if !loads.enforced(k) {
+            let r = r0..r0 + loads.epigraph_rows();
+            l[r.clone()].fill(f64::NEG_INFINITY);
+            u[r].fill(f64::INFINITY);
+        }
     }
 }
 

@@ -30,6 +30,11 @@ pub enum Block {
     JointLimits,
     /// An equality inherited from a higher priority level: the rows of task `i`.
     HigherLevelTask(usize),
+    /// Epigraph rows of the minimax load term (row = index into the load joints).
+    LoadRatio,
+    /// An equality inherited from a higher level's load term: the torque of joint `row`, or the
+    /// minimax bound `t` (row `usize::MAX`).
+    HigherLevelLoad,
 }
 
 /// One row of a block.
@@ -103,6 +108,25 @@ impl RowRef {
             Block::JointLimits => format!("position/velocity limit of joint `{}`", joint(self.row)),
             Block::HigherLevelTask(t) => {
                 format!("higher-level task `{}` row {}", p.tasks[t].name, self.row)
+            }
+            Block::LoadRatio => {
+                let j = p
+                    .thermal
+                    .as_ref()
+                    .and_then(|t| t.load_joints.get(self.row).copied());
+                match j {
+                    Some(j) => format!("load-ratio bound of joint `{}`", joint(j)),
+                    None => format!("load-ratio bound row {}", self.row),
+                }
+            }
+            Block::HigherLevelLoad if self.row == usize::MAX => {
+                "higher-level minimax load ratio `t`".to_string()
+            }
+            Block::HigherLevelLoad => {
+                format!(
+                    "higher-level weighted torque of joint `{}`",
+                    joint(self.row)
+                )
             }
         }
     }

@@ -1,8 +1,10 @@
 //! The full QP of a level over `x = [v̇ ; w]`: what the conic backend solves (exact cones, test
 //! oracle, fallback), and what [`Controller::full_problem`] shows for diagnostics.
 
+use super::condense::relax_epigraph;
+use super::load::{level_rows, Loads, RowSrc, RowView};
 use super::task::TaskRows;
-use super::{level_rows, Controller, MIN_REGULARIZATION};
+use super::{Controller, MIN_REGULARIZATION};
 use crate::program::Program;
 use crate::qp::QpProblem;
 
@@ -12,30 +14,35 @@ impl Controller {
     pub(super) fn assemble_full_level(&mut self, k: usize) {
         let (before, rest) = self.levels.split_at_mut(k);
         let level = &mut rest[0];
+        let obj = Objective {
+            program: &self.program,
+            tasks: &self.tasks,
+            loads: &self.loads,
+            tmat: &self.tmat,
+            nonlinear: &self.data.nonlinear,
+            n: self.n,
+        };
         copy_hard_rows(&self.hard, &mut level.qp, self.rows.eq);
+        {
+            let (l, u) = level.qp.bounds_mut();
+            relax_epigraph(&self.rows, &self.loads, k, l, u);
+        }
         if k > 0 {
-            fill_inherited(
-                &self.tasks,
+            obj.fill_inherited(
                 self.rows.eq,
                 &level.inherited,
                 &before[k - 1].x,
                 &mut level.qp,
             );
         }
-        Objective {
-            program: &self.program,
-            tasks: &self.tasks,
-            tmat: &self.tmat,
-            nonlinear: &self.data.nonlinear,
-            n: self.n,
-        }
-        .fill(k, &self.tt, &mut level.qp);
+        obj.fill(k, &self.tt, &mut level.qp);
     }
 
     fn objective(&self) -> Objective<'_> {
         Objective {
             program: &self.program,
             tasks: &self.tasks,
+            loads: &self.loads,
             tmat: &self.tmat,
             nonlinear: &self.data.nonlinear,
             n: self.n,
@@ -55,9 +62,12 @@ impl Controller {
             self.hard.cone_dims(),
         );
         copy_hard_rows(&self.hard, &mut qp, self.rows.eq);
+        {
+            let (l, u) = qp.bounds_mut();
+            relax_epigraph(&self.rows, &self.loads, k, l, u);
+        }
         if k > 0 {
-            fill_inherited(
-                &self.tasks,
+            self.objective().fill_inherited(
                 self.rows.eq,
                 &level.inherited,
                 &self.levels[k - 1].x,
@@ -79,42 +89,47 @@ impl Controller {
     }
 }
 
-/// Inherited rows `A_j x = A_j x*_{k−1}` after the `eq` hard equalities.
-fn fill_inherited(
-    tasks: &[TaskRows],
-    eq: usize,
-    inherited: &[(usize, usize)],
-    prev: &[f64],
-    qp: &mut QpProblem,
-) {
-    let n = qp.n();
-    for (i, &(t, r)) in inherited.iter().enumerate() {
-        let task = &tasks[t];
-        let row = eq + i;
-        let mut a = qp.a_mut();
-        for col in 0..n {
-            a[(row, col)] = 0.0;
-        }
-        let mut bval = 0.0;
-        for &col in &task.support {
-            let aj = task.j(r, col);
-            a[(row, col)] = aj;
-            bval += aj * prev[col];
-        }
-        qp.b_mut()[row] = bval;
-    }
-}
-
 /// What a level's full objective reads.
 struct Objective<'a> {
     program: &'a Program,
     tasks: &'a [TaskRows],
+    loads: &'a Loads,
     tmat: &'a [f64],
     nonlinear: &'a [f64],
     n: usize,
 }
 
 impl Objective<'_> {
+    /// The objective row of `src`.
+    fn row(&self, src: RowSrc) -> RowView<'_> {
+        let model = &self.program.model;
+        let (nj, bnv) = (model.nj(), model.base_nv());
+        RowView::new(
+            src,
+            self.tasks,
+            self.loads,
+            self.tmat,
+            &self.nonlinear[bnv..bnv + nj],
+        )
+    }
+
+    /// Inherited rows `a x = a x*_{k−1}` after the `eq` hard equalities.
+    fn fill_inherited(&self, eq: usize, inherited: &[RowSrc], prev: &[f64], qp: &mut QpProblem) {
+        let n = qp.n();
+        for (i, &src) in inherited.iter().enumerate() {
+            let row = self.row(src);
+            let r = eq + i;
+            let mut a = qp.a_mut();
+            for col in 0..n {
+                a[(r, col)] = 0.0;
+            }
+            for &col in row.support {
+                a[(r, col)] = row.a(col);
+            }
+            qp.b_mut()[r] = row.dot(prev);
+        }
+    }
+
     /// `½ xᵀ H x + gᵀ x` of level `k`: its weighted tasks, `ε_τ ‖T x + n_a‖²` (with `tt = Tᵀ T`)
     /// and the diagonal regularisation.
     fn fill(&self, k: usize, tt: &[f64], qp: &mut QpProblem) {
@@ -138,15 +153,15 @@ impl Objective<'_> {
                 };
                 h[(i, i)] += reg.max(MIN_REGULARIZATION);
             }
-            for (t, r, w) in level_rows(self.program, k) {
-                let task = &self.tasks[t];
-                for &ci in &task.support {
-                    let a = w * task.j(r, ci);
+            for (src, w) in level_rows(self.program, self.loads, k) {
+                let row = self.row(src);
+                for &ci in row.support {
+                    let a = w * row.a(ci);
                     if a == 0.0 {
                         continue;
                     }
-                    for &cj in &task.support {
-                        h[(ci, cj)] += a * task.j(r, cj);
+                    for &cj in row.support {
+                        h[(ci, cj)] += a * row.a(cj);
                     }
                 }
             }
@@ -164,10 +179,11 @@ impl Objective<'_> {
                 *gc += lim.reg_torque * s;
             }
         }
-        for (t, r, w) in level_rows(self.program, k) {
-            let task = &self.tasks[t];
-            for &c in &task.support {
-                g[c] -= w * task.j(r, c) * task.rhs[r];
+        for (src, w) in level_rows(self.program, self.loads, k) {
+            let row = self.row(src);
+            let b = row.b();
+            for &c in row.support {
+                g[c] -= w * row.a(c) * b;
             }
         }
     }

@@ -39,6 +39,7 @@ mod condense;
 mod contact;
 mod error;
 mod full;
+mod load;
 mod nullspace;
 mod task;
 
@@ -52,8 +53,10 @@ use crate::qp::{
     ClarabelBackend, ClarabelOptions, ConstraintRef, DenseBackend, DenseOptions, QpBackend,
     QpProblem,
 };
+use crate::thermal::ThermalModel;
 use condense::Condensed;
 use contact::ContactRows;
+use load::{level_row_count, level_rows, Loads, RowSrc};
 use task::TaskRows;
 
 /// Joint damping of the safe command (N m s/rad).
@@ -80,6 +83,9 @@ pub struct Command {
     pub vdot: Vec<f64>,
     /// Contact force variables of the solution, contact after contact.
     pub forces: Vec<f64>,
+    /// The epigraph variable `t` of the minimax load term (`max_j |τ_j|/τmct,j` at the
+    /// optimum), when the program has one and the tick succeeded.
+    pub load_ratio: Option<f64>,
     /// Whether `tau` is the safe command (the tick failed).
     pub safe: bool,
 }
@@ -118,6 +124,8 @@ struct RowMap {
     torque: usize,
     /// First joint-limit row (rows follow the joints), if any.
     joint_limits: Option<usize>,
+    /// First epigraph row of the minimax load term (two per load joint), if any.
+    load: Option<usize>,
     /// Hard inequality rows.
     ineq: usize,
     /// First second-order cone of each contact.
@@ -132,8 +140,8 @@ struct Level {
     x: Vec<f64>,
     /// The condensed solution `z*_k` (empty on the full path).
     z: Vec<f64>,
-    /// Equality rows inherited from higher levels: `(task, task row)`.
-    inherited: Vec<(usize, usize)>,
+    /// Equality rows inherited from higher levels.
+    inherited: Vec<RowSrc>,
 }
 
 /// A whole-body controller instantiated from a [`Program`].
@@ -145,6 +153,10 @@ pub struct Controller {
     levels: Vec<Level>,
     rows: RowMap,
     n: usize,
+    /// End of the contact forces in `x` (`t` of the minimax term follows).
+    nw_end: usize,
+    /// Joint-load terms and the temperature estimate.
+    loads: Loads,
     /// The hard rows (dynamics, contacts, cones, limits) over the full `x`; `H`, `g` unused.
     hard: QpProblem,
     /// Null-space condensation of the hard equalities (dense backend, linear cones).
@@ -198,6 +210,15 @@ impl Controller {
                 found: program.version,
             });
         }
+        let has_loads = program
+            .thermal
+            .as_ref()
+            .is_some_and(|t| t.minimax.is_some() || t.weighted.is_some());
+        if has_loads && program.formulation == crate::program::Formulation::Nullspace {
+            return Err(ProgramError::Unsupported(
+                "thermal load terms with the nullspace formulation",
+            ));
+        }
         if program.contacts.iter().any(|c| c.other_frame.is_some()) {
             return Err(ProgramError::Unsupported(
                 "self-collision (`between`) contacts",
@@ -221,7 +242,13 @@ impl Controller {
                 r
             })
             .collect();
-        let n = offset;
+        let nw_end = offset;
+        let minimax = program
+            .thermal
+            .as_ref()
+            .is_some_and(|t| t.minimax.is_some());
+        let n = offset + usize::from(minimax);
+        let loads = Loads::new(program, n, program.dt);
         // Hard rows.
         let mut rows = RowMap {
             fb: if model.root == Root::FreeFlyer { 6 } else { 0 },
@@ -249,6 +276,10 @@ impl Controller {
             rows.joint_limits = Some(ineq);
             ineq += nj;
         }
+        if loads.epigraph_rows() > 0 {
+            rows.load = Some(ineq);
+            ineq += loads.epigraph_rows();
+        }
         rows.ineq = ineq;
 
         let tasks: Vec<TaskRows> = program
@@ -260,15 +291,13 @@ impl Controller {
         // conic backend (and the dense one facing cones, which it rejects) gets the full QP.
         let condense = program.solver.backend == Backend::Dense && cone_dims.is_empty();
         let nz = n - rows.eq;
-        let task_rows_max = program
-            .levels
-            .iter()
-            .map(|l| l.tasks.iter().map(|&(t, _)| program.tasks[t].rows()).sum())
+        let task_rows_max = (0..program.levels.len())
+            .map(|k| level_row_count(program, k))
             .max()
             .unwrap_or(0);
         let mut levels = Vec::new();
-        let mut inherited: Vec<(usize, usize)> = Vec::new();
-        for level in &program.levels {
+        let mut inherited: Vec<RowSrc> = Vec::new();
+        for k in 0..program.levels.len() {
             let qp = if condense {
                 QpProblem::new(nz, inherited.len(), rows.ineq)
             } else {
@@ -300,17 +329,7 @@ impl Controller {
                 z: if condense { vec![0.0; nz] } else { vec![] },
                 inherited: inherited.clone(),
             });
-            for &(t, _) in &level.tasks {
-                let task = &program.tasks[t];
-                let mut r = 0;
-                for (i, m) in task.mask.iter().enumerate() {
-                    if *m {
-                        inherited.push((t, i));
-                        r += 1;
-                    }
-                }
-                debug_assert_eq!(r, task.rows());
-            }
+            inherited.extend(level_rows(program, &loads, k).map(|(src, _)| src));
         }
         Ok(Controller {
             data: Data::new(model),
@@ -332,6 +351,8 @@ impl Controller {
             levels,
             rows,
             n,
+            nw_end,
+            loads,
             program: program.clone(),
             initialized: false,
         })
@@ -363,7 +384,8 @@ impl Controller {
         Command {
             tau: vec![0.0; self.program.model.nj()],
             vdot: vec![0.0; nv],
-            forces: vec![0.0; self.n - nv],
+            forces: vec![0.0; self.nw_end - nv],
+            load_ratio: None,
             safe: true,
         }
     }
@@ -470,8 +492,25 @@ impl Controller {
         out
     }
 
+    /// The controller's motor temperature estimate (programs with `[thermal]`): stepped with
+    /// every command `step` writes, safe commands included.
+    pub fn thermal(&self) -> Option<&ThermalModel> {
+        self.loads.thermal.as_ref()
+    }
+
+    /// The temperature estimate, to overwrite with measured temperatures.
+    pub fn thermal_mut(&mut self) -> Option<&mut ThermalModel> {
+        self.loads.thermal.as_mut()
+    }
+
     /// Runs one control tick at state `(q, v)` and writes the torques into `cmd`.
     pub fn step(&mut self, q: &[f64], v: &[f64], cmd: &mut Command) -> Result<TickInfo, StepError> {
+        let result = self.tick(q, v, cmd);
+        self.loads.heat(&cmd.tau);
+        result
+    }
+
+    fn tick(&mut self, q: &[f64], v: &[f64], cmd: &mut Command) -> Result<TickInfo, StepError> {
         let model = &self.program.model;
         let (nq, nv) = (model.nq(), model.nv());
         if q.len() != nq || v.len() != nv || cmd.tau.len() != model.nj() {
@@ -529,6 +568,7 @@ impl Controller {
         cmd.tau.fill(0.0);
         cmd.vdot.fill(0.0);
         cmd.forces.fill(0.0);
+        cmd.load_ratio = None;
         cmd.safe = true;
     }
 
@@ -547,6 +587,7 @@ impl Controller {
         }
         cmd.vdot.fill(0.0);
         cmd.forces.fill(0.0);
+        cmd.load_ratio = None;
         cmd.safe = true;
     }
 
@@ -678,6 +719,24 @@ impl Controller {
                     cm[(r0 + j, bnv + j)] = 1.0;
                 }
             }
+            // Epigraph rows ±T_j x / τmct,j − t ≤ ∓n_a,j / τmct,j (eq. 2, first term).
+            if let (Some(r0), Some(tc)) = (rows.load, self.loads.t_col) {
+                for (i, (&j, &inv)) in self
+                    .loads
+                    .joints
+                    .iter()
+                    .zip(&self.loads.inv_mct)
+                    .enumerate()
+                {
+                    for col in 0..self.nw_end {
+                        let a = inv * self.tmat[col * nj + j];
+                        cm[(r0 + 2 * i, col)] = a;
+                        cm[(r0 + 2 * i + 1, col)] = -a;
+                    }
+                    cm[(r0 + 2 * i, tc)] = -1.0;
+                    cm[(r0 + 2 * i + 1, tc)] = -1.0;
+                }
+            }
         }
         {
             let lim = &self.program.limits;
@@ -700,6 +759,21 @@ impl Controller {
                         joint_acceleration_bounds(lim, j, q[model.joint_q_index(j)], v[bnv + j]);
                     l[r0 + j] = lo;
                     u[r0 + j] = hi;
+                }
+            }
+            if let Some(r0) = rows.load {
+                for (i, (&j, &inv)) in self
+                    .loads
+                    .joints
+                    .iter()
+                    .zip(&self.loads.inv_mct)
+                    .enumerate()
+                {
+                    let na = inv * data.nonlinear[bnv + j];
+                    l[r0 + 2 * i] = f64::NEG_INFINITY;
+                    u[r0 + 2 * i] = -na;
+                    l[r0 + 2 * i + 1] = f64::NEG_INFINITY;
+                    u[r0 + 2 * i + 1] = na;
                 }
             }
         }
@@ -734,18 +808,22 @@ impl Controller {
     fn solve(&mut self, q: &[f64], v: &[f64], cmd: &mut Command) -> Result<TickInfo, StepError> {
         let t0 = std::time::Instant::now();
         let mut solve_time = 0.0;
+        self.loads.update_weights(&self.program);
         self.assemble_hard(q, v);
         for (t, tp) in self.tasks.iter_mut().zip(&self.program.tasks) {
             t.update(&self.program.model, &self.data, tp, q, v);
         }
         if let Some(c) = &mut self.condensed {
             c.condense_hard(
-                &self.hard,
-                &self.rows,
-                &self.contacts,
-                &self.tmat,
+                condense::HardRows {
+                    qp: &self.hard,
+                    rows: &self.rows,
+                    contacts: &self.contacts,
+                    tmat: &self.tmat,
+                },
                 &self.data,
                 &self.program,
+                &self.loads,
             )
             .map_err(|row| StepError::Solver {
                 level: 0,
@@ -835,7 +913,8 @@ impl Controller {
             cmd.tau[j] = t;
         }
         cmd.vdot.copy_from_slice(&x[..nv]);
-        cmd.forces.copy_from_slice(&x[nv..]);
+        cmd.forces.copy_from_slice(&x[nv..self.nw_end]);
+        cmd.load_ratio = self.loads.t_col.map(|c| x[c]);
         cmd.safe = false;
         Ok(())
     }
@@ -844,17 +923,6 @@ impl Controller {
     pub fn describe(&self, e: &StepError) -> String {
         e.describe(&self.program)
     }
-}
-
-/// The weighted rows of priority level `k`: `(task, row, weight)` for every masked-in row of its
-/// tasks, the weight being the level multiplier times the row's weight.
-fn level_rows(program: &Program, k: usize) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
-    program.levels[k].tasks.iter().flat_map(move |&(t, mult)| {
-        let tp = &program.tasks[t];
-        (0..tp.mask.len())
-            .filter(move |&r| tp.mask[r])
-            .map(move |r| (t, r, mult * tp.weight[r]))
-    })
 }
 
 /// Acceleration bounds of joint `j` from its position and velocity limits over the horizon:
@@ -894,7 +962,7 @@ fn joint_acceleration_bounds(
 
 impl RowMap {
     /// Maps a QP constraint of a level to the program block it belongs to.
-    fn locate(&self, c: ConstraintRef, inherited: &[(usize, usize)]) -> RowRef {
+    fn locate(&self, c: ConstraintRef, inherited: &[RowSrc]) -> RowRef {
         let find = |starts: &[usize], i: usize| {
             starts
                 .iter()
@@ -913,19 +981,35 @@ impl RowMap {
                     row: r,
                 }
             }
-            ConstraintRef::Eq(i) => {
-                let (t, r) = inherited.get(i - self.eq).copied().unwrap_or((0, 0));
-                RowRef {
-                    block: Block::HigherLevelTask(t),
-                    row: r,
-                }
-            }
+            ConstraintRef::Eq(i) => match inherited.get(i - self.eq) {
+                Some(&RowSrc::Torque(j)) => RowRef {
+                    block: Block::HigherLevelLoad,
+                    row: j,
+                },
+                Some(RowSrc::Epigraph) => RowRef {
+                    block: Block::HigherLevelLoad,
+                    row: usize::MAX,
+                },
+                Some(&RowSrc::Task { task, row }) => RowRef {
+                    block: Block::HigherLevelTask(task),
+                    row,
+                },
+                None => RowRef {
+                    block: Block::HigherLevelTask(0),
+                    row: 0,
+                },
+            },
             ConstraintRef::Lower(i) | ConstraintRef::Upper(i) => {
                 if i < self.torque {
                     let (k, r) = find(&self.cone, i).unwrap_or((0, 0));
                     RowRef {
                         block: Block::Cone(k),
                         row: r,
+                    }
+                } else if let Some(r0) = self.load.filter(|&r0| i >= r0) {
+                    RowRef {
+                        block: Block::LoadRatio,
+                        row: (i - r0) / 2,
                     }
                 } else if self.joint_limits.is_none_or(|j| i < j) {
                     RowRef {

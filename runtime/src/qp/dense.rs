@@ -81,6 +81,17 @@ const INACTIVE: u8 = 0;
 const LOWER: u8 = 1;
 /// The upper side of an inequality row is active.
 const UPPER: u8 = 2;
+/// Relative independent part below which an equality row is added after the others.
+const EQ_DEFER: f64 = 1e-3;
+
+/// Outcome of adding a constraint as an equality.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Added {
+    Yes,
+    Dependent,
+    Deferred,
+}
+
 /// A row violated within tolerance yet dependent on the active set: not added, not picked
 /// again in this solve.
 const SKIPPED: u8 = 3;
@@ -116,6 +127,8 @@ pub struct DenseBackend {
     side: Vec<u8>,
     /// Active inequalities of the last successful solve.
     prev_act: Vec<usize>,
+    /// Equality rows whose independent part was small when first met, added after the others.
+    deferred: Vec<usize>,
     /// `act`, `q1`, `r` hold the final active set of the last successful solve, for `fact_key`.
     set_valid: bool,
     /// Some equality row was skipped as redundant in the retained factorization.
@@ -183,6 +196,7 @@ impl DenseBackend {
             uact: Vec::with_capacity(n),
             side: vec![INACTIVE; m_in],
             prev_act: Vec::with_capacity(n),
+            deferred: Vec::with_capacity(m_eq),
             set_valid: false,
             had_redundant: false,
             gt: vec![0.0; n],
@@ -436,10 +450,19 @@ impl DenseBackend {
     /// Adds constraint `k` as an equality (full step, any multiplier sign). Returns `false` if
     /// it is linearly dependent on the active set (and then adds nothing).
     fn force_add(&mut self, qp: &QpProblem, k: usize) -> Result<bool, QpError> {
+        self.force_add_unless(qp, k, 0.0).map(|a| a == Added::Yes)
+    }
+
+    /// [`Self::force_add`], except that a row whose independent part is below `defer` of its
+    /// norm (but not dependent) is left out and reported as [`Added::Deferred`].
+    fn force_add_unless(&mut self, qp: &QpProblem, k: usize, defer: f64) -> Result<Added, QpError> {
         let rhs = self.load_normal(qp, k);
         let (nw2, nw) = self.project();
         if nw2 <= self.opts.dependency_tol * nw || nw2 == 0.0 {
-            return Ok(false);
+            return Ok(Added::Dependent);
+        }
+        if nw2 < defer * nw {
+            return Ok(Added::Deferred);
         }
         self.dual_direction();
         let s = dot(&self.w, &self.xi) - rhs;
@@ -450,7 +473,7 @@ impl DenseBackend {
             self.uact[j] -= t * self.rv[j];
         }
         self.append(k, t, nw2);
-        Ok(true)
+        Ok(Added::Yes)
     }
 
     /// Records the conflict set of constraint `k` (dependent on the active set with the
@@ -533,17 +556,35 @@ impl DenseBackend {
             for (x, &g) in self.xi.iter_mut().zip(&self.gt) {
                 *x = -g;
             }
-            // Equalities, in order; dependent rows must agree with the others.
-            for i in 0..self.m_eq {
-                prog.step()?;
-                if !self.force_add(qp, i)? {
-                    let res = dot(&self.w, &self.xi) - qp.b()[i];
-                    let scale = 1.0 + qp.b()[i].abs();
-                    if res.abs() > 1e3 * self.opts.feasibility_tol * scale {
-                        self.dual_direction();
-                        return Err(self.infeasible(i));
+            // Equalities, in order; dependent rows must agree with the others. Stacked rows of
+            // higher levels are often dependent, and greedy elimination in row order can meet a
+            // row that is independent only by a sliver (1e-8 of its norm) of the rows before
+            // it, while later rows span the same space well: such a row waits until the others
+            // are in, and is then usually dependent (checked) or well separated.
+            self.deferred.clear();
+            for pass in 0..2 {
+                let count = if pass == 0 {
+                    self.m_eq
+                } else {
+                    self.deferred.len()
+                };
+                for p in 0..count {
+                    let i = if pass == 0 { p } else { self.deferred[p] };
+                    prog.step()?;
+                    let defer = if pass == 0 { EQ_DEFER } else { 0.0 };
+                    match self.force_add_unless(qp, i, defer)? {
+                        Added::Yes => {}
+                        Added::Deferred => self.deferred.push(i),
+                        Added::Dependent => {
+                            let res = dot(&self.w, &self.xi) - qp.b()[i];
+                            let scale = 1.0 + qp.b()[i].abs();
+                            if res.abs() > 1e3 * self.opts.feasibility_tol * scale {
+                                self.dual_direction();
+                                return Err(self.infeasible(i));
+                            }
+                            self.had_redundant = true;
+                        }
                     }
-                    self.had_redundant = true;
                 }
             }
             if warm && !self.prev_act.is_empty() {

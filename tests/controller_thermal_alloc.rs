@@ -1,0 +1,103 @@
+//! Zero allocation per tick with every joint-load term enabled: 10,000 ticks of TALOS with the
+//! minimax and weighted terms and margin-dependent weights (`examples/talos_thermal.toml`), a
+//! moving CoM, a foot released and re-activated, a hot motor and the temperature estimate.
+
+#![allow(clippy::needless_range_loop)]
+
+mod common;
+
+use common::alloc::{allocations, trace_next};
+use wbc_compiler::compile::compile_file;
+use wbc_compiler::robots::Robot;
+use wbc_runtime::configuration::integrate;
+use wbc_runtime::controller::Controller;
+use wbc_spec::SourceMap;
+
+#[global_allocator]
+static GLOBAL: common::alloc::Counting = common::alloc::Counting;
+
+#[test]
+fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/talos_thermal.toml");
+    let mut sources = SourceMap::new();
+    let p = compile_file(path, &mut sources)
+        .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
+        .0;
+    let th = p.thermal.as_ref().unwrap();
+    assert!(th.minimax.is_some() && th.weighted.is_some() && th.margin.is_some());
+    let robot = Robot::Talos;
+    let knee = p.model.joint_index("leg_left_4_joint").unwrap();
+    let q0 = robot.standing(&p.model);
+    let mut q = q0.clone();
+    let mut v = vec![0.0; p.model.nv()];
+    let mut qn = q.clone();
+    let mut c = Controller::new(&p).unwrap();
+    let mut cmd = c.command();
+    let com = c.task("com").unwrap();
+    let right = c.contact("right_foot").unwrap();
+    c.step(&q, &v, &mut cmd).unwrap();
+    let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+    let (mut ok, mut failed, mut ratio_max) = (0, 0, 0.0_f64);
+    let mut first_error = None;
+    let dt = p.dt;
+    let before = allocations();
+    for i in 0..10_000 {
+        let t = i as f64 * dt;
+        let w = std::f64::consts::PI;
+        let y = 0.03 * (w * t).sin();
+        c.set_reference(
+            com,
+            &[c0[0], c0[1] + y, c0[2]],
+            &[0.0, 0.03 * w * (w * t).cos(), 0.0],
+            &[0.0, -0.03 * w * w * (w * t).sin(), 0.0],
+        );
+        match i {
+            3000 => {
+                // A hot knee: the margin-dependent weights take over.
+                c.thermal_mut()
+                    .unwrap()
+                    .set_temperatures(knee, 120.0, 100.0)
+                    .unwrap();
+            }
+            4000 => c.set_contact_active(right, false),
+            4030 => c.set_contact_active(right, true),
+            _ => {}
+        }
+        if std::env::var_os("WBC_TRACE_ALLOC").is_some() && i == 100 {
+            trace_next();
+        }
+        match c.step(&q, &v, &mut cmd) {
+            Ok(_) => {
+                ok += 1;
+                ratio_max = ratio_max.max(cmd.load_ratio.unwrap());
+            }
+            Err(e) => {
+                first_error.get_or_insert((i, e));
+                failed += 1
+            }
+        }
+        if !cmd.safe {
+            for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+                *vi += ai * dt;
+            }
+        }
+        integrate(&p.model, &q, &v, dt, &mut qn);
+        q.copy_from_slice(&qn);
+        if i % 1000 == 999 {
+            q.copy_from_slice(&q0);
+            v.fill(0.0);
+        }
+    }
+    let allocs = allocations() - before;
+    if let Some((i, e)) = first_error {
+        println!("first failure at tick {i}: {}", c.describe(&e));
+    }
+    let hot = c.thermal().unwrap().core_temperatures()[knee];
+    println!("{ok} ticks solved, {failed} failed, max load ratio {ratio_max:.3}, hot knee now {hot:.2} °C, {allocs} allocations");
+    // The plant is the controller's own Euler-integrated model (no joint-limit stops): a few
+    // ticks near a gripper's limit fail and return the safe command, as in
+    // controller_zero_alloc.rs.
+    assert!(ok >= 9_900, "only {ok} ticks solved");
+    assert!(ratio_max > 0.0 && ratio_max.is_finite());
+    assert_eq!(allocs, 0, "allocations in 10,000 ticks");
+}
