@@ -94,10 +94,10 @@ fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
     }
     let hot = c.thermal().unwrap().core_temperatures()[knee];
     println!("{ok} ticks solved, {failed} failed, max load ratio {ratio_max:.3}, hot knee now {hot:.2} °C, {allocs} allocations");
-    // The plant is the controller's own Euler-integrated model (no joint-limit stops): a few
-    // ticks near a gripper's limit fail and return the safe command, as in
-    // controller_zero_alloc.rs.
-    assert!(ok >= 9_900, "only {ok} ticks solved");
+    assert_eq!(
+        failed, 0,
+        "every tick solves (a released foot and a hot motor included)"
+    );
     assert!(ratio_max > 0.0 && ratio_max.is_finite());
     assert_eq!(allocs, 0, "allocations in 10,000 ticks");
 }

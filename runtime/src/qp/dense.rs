@@ -686,11 +686,21 @@ impl DenseBackend {
                 } else {
                     (-s_p / (nw2 * nw2)).max(0.0)
                 };
+                // A row violated only at rounding level yet implied by the active set (the
+                // optimum of a higher priority level sitting on a bound, inherited as
+                // equalities) is satisfied as far as the active set can tell: skip it, before
+                // any dual step (dropping active rows for a rounding-level violation along a
+                // dependent normal only trades noise for huge multipliers). The final residual
+                // check still bounds its violation.
+                if dependent && u_p == 0.0 && best <= 1e3 * self.opts.feasibility_tol {
+                    let row = match self.decode(k) {
+                        ConstraintRef::Lower(i) | ConstraintRef::Upper(i) => i,
+                        _ => return Err(self.infeasible(k)),
+                    };
+                    self.side[row] = SKIPPED;
+                    break;
+                }
                 if t1 == f64::INFINITY && t2 == f64::INFINITY {
-                    // A row violated only at rounding level yet implied by the active set (the
-                    // optimum of a higher priority level sitting on a bound, inherited as
-                    // equalities) is satisfied as far as the active set can tell: skip it. The
-                    // final residual check still bounds its violation.
                     if u_p == 0.0 && best <= 1e3 * self.opts.feasibility_tol {
                         let row = match self.decode(k) {
                             ConstraintRef::Lower(i) | ConstraintRef::Upper(i) => i,
