@@ -1,7 +1,7 @@
 //! The joint-load terms in the QP (METHOD.md §6, eqs. 2 and 17) on TALOS with the motor data of
 //! `examples/talos_thermal.toml`: the epigraph variable is the true maximum load ratio at the
 //! optimum, the terms lower the load, both backends and both QP forms agree, and a hot motor is
-//! unloaded by the margin-dependent weights.
+//! unloaded by the margin-dependent weights, and a hand support takes load off the legs.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -199,4 +199,75 @@ fn the_estimate_heats_with_the_commanded_torques() {
     // Arms have no motor data in this spec.
     let arm = p.model.joint_index("arm_left_1_joint").unwrap();
     assert!(th.core_temperatures()[arm].is_nan());
+}
+
+/// `examples/talos_hand_support.toml` (two feet and the right hand on a support) with the motor
+/// data of `examples/talos_thermal.toml` and the load terms in the last level.
+fn hand_support_program(with_terms: bool) -> Program {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let hand = std::fs::read_to_string(dir.join("talos_hand_support.toml")).unwrap();
+    let thermal = std::fs::read_to_string(dir.join("talos_thermal.toml")).unwrap();
+    let stack = if with_terms {
+        "com + 0.5*torso + left_hand / posture / thermal.minimax + 0.01*thermal.weighted"
+    } else {
+        "com + 0.5*torso + left_hand / posture"
+    };
+    let mut text: String = hand
+        .lines()
+        .map(|l| {
+            if l.starts_with("stack =") {
+                format!("stack = \"{stack}\"\n")
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let section = &thermal[thermal.find("[thermal]").unwrap()..];
+    let section = if with_terms {
+        section.to_string()
+    } else {
+        // Motor data only: without the terms in the stack, their sections would place them.
+        section[..section.find("[thermal.minimax]").unwrap()].to_string()
+    };
+    text.push_str(&section);
+    let mut sources = SourceMap::new();
+    let name = dir.join("hand_thermal.toml");
+    wbc_compiler::compile::compile_source(
+        &text,
+        name.to_str().unwrap(),
+        &mut sources,
+        &mut wbc_compiler::compile::UrdfCache::new(),
+    )
+    .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
+    .0
+}
+
+#[test]
+fn a_hand_support_takes_load_off_the_legs() {
+    let mut out = Vec::new();
+    for with in [false, true] {
+        let p = hand_support_program(with);
+        let (c, cmd) = tick(&p, [0.0; 3]);
+        let hand = c.contact_wrench(c.contact("right_hand").unwrap(), &cmd);
+        let (max, j) = max_ratio(&p, &cmd.tau);
+        let knees: Vec<f64> = ["leg_left_4_joint", "leg_right_4_joint"]
+            .iter()
+            .map(|n| cmd.tau[p.model.joint_index(n).unwrap()])
+            .collect();
+        println!(
+            "load terms {with}: hand force {:.1} N (normal {:.1}), max ratio {max:.3} at `{}`, knees {:.1} / {:.1} N m",
+            (hand[0].powi(2) + hand[1].powi(2) + hand[2].powi(2)).sqrt(),
+            hand[2],
+            p.model.joint(j).name,
+            knees[0],
+            knees[1]
+        );
+        out.push((max, hand[2]));
+    }
+    let ((max0, _), (max1, fn1)) = (out[0], out[1]);
+    assert!(fn1 > 20.0, "the hand carries load: {fn1} N");
+    assert!(
+        max1 < 0.95 * max0,
+        "max ratio {max1} vs {max0} without the terms"
+    );
 }
