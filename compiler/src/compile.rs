@@ -293,6 +293,26 @@ impl Compiler<'_, '_> {
         }
     }
 
+    /// A synthetic frame on `frame`'s body, `frame` translated by `offset` (in its axes), for
+    /// contact `contact`; returns its index (after the model's frames).
+    fn offset_frame(&mut self, frame: usize, offset: V3, contact: &str) -> usize {
+        let n = self.r.model.frames.len();
+        let base = if frame < n {
+            &self.r.model.frames[frame]
+        } else {
+            &self.synthetic[frame - n]
+        };
+        let name = format!("{}@contact:{}", base.name, contact);
+        let placement = base.placement.compose(&Se3::new(M3::identity(), offset));
+        let body = base.body;
+        self.synthetic.push(Frame {
+            name,
+            body,
+            placement,
+        });
+        n + self.synthetic.len() - 1
+    }
+
     fn contact(&mut self, c: &Contact) -> Option<ContactProgram> {
         let what = format!("contact \"{}\"", c.name.value);
         let frame = self.r.frame(&c.frame, &what);
@@ -346,6 +366,10 @@ impl Compiler<'_, '_> {
             return None;
         }
         self.warn_immobile(frame, c.frame.span, &what);
+        if let Some(p) = &c.position {
+            // The contact point off the frame origin: a frame there on the same body.
+            frame = self.offset_frame(frame, v3(p.value), &c.name.value);
+        }
         let model = match (c.model.value, &c.sole) {
             (wbc_spec::ContactModel::Point, _) => ContactModel::Point,
             (wbc_spec::ContactModel::FourForces, Some(s)) => ContactModel::FourForces {
@@ -370,18 +394,7 @@ impl Compiler<'_, '_> {
                 if rect.center.iter().any(|x| x.abs() > 1e-12) {
                     // The program's wrench cone is a rectangle centred on its frame: add a frame
                     // at the sole centre on the same body.
-                    let base = &self.r.model.frames[frame];
-                    let name = format!("{}@contact:{}", base.name, c.name.value);
-                    let placement = base
-                        .placement
-                        .compose(&Se3::new(M3::identity(), v3(rect.center)));
-                    let body = base.body;
-                    frame = self.r.model.frames.len() + self.synthetic.len();
-                    self.synthetic.push(Frame {
-                        name,
-                        body,
-                        placement,
-                    });
+                    frame = self.offset_frame(frame, v3(rect.center), &c.name.value);
                 }
                 ContactModel::WrenchCone {
                     half_size: rect.half_size,

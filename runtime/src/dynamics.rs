@@ -652,8 +652,35 @@ pub fn frame_jacobian(
     out: &mut [f64],
 ) {
     let x = frame_placement(model, data, frame);
+    point_jacobian(model, data, model.frames[frame].body, &x, reference, out);
+}
+
+/// Jacobian (`6 × nv`, column-major) of the point of body `body` that is at `x.trans` now, with
+/// `x.rot` as the axes of [`Reference::Local`]: linear rows the velocity of that body-fixed
+/// point, angular rows the body's angular velocity. Columns of non-ancestor joints are zeroed.
+pub fn point_jacobian(
+    model: &Model,
+    data: &Data,
+    body: usize,
+    x: &Se3,
+    reference: Reference,
+    out: &mut [f64],
+) {
     out.fill(0.0);
-    let mut b = Some(model.frames[frame].body);
+    add_point_jacobian(model, data, body, x, reference, 1.0, out);
+}
+
+/// `out += sign · J`, `J` the [`point_jacobian`] of body `body` at `x` (ancestor columns only).
+fn add_point_jacobian(
+    model: &Model,
+    data: &Data,
+    body: usize,
+    x: &Se3,
+    reference: Reference,
+    sign: f64,
+    out: &mut [f64],
+) {
+    let mut b = Some(body);
     while let Some(bi) = b {
         for col in data.body_dofs(bi) {
             let s = &data.motion_subspace[col];
@@ -665,11 +692,32 @@ pub fn frame_jacobian(
                 &x.rot,
                 reference,
             );
-            out[6 * col..6 * col + 3].copy_from_slice(m.lin.as_slice());
-            out[6 * col + 3..6 * col + 6].copy_from_slice(m.ang.as_slice());
+            let o = &mut out[6 * col..6 * col + 6];
+            for k in 0..3 {
+                o[k] += sign * m.lin[k];
+                o[3 + k] += sign * m.ang[k];
+            }
         }
         b = model.bodies[bi].parent;
     }
+}
+
+/// Relative Jacobian of a self-contact (METHOD.md §6, self-collision support):
+/// `J_rel = J_a(p) − J_b(p)` into `out` (`6 × nv`, column-major), `a` the body of `frame`, `p` the
+/// frame's current placement and `J_b(p)` the [`point_jacobian`] of body `other` at `p` (the point
+/// of `b` coincident with the contact point now). `J_rel v` is the velocity of `a`'s contact point
+/// relative to `b`'s; the columns of the joints the two bodies share cancel exactly (zero).
+pub fn relative_jacobian(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+    other: usize,
+    reference: Reference,
+    out: &mut [f64],
+) {
+    let x = frame_placement(model, data, frame);
+    point_jacobian(model, data, model.frames[frame].body, &x, reference, out);
+    add_point_jacobian(model, data, other, &x, reference, -1.0, out);
 }
 
 /// Velocity of the frame (origin velocity and angular velocity) after [`forward_kinematics`].
@@ -690,10 +738,16 @@ pub fn frame_velocity(model: &Model, data: &Data, frame: usize, reference: Refer
 /// angular acceleration, after [`forward_kinematics`].
 pub fn frame_drift(model: &Model, data: &Data, frame: usize, reference: Reference) -> Motion {
     let x = frame_placement(model, data, frame);
-    let body = model.frames[frame].body;
+    point_drift(data, model.frames[frame].body, &x, reference)
+}
+
+/// Classical acceleration at `v̇ = 0` of the point of body `body` that is at `x.trans` now (and
+/// the body's angular acceleration), axes as [`point_jacobian`]: the drift `J̇ v` of that Jacobian.
+pub fn point_drift(data: &Data, body: usize, x: &Se3, reference: Reference) -> Motion {
     let v = data.body_velocities[body];
     let a = data.body_drifts[body];
-    // ä_p = a_lin + α × p + ω × v_p for the body-fixed point p.
+    // ä_p = a_lin + α × p + ω × v_p for the body-fixed point p (the spatial acceleration `a` at
+    // the world origin is not the classical one: the ω × v_p term converts it).
     let vp = v.velocity_at(&x.trans);
     express(
         Motion {
@@ -703,4 +757,23 @@ pub fn frame_drift(model: &Model, data: &Data, frame: usize, reference: Referenc
         &x.rot,
         reference,
     )
+}
+
+/// Drift of [`relative_jacobian`]: `J̇_a v − J̇_b v`, the classical acceleration at `v̇ = 0` of
+/// `a`'s contact point minus that of the point of body `other` coincident with it now (each a
+/// body-fixed point, so each takes its own body's `ω × v_p` term), angular parts `α_a − α_b`.
+pub fn relative_drift(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+    other: usize,
+    reference: Reference,
+) -> Motion {
+    let x = frame_placement(model, data, frame);
+    let da = point_drift(data, model.frames[frame].body, &x, reference);
+    let db = point_drift(data, other, &x, reference);
+    Motion {
+        lin: da.lin - db.lin,
+        ang: da.ang - db.ang,
+    }
 }

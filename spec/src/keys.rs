@@ -33,6 +33,7 @@ pub const CONTACT: &[&str] = &[
     "fmax",
     "normal",
     "between",
+    "position",
     "active",
 ];
 /// Keys of each `[[task]]`.

@@ -288,6 +288,9 @@ pub struct Contact {
     pub normal: Option<Spanned<[f64; 3]>>,
     /// `between = [a, b]`: the wrench acts on `a` and its opposite on `b` (self-contact).
     pub between: Option<[Spanned<String>; 2]>,
+    /// `position`: the contact point in `frame` (m); the contact frame is `frame` translated
+    /// there. `None` means the frame origin.
+    pub position: Option<Spanned<[f64; 3]>>,
     /// `active`: whether the contact is active at start.
     pub active: Spanned<bool>,
     /// The table header.

@@ -5,6 +5,7 @@
 //! origin, is `G w` with a constant `G` (6 × d); the generalized force is `J_cᵀ G w` with `J_c`
 //! the frame's local Jacobian.
 
+use crate::model::Model;
 use crate::program::{Cone, ContactModel, ContactProgram};
 use crate::spatial::{skew, M3, V3};
 
@@ -34,6 +35,18 @@ pub(crate) struct ContactRows {
     pub fmax: f64,
     /// Whether the contact currently carries force.
     pub active: bool,
+    /// Self-contact (`between`): the other body `b`, on which the opposite wrench acts.
+    pub other: Option<usize>,
+    /// Self-contact whose two bodies are joined by fewer joints than the contact has motion
+    /// rows (thigh and calf: the knee only): the velocity columns of those joints. `J_rel` has
+    /// rank `path.len()` there, so its rows are replaced by the `path.len()` independent rows
+    /// `J_pathᵀ J_rel v̇ = −J_pathᵀ (J̇_rel v)` (the least-squares form of `J_rel v̇ = −J̇_rel v`;
+    /// the part of the relative drift outside the range of `J_rel` is the joints' to carry).
+    /// Empty otherwise.
+    pub path: Vec<usize>,
+    /// Rows of the contact's Jacobian that its kinematics constrain (3 point, 6 surface), before
+    /// the reduction to `path`.
+    pub jac_rows: usize,
 }
 
 /// Rotation taking `z` onto the unit `normal`.
@@ -156,7 +169,25 @@ impl ContactRows {
             fmin: c.fmin,
             fmax: c.fmax,
             active: c.active,
+            other: None,
+            path: Vec::new(),
+            jac_rows: c.motion_dim(),
         }
+    }
+
+    /// Makes this a self-contact against body `other`, the contact frame being on body `body`.
+    /// Fails when the two bodies share every joint (nothing can move them apart).
+    pub fn between(mut self, model: &Model, body: usize, other: usize) -> Result<Self, ()> {
+        let path = path_columns(model, body, other);
+        if path.is_empty() {
+            return Err(());
+        }
+        if path.len() < self.jac_rows {
+            self.motion_rows = path.len();
+            self.path = path;
+        }
+        self.other = Some(other);
+        Ok(self)
     }
 
     /// Bounds `(l, u)` of linear cone row `r`: `(−∞, 0]` for the cone rows, the normal-force
@@ -175,4 +206,28 @@ impl ContactRows {
     pub fn g_col(&self, col: usize) -> &[f64] {
         &self.g[6 * col..6 * col + 6]
     }
+}
+
+/// Velocity columns of the joints on the tree path between bodies `a` and `b` (those of one
+/// body's ancestors that are not the other's), ascending: the only nonzero columns of their
+/// relative Jacobian.
+fn path_columns(model: &Model, a: usize, b: usize) -> Vec<usize> {
+    let chain = |mut i: usize| {
+        let mut c = vec![i];
+        while let Some(p) = model.bodies[i].parent {
+            c.push(p);
+            i = p;
+        }
+        c
+    };
+    let (ca, cb) = (chain(a), chain(b));
+    let mut cols: Vec<usize> = ca
+        .iter()
+        .filter(|i| !cb.contains(i))
+        .chain(cb.iter().filter(|i| !ca.contains(i)))
+        .filter(|&&i| i > 0)
+        .map(|&i| model.joint_v_index(i - 1))
+        .collect();
+    cols.sort_unstable();
+    cols
 }

@@ -198,9 +198,10 @@ impl Controller {
                 found: program.version,
             });
         }
-        if program.contacts.iter().any(|c| c.other_frame.is_some()) {
+        let selfcontact = program.contacts.iter().any(|c| c.other_frame.is_some());
+        if selfcontact && program.formulation == crate::program::Formulation::Nullspace {
             return Err(ProgramError::Unsupported(
-                "self-collision (`between`) contacts",
+                "self-collision (`between`) contacts with formulation = \"nullspace\" (use \"inverse_dynamics\")",
             ));
         }
         let model = &program.model;
@@ -212,15 +213,22 @@ impl Controller {
             ));
         }
         let mut offset = nv;
-        let contacts: Vec<ContactRows> = program
-            .contacts
-            .iter()
-            .map(|c| {
-                let r = ContactRows::new(c, offset);
-                offset += r.d;
-                r
-            })
-            .collect();
+        let mut contacts: Vec<ContactRows> = Vec::with_capacity(program.contacts.len());
+        for c in &program.contacts {
+            let mut r = ContactRows::new(c, offset);
+            if let Some(other) = c.other_frame {
+                let bad = ProgramError::Unsupported(
+                    "a `between` contact whose frames are on bodies with no joint between them",
+                );
+                let (a, b) = match (model.frames.get(c.frame), model.frames.get(other)) {
+                    (Some(fa), Some(fb)) => (fa.body, fb.body),
+                    _ => return Err(bad),
+                };
+                r = r.between(model, a, b).map_err(|()| bad)?;
+            }
+            offset += r.d;
+            contacts.push(r);
+        }
         let n = offset;
         // Hard rows.
         let mut rows = RowMap {
@@ -564,7 +572,14 @@ impl Controller {
         for (ci, c) in self.contacts.iter().enumerate() {
             let frame = self.program.contacts[ci].frame;
             let jac = &mut self.cjac[ci];
-            dynamics::frame_jacobian(model, data, frame, Reference::Local, jac);
+            match c.other {
+                // Self-contact: J_rel = J_a(p) − J_b(p), so J_relᵀ G w is G w on a and its
+                // opposite on b at the same point (METHOD.md §6, self-collision support).
+                Some(b) => {
+                    dynamics::relative_jacobian(model, data, frame, b, Reference::Local, jac)
+                }
+                None => dynamics::frame_jacobian(model, data, frame, Reference::Local, jac),
+            }
             let k = &mut self.kmat[ci];
             for col in 0..nv {
                 let jc = &jac[6 * col..6 * col + 6];
@@ -608,8 +623,16 @@ impl Controller {
                     let r0 = rows.contact_eq[ci];
                     let mr = c.motion_rows;
                     if col < nv {
-                        if c.active {
+                        if c.active && c.path.is_empty() {
                             ac[r0..r0 + mr].copy_from_slice(&self.cjac[ci][6 * col..6 * col + mr]);
+                        } else if c.active {
+                            // Reduced self-contact rows: J_pathᵀ J_rel.
+                            let jc = &self.cjac[ci];
+                            let jr = c.jac_rows;
+                            for (i, &pc) in c.path.iter().enumerate() {
+                                ac[r0 + i] =
+                                    (0..jr).map(|r| jc[6 * pc + r] * jc[6 * col + r]).sum();
+                            }
                         }
                     } else if (c.offset..c.offset + c.d).contains(&col) {
                         let f = col - c.offset;
@@ -640,17 +663,29 @@ impl Controller {
             }
             for (ci, c) in self.contacts.iter().enumerate() {
                 let frame = self.program.contacts[ci].frame;
-                let drift = dynamics::frame_drift(model, data, frame, Reference::Local);
+                let drift = match c.other {
+                    Some(o) => dynamics::relative_drift(model, data, frame, o, Reference::Local),
+                    None => dynamics::frame_drift(model, data, frame, Reference::Local),
+                };
+                let d6 = |r: usize| {
+                    if r < 3 {
+                        drift.lin[r]
+                    } else {
+                        drift.ang[r - 3]
+                    }
+                };
                 let r0 = rows.contact_eq[ci];
                 for r in 0..c.motion_rows {
-                    b[r0 + r] = if c.active {
-                        -(if r < 3 {
-                            drift.lin[r]
-                        } else {
-                            drift.ang[r - 3]
-                        })
-                    } else {
+                    b[r0 + r] = if !c.active {
                         0.0
+                    } else if c.path.is_empty() {
+                        -d6(r)
+                    } else {
+                        // Reduced self-contact rows: −J_pathᵀ (J̇_rel v).
+                        let jc = &self.cjac[ci];
+                        -(0..c.jac_rows)
+                            .map(|k| jc[6 * c.path[r] + k] * d6(k))
+                            .sum::<f64>()
                     };
                 }
             }

@@ -575,6 +575,9 @@ fn contact(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Contact {
     let normal = t
         .get("normal")
         .and_then(|v| unit::<3>(cx, v, "contact.normal", "direction"));
+    let position = t.get("position").and_then(|v| {
+        numbers::<3>(cx, v, "contact.position", Check::Finite).map(|p| Spanned::new(p, cx.vspan(v)))
+    });
     let active = t.bool_or(cx, "active", true);
     t.finish(cx);
     Contact {
@@ -588,6 +591,7 @@ fn contact(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Contact {
         fmax,
         normal,
         between,
+        position,
         active,
         span: t.span,
     }
