@@ -13,12 +13,15 @@
 //! * [`run`]: the closed loop and its recording; [`metrics`]: metrics and pass criteria;
 //!   [`report`]: CSV and SVG plots; [`push`]: push-recovery search.
 //! * [`walk`]: the `[walk]` section (a [`wbc_gait`] pattern) and the walker that follows it.
+//! * [`table`]: the `[table]` section (a table top, hand pads) and its contact metrics;
+//!   [`endurance`]: time until a motor reaches `t_max` (simulated, else predicted).
 //!
 //! The robot files come from [`wbc_compiler::robots`] (provisioned by `scripts/setup.sh`).
 
 #![warn(missing_docs)]
 
 pub mod convention;
+pub mod endurance;
 pub mod load;
 pub mod metrics;
 pub mod probe;
@@ -28,6 +31,7 @@ pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod scene;
+pub mod table;
 pub mod walk;
 
 pub use mujoco_rs;

@@ -2,7 +2,9 @@
 
 use crate::run::{Recording, FORCE_FLOOR};
 use crate::scenario::Criteria;
+use crate::endurance::{self, ThermalSummary};
 use crate::scene::polygon_margin;
+use crate::table::{table_metrics, TableMetrics};
 
 /// Summary numbers of one run.
 #[derive(Clone, Debug, Default)]
@@ -68,6 +70,11 @@ pub struct Metrics {
     pub landing_timeouts: usize,
     /// Walks: distance travelled by the CoM from start to end, horizontal (m).
     pub com_travel: f64,
+    /// `[table]` contacts (hands): slip, normal force, friction use, intrusions; the sole
+    /// metrics above leave them out.
+    pub table: Option<TableMetrics>,
+    /// Thermal data: time to `t_max` and final temperatures.
+    pub thermal: Option<ThermalSummary>,
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -127,7 +134,8 @@ pub fn compute(rec: &Recording) -> Metrics {
             }
         }
         for (k, f) in x.feet.iter().enumerate() {
-            if !f.active || x.t < rec.settle {
+            let on_table = rec.table.as_ref().is_some_and(|tb| tb.contacts[k]);
+            if !f.active || x.t < rec.settle || on_table {
                 continue;
             }
             m.min_normal = m.min_normal.min(f.normal);
@@ -184,6 +192,8 @@ pub fn compute(rec: &Recording) -> Metrics {
     m.failures = s.iter().filter(|x| x.failed).count();
     m.fell = rec.fall.is_some();
     m.fall = rec.fall.clone();
+    m.table = table_metrics(rec);
+    m.thermal = endurance::summary(rec);
     if let Some(w) = &rec.walk {
         m.steps_planned = w.footsteps.len();
         m.steps_landed = w.landings.len();
@@ -325,6 +335,54 @@ pub fn check(m: &Metrics, c: &Criteria) -> Vec<Check> {
                 && m.landing_timeouts == 0,
         });
     }
+    if let Some(t) = &m.table {
+        if let Some(b) = c.table_slip {
+            out.push(Check {
+                name: "max hand slip on the table".into(),
+                value: mm(t.max_slip),
+                bound: format!("≤ {}", mm(b)),
+                pass: t.max_slip <= b,
+            });
+        }
+        if let Some(b) = c.table_friction_use {
+            out.push(Check {
+                name: "max hand friction use (pressed)".into(),
+                value: format!("{:.3}", t.max_friction_use),
+                bound: format!("< {b:.3}"),
+                pass: t.max_friction_use < b && t.pressed_ticks > 0,
+            });
+        }
+        if let Some(b) = c.table_min_normal_force {
+            out.push(Check {
+                name: "min hand normal force (pressed)".into(),
+                value: format!("{:.1} N", t.min_normal),
+                bound: format!("> {b:.1} N"),
+                pass: t.min_normal > b && t.pressed_ticks > 0,
+            });
+        }
+        if c.no_table_contact == Some(true) {
+            out.push(Check {
+                name: "no robot geom but the pads on the table".into(),
+                value: match t.intrusion {
+                    Some(x) => format!("a robot geom touched the table at {x:.3} s"),
+                    None => "none".into(),
+                },
+                bound: "none".into(),
+                pass: t.intrusion.is_none(),
+            });
+        }
+    } else if c.table_slip.is_some()
+        || c.table_friction_use.is_some()
+        || c.table_min_normal_force.is_some()
+        || c.no_table_contact.is_some()
+    {
+        out.push(Check {
+            name: "table criteria".into(),
+            value: "the scenario has no [table]".into(),
+            bound: "a [table]".into(),
+            pass: false,
+        });
+    }
     if c.no_fall == Some(true) {
         out.push(Check {
             name: "no fall".into(),
@@ -453,6 +511,31 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
             },
         ),
     ];
+    let mut rows = rows;
+    if let Some(t) = &m.table {
+        rows.push((
+            "hand on table: max slip / min, mean, max f_n / max friction use",
+            format!(
+                "{} / {:.1}, {:.1}, {:.1} N / {:.3} ({} pressed ticks)",
+                mm(t.max_slip),
+                t.min_normal,
+                t.mean_normal,
+                t.max_normal,
+                t.max_friction_use,
+                t.pressed_ticks
+            ),
+        ));
+        rows.push((
+            "robot geoms on the table (other than pads)",
+            match rec.table.as_ref().and_then(|r| r.first_intrusion.as_ref()) {
+                Some((x, body)) => format!("yes, first at {x:.3} s ({body})"),
+                None => "none".into(),
+            },
+        ));
+    }
+    if let Some(t) = &m.thermal {
+        rows.push(("time to t_max (simulator thermal model)", t.describe()));
+    }
     let mut s = String::from("| metric | value |\n|---|---|\n");
     for (k, v) in rows {
         s.push_str(&format!("| {k} | {v} |\n"));
@@ -485,6 +568,29 @@ pub fn comparison(runs: &[(String, Metrics)]) -> String {
             m.cpu_p99 * 1e6,
             m.failures,
             if m.fell { "yes" } else { "no" }
+        ));
+    }
+    s
+}
+
+/// Side-by-side table of the `[table]` contacts of several runs (runs without a table left out):
+/// hand slip, normal force, friction use, intrusions, fall.
+pub fn table_comparison(runs: &[(String, Metrics)]) -> String {
+    let mut s = String::from("| run | simulated | max hand slip | min / mean hand f_n (pressed) | max hand friction use | other geoms on the table | fell |\n|---|---|---|---|---|---|---|\n");
+    for (name, m) in runs {
+        let Some(t) = &m.table else { continue };
+        s.push_str(&format!(
+            "| {name} | {:.2} s | {:.2} mm | {:.1} / {:.1} N | {:.3} | {} | {} |\n",
+            m.simulated,
+            t.max_slip * 1e3,
+            t.min_normal,
+            t.mean_normal,
+            t.max_friction_use,
+            t.intrusion.map_or("none".into(), |x| format!("at {x:.2} s")),
+            match &m.fall {
+                Some((t, _)) => format!("yes, {t:.2} s"),
+                None => "no".into(),
+            }
         ));
     }
     s

@@ -59,8 +59,9 @@ pub fn write_all(rec: &Recording, metrics: &Metrics, table: &str, dir: &Path) ->
     Ok(files)
 }
 
-/// One row per tick: time, CoM and reference, per contact the planned wrench and the measured
-/// force, CoP, margin, friction use and slip, joint torques, solve time, flags.
+/// One row per recorded tick: time, CoM and reference, per contact the planned wrench and the
+/// measured force, CoP, margin, friction use, slip and contact point (sole frame origin; a table
+/// contact's pad point), joint torques, core temperatures, solve time, flags.
 pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
     let mut w = BufWriter::new(File::create(path)?);
     let mut head: Vec<String> = [
@@ -94,6 +95,10 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
             "friction_use",
             "slip",
             "touching",
+            "x",
+            "y",
+            "z",
+            "tilt",
         ] {
             head.push(format!("{f}_{c}"));
         }
@@ -113,6 +118,7 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
         "base_height",
         "non_foot_contact",
         "swing_error",
+        "table_contact",
     ] {
         head.push(c.to_string());
     }
@@ -136,6 +142,8 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
             row.push(format!("{:.4}", f.friction_use));
             row.push(format!("{:.6}", f.slip));
             row.push((f.touching as u8).to_string());
+            row.extend(f.sole.iter().map(|x| format!("{x:.5}")));
+            row.push(format!("{:.4}", f.tilt));
         }
         row.extend(s.tau.iter().map(|x| format!("{x:.3}")));
         row.extend(s.core_temp.iter().map(|x| format!("{x:.4}")));
@@ -146,6 +154,7 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
         row.push(format!("{:.5}", s.base_height));
         row.push((s.non_foot_contact as u8).to_string());
         row.push(format!("{:.6}", s.swing_error));
+        row.push((s.table_contact as u8).to_string());
         writeln!(w, "{}", row.join(","))?;
     }
     w.flush()?;

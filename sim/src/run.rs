@@ -14,14 +14,14 @@ use wbc_runtime::controller::{ContactHandle, Controller, TaskHandle};
 use wbc_runtime::dynamics::{compute_all, frame_placement, Data};
 use wbc_runtime::program::{Program, TaskKind};
 use wbc_runtime::spatial::{Se3, V3};
-use wbc_runtime::thermal::ThermalModel;
+use wbc_runtime::thermal::{MotorThermal, ThermalModel};
 
 use wbc_gait::footsteps::{Footstep, Pose2, Side};
 use wbc_gait::pattern::PhaseKind;
 
 use crate::convention::Convention;
 use crate::scenario::{Push, Reference, Scenario, ScenarioError};
-use crate::scene::{build_scene, polygon_margin, Scene};
+use crate::scene::{build_scene_with, polygon_margin, Scene};
 use crate::walk::{FootMeasure, Landing, WalkTick, Walker};
 
 /// Measured normal force below which a foot's CoP and friction use are not evaluated (N).
@@ -54,6 +54,8 @@ pub struct FootSample {
     pub sole: [f64; 3],
     /// Sole frame yaw, world (rad).
     pub yaw: f64,
+    /// Angle between the contact normal (sole frame z) and world z (rad).
+    pub tilt: f64,
 }
 
 /// One control tick.
@@ -94,6 +96,8 @@ pub struct Sample {
     /// Core temperature (°C) per joint of [`ThermalRecord::joints`], integrated by the simulator
     /// from the torques MuJoCo applied; empty without thermal data.
     pub core_temp: Vec<f64>,
+    /// A robot geom other than a `[table]` pad touches the table.
+    pub table_contact: bool,
 }
 
 /// The simulator's own thermal model: the program's motor model integrated every MuJoCo step
@@ -106,6 +110,25 @@ pub struct ThermalRecord {
     pub t_max: Vec<f64>,
     /// Maximum continuous torque per recorded joint (N m).
     pub tau_mct: Vec<f64>,
+    /// Motor data per recorded joint.
+    pub motors: Vec<MotorThermal>,
+    /// Core and housing temperatures `[T1, T2]` (°C) per recorded joint at the end of the run.
+    pub final_state: Vec<[f64; 2]>,
+}
+
+/// The `[table]` contacts of a run.
+#[derive(Clone, Debug)]
+pub struct TableRecord {
+    /// Per contact (program order): it rests on the table.
+    pub contacts: Vec<bool>,
+    /// Per contact: scenario time from which it counts as pressed (the end of its last `fmin`
+    /// ramp, else its activation; `+∞` if never activated). Normal-force and friction metrics
+    /// start there; slip starts at the activation.
+    pub pressed: Vec<f64>,
+    /// Height of the table top (m).
+    pub top: f64,
+    /// The first robot geom other than a pad that touched the table: time (s) and its body.
+    pub first_intrusion: Option<(f64, String)>,
 }
 
 /// What a walk planned and where its feet landed.
@@ -168,6 +191,8 @@ pub struct Recording {
     pub thermal: Option<ThermalRecord>,
     /// `[handover]`: switch time (s) and the second program's summary.
     pub handover: Option<(f64, String)>,
+    /// The `[table]` contacts, if the scenario has a table.
+    pub table: Option<TableRecord>,
 }
 
 /// Why a run could not start.
@@ -357,7 +382,7 @@ fn plans(
         } else {
             let mut knots = Vec::new();
             for w in &r.waypoints {
-                let mut p = [base[0], base[1], base[2]];
+                let mut p = w.at.unwrap_or([base[0], base[1], base[2]]);
                 if let Some(c) = &w.over {
                     let xy = contact_xy(c)
                         .ok_or_else(|| ScenarioError::Invalid(format!("unknown contact `{c}`")))?;
@@ -412,7 +437,7 @@ pub fn run_with_pushes(
     scenario.check(program)?;
     let robot = scenario.robot()?;
     let urdf = robot.urdf();
-    let scene: Scene = build_scene(&urdf, program, &scenario.sim)?;
+    let scene: Scene = build_scene_with(&urdf, program, &scenario.sim, scenario.table.as_ref())?;
     let mj = &scene.model;
     let model = &program.model;
     let conv = Convention::new(model, mj)?;
@@ -511,6 +536,10 @@ pub fn run_with_pushes(
     // Current maximum normal force per contact and its ramp `(start, duration, from, to)`.
     let mut fmax_now: Vec<f64> = program.contacts.iter().map(|c| c.fmax).collect();
     let mut ramps: Vec<Option<(f64, f64, f64, f64)>> = vec![None; program.contacts.len()];
+    // The same for the minimum normal force (`fmin` events: a press).
+    let mut fmin_now: Vec<f64> = program.contacts.iter().map(|c| c.fmin).collect();
+    let mut fmin_ramps: Vec<Option<(f64, f64, f64, f64)>> = vec![None; program.contacts.len()];
+    let is_table_foot = |f: usize| scene.table.as_ref().is_some_and(|t| t.is_table_foot(f));
 
     let weight = model.mass() * model.gravity.norm();
     let nfeet = scene.feet.len();
@@ -570,10 +599,35 @@ pub fn run_with_pushes(
                     .filter_map(|&k| th.motors[k].as_ref().map(|m| m.motor.t_max))
                     .collect(),
                 tau_mct: joints.iter().filter_map(|&k| th.tau_mct(k)).collect(),
+                motors: joints
+                    .iter()
+                    .filter_map(|&k| th.motors[k].as_ref().map(|m| m.motor))
+                    .collect(),
+                final_state: Vec::new(),
                 joints,
             }
         }),
         handover: None,
+        table: scenario.table.as_ref().map(|tb| TableRecord {
+            contacts: program.contacts.iter().map(|c| tb.has(&c.name)).collect(),
+            pressed: program
+                .contacts
+                .iter()
+                .map(|c| {
+                    let mine = events.iter().filter(|e| e.contact == c.name);
+                    let on = mine
+                        .clone()
+                        .filter(|e| e.active == Some(true))
+                        .map(|e| e.t)
+                        .fold(f64::INFINITY, f64::min);
+                    mine.filter(|e| e.fmin.is_some())
+                        .map(|e| e.t + e.ramp)
+                        .fold(on, |a, b| if a.is_finite() { a.max(b) } else { b })
+                })
+                .collect(),
+            top: tb.top,
+            first_intrusion: None,
+        }),
     };
     let mut applied = vec![0.0; nj];
     let mut walk_tick: Option<WalkTick> = None;
@@ -622,16 +676,20 @@ pub fn run_with_pushes(
                 controller.set_contact_active(contacts[ci], a);
                 if a {
                     fmax_now[ci] = program.contacts[ci].fmax;
+                    fmin_now[ci] = program.contacts[ci].fmin;
                     ramps[ci] = None;
-                    controller.set_contact_force_bounds(
-                        contacts[ci],
-                        program.contacts[ci].fmin,
-                        fmax_now[ci],
-                    );
+                    fmin_ramps[ci] = None;
+                    controller.set_contact_force_bounds(contacts[ci], fmin_now[ci], fmax_now[ci]);
                 }
             }
+            if let Some(target) = e.fmin {
+                fmin_ramps[ci] = Some((e.t, e.ramp, fmin_now[ci], target));
+            }
             if let Some(target) = e.fmax {
-                let from = if fmax_now[ci].is_finite() {
+                // A contact activated by this event carries nothing yet: its ramp starts at fmin.
+                let from = if e.active == Some(true) {
+                    program.contacts[ci].fmin
+                } else if fmax_now[ci].is_finite() {
                     fmax_now[ci]
                 } else {
                     2.0 * weight
@@ -641,21 +699,38 @@ pub fn run_with_pushes(
             next_event += 1;
         }
         for ci in 0..ramps.len() {
-            if let Some((t0, d, from, to)) = ramps[ci] {
-                let u = if d > 0.0 {
+            let ramp_at = |(t0, d, from, to): (f64, f64, f64, f64)| {
+                let u: f64 = if d > 0.0 {
                     ((t - t0) / d).clamp(0.0, 1.0)
                 } else {
                     1.0
                 };
-                fmax_now[ci] = from + (to - from) * u;
-                controller.set_contact_force_bounds(
-                    contacts[ci],
-                    program.contacts[ci].fmin,
-                    fmax_now[ci],
-                );
-                if u >= 1.0 {
+                (from + (to - from) * u, u >= 1.0)
+            };
+            let mut changed = false;
+            if let Some(r) = ramps[ci] {
+                let (x, done) = ramp_at(r);
+                fmax_now[ci] = x;
+                changed = true;
+                if done {
                     ramps[ci] = None;
                 }
+            }
+            if let Some(r) = fmin_ramps[ci] {
+                let (x, done) = ramp_at(r);
+                fmin_now[ci] = x;
+                changed = true;
+                if done {
+                    fmin_ramps[ci] = None;
+                }
+            }
+            if changed {
+                // A press never asks for more than the maximum (an unloading ramp wins).
+                controller.set_contact_force_bounds(
+                    contacts[ci],
+                    fmin_now[ci].min(fmax_now[ci]),
+                    fmax_now[ci],
+                );
             }
         }
         if let Some(w) = &mut walker {
@@ -758,21 +833,47 @@ pub fn run_with_pushes(
         let mut fz_sum = vec![0.0f64; nfeet];
         let mut touching = vec![false; nfeet];
         let mut non_foot = false;
+        let mut table_contact = false;
         let ncon = data.ffi().ncon as usize;
         for i in 0..ncon {
             let c = &data.contact()[i];
             let (g1, g2) = (c.geom1 as usize, c.geom2 as usize);
-            let other = if g1 == scene.floor {
-                g2
+            let table_geom = scene.table.as_ref().map(|tb| tb.geom);
+            let (other, on_table) = if g1 == scene.floor {
+                (g2, false)
             } else if g2 == scene.floor {
-                g1
+                (g1, false)
+            } else if Some(g1) == table_geom {
+                (g2, true)
+            } else if Some(g2) == table_geom {
+                (g1, true)
             } else {
                 continue;
             };
-            let weld = mj.body_weldid()[mj.geom_bodyid()[other] as usize] as usize;
-            let Some(f) = scene.feet.iter().position(|ft| ft.weld == weld) else {
-                non_foot = true;
-                continue;
+            let f = if on_table {
+                // Only a pad is a table contact; any other robot geom on the table intrudes.
+                match scene.table.as_ref().and_then(|tb| tb.pad_foot(other)) {
+                    Some(f) => f,
+                    None => {
+                        table_contact = true;
+                        if let Some(tr) = rec.table.as_mut().filter(|r| r.first_intrusion.is_none()) {
+                            let body = mj.geom_bodyid()[other] as usize;
+                            let name = mj.id_to_name(MjtObjBase::mjOBJ_BODY, body).unwrap_or("?");
+                            tr.first_intrusion = Some((t, name.to_string()));
+                        }
+                        continue;
+                    }
+                }
+            } else {
+                let weld = mj.body_weldid()[mj.geom_bodyid()[other] as usize] as usize;
+                // A hand resting on a table is not a foot: on the floor it counts as a fall.
+                match (0..nfeet).find(|&f| scene.feet[f].weld == weld && !is_table_foot(f)) {
+                    Some(f) => f,
+                    None => {
+                        non_foot = true;
+                        continue;
+                    }
+                }
             };
             touching[f] = true;
             let local = data.contact_force(i);
@@ -803,9 +904,23 @@ pub fn run_with_pushes(
             let slip = slip_origin[f].map_or(0.0, |s| {
                 ((o.x - s[0]).powi(2) + (o.y - s[1]).powi(2)).sqrt()
             });
-            let fl = rot.transpose() * force[f];
+            // A table contact is measured in world axes (the top's normal is world z), without a
+            // CoP: a point contact has none.
+            let table_foot = is_table_foot(f);
+            let fl = if table_foot {
+                force[f]
+            } else {
+                rot.transpose() * force[f]
+            };
             let normal = fl.z;
-            let (cop, cop_world, margin, fuse) = if normal > FORCE_FLOOR && fz_sum[f] > 0.0 {
+            let (cop, cop_world, margin, fuse) = if table_foot {
+                let fu = if normal > FORCE_FLOOR {
+                    (fl.x * fl.x + fl.y * fl.y).sqrt() / (rec.mu[f] * normal)
+                } else {
+                    f64::NAN
+                };
+                ([f64::NAN; 2], [f64::NAN; 2], f64::NAN, fu)
+            } else if normal > FORCE_FLOOR && fz_sum[f] > 0.0 {
                 let cw = [moment_xy[f][0] / fz_sum[f], moment_xy[f][1] / fz_sum[f]];
                 // Contact points lie on the floor; project into the sole frame.
                 let d = Vector3::new(cw[0] - o.x, cw[1] - o.y, -o.z);
@@ -830,19 +945,30 @@ pub fn run_with_pushes(
                 touching: touching[f],
                 sole: [o.x, o.y, o.z],
                 yaw: rot[(1, 0)].atan2(rot[(0, 0)]),
+                tilt: rot[(2, 2)].clamp(-1.0, 1.0).acos(),
             });
-            if normal > FORCE_FLOOR {
+            if normal > FORCE_FLOOR && !table_foot {
                 for p in &scene.feet[f].polygon {
                     let w = rot * Vector3::new(p[0], p[1], 0.0) + o;
                     support_pts.push([w.x, w.y]);
                 }
             }
         }
-        let fz_total: f64 = fz_sum.iter().sum();
+        // The support polygon and total CoP are the floor's (table contacts left out).
+        let on_floor = |f: &usize| !is_table_foot(*f);
+        let fz_total: f64 = (0..nfeet).filter(on_floor).map(|f| fz_sum[f]).sum();
         let (cop_total, support_margin) = if fz_total > FORCE_FLOOR {
             let c = [
-                moment_xy.iter().map(|m| m[0]).sum::<f64>() / fz_total,
-                moment_xy.iter().map(|m| m[1]).sum::<f64>() / fz_total,
+                (0..nfeet)
+                    .filter(on_floor)
+                    .map(|f| moment_xy[f][0])
+                    .sum::<f64>()
+                    / fz_total,
+                (0..nfeet)
+                    .filter(on_floor)
+                    .map(|f| moment_xy[f][1])
+                    .sum::<f64>()
+                    / fz_total,
             ];
             let hull = wbc_gait::polygon::convex_hull(&support_pts);
             (c, wbc_gait::polygon::margin(&hull, c))
@@ -850,6 +976,8 @@ pub fn run_with_pushes(
             ([f64::NAN; 2], f64::NAN)
         };
         let base_height = data.qpos()[2];
+        let keep = tick % scenario.record_every == 0 || failed || tick + 1 == ticks;
+        if keep {
         rec.samples.push(Sample {
             t,
             com: [com.x, com.y, com.z],
@@ -874,7 +1002,9 @@ pub fn run_with_pushes(
                     .collect(),
                 _ => Vec::new(),
             },
+            table_contact,
         });
+        }
         if rec.fall.is_none() {
             let fd = &scenario.fall;
             let reason = if base_height < fd.base_height_fraction * base0 {
@@ -896,6 +1026,13 @@ pub fn run_with_pushes(
                 }
             }
         }
+    }
+    if let (Some(h), Some(th)) = (&heat, &mut rec.thermal) {
+        th.final_state = th
+            .joints
+            .iter()
+            .map(|&k| [h.core_temperatures()[k], h.housing_temperatures()[k]])
+            .collect();
     }
     if let Some(w) = walker {
         let swings = w

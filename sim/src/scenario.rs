@@ -33,6 +33,7 @@ use wbc_runtime::program::{Backend, Cone, Formulation, Program};
 
 use crate::programs::{self, Behaviour, Feet, Tuning};
 use crate::scene::SimOptions;
+use crate::table::TableSpec;
 use crate::walk::WalkSpec;
 
 /// A closed-loop scenario.
@@ -91,6 +92,13 @@ pub struct Scenario {
     /// A controller handover: at `t` a second program (compiled from its own spec) takes over.
     #[serde(default)]
     pub handover: Option<Handover>,
+    /// A table top in the MuJoCo world and the contacts (hands) that rest on it.
+    #[serde(default)]
+    pub table: Option<TableSpec>,
+    /// Keep every n-th tick in the recording (≥ 1; failed ticks are always kept): long runs
+    /// (a 300 s hold) stay small. Falls are still detected every tick.
+    #[serde(default = "default_record_every")]
+    pub record_every: usize,
     /// Folder of the scenario file (set by [`Scenario::load`]).
     #[serde(skip)]
     pub dir: PathBuf,
@@ -231,6 +239,10 @@ fn default_settle() -> f64 {
     0.1
 }
 
+fn default_record_every() -> usize {
+    1
+}
+
 fn default_cone() -> ConeChoice {
     ConeChoice::Pyramid
 }
@@ -280,6 +292,10 @@ pub struct Waypoint {
     /// Contact name: x-y at that contact's sole frame origin at start (z stays initial).
     #[serde(default)]
     pub over: Option<String>,
+    /// Absolute position (world, m) instead of the initial value; `offset` adds to it (not with
+    /// `over`).
+    #[serde(default)]
+    pub at: Option<[f64; 3]>,
     /// Fraction of the way from the initial value to `over` (1 = right over it).
     #[serde(default = "one")]
     pub fraction: f64,
@@ -290,7 +306,9 @@ fn one() -> f64 {
 }
 
 /// At time `t`: activates or releases a contact in the controller, and/or ramps its maximum
-/// normal force linearly to `fmax` over `ramp` seconds (to unload a foot before releasing it).
+/// normal force linearly to `fmax` over `ramp` seconds (to unload a foot before releasing it),
+/// and/or its minimum normal force to `fmin` (to press a hand onto a table). An event that
+/// activates a contact and gives `fmax` ramps from the contact's `fmin` (it carries nothing yet).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContactEvent {
@@ -304,7 +322,10 @@ pub struct ContactEvent {
     /// Target maximum normal force (N); the program's `fmin` stays.
     #[serde(default)]
     pub fmax: Option<f64>,
-    /// Duration of the `fmax` ramp (s).
+    /// Target minimum normal force (N), ramped from the current one (a press); at most `fmax`.
+    #[serde(default)]
+    pub fmin: Option<f64>,
+    /// Duration of the `fmax` / `fmin` ramp (s).
     #[serde(default)]
     pub ramp: f64,
 }
@@ -377,6 +398,14 @@ pub struct Criteria {
     pub support_cop_margin: Option<f64>,
     /// Walks: every planned footstep must land.
     pub all_steps_landed: Option<bool>,
+    /// `[table]` contacts: largest horizontal slip of a pad on the table since its activation (m).
+    pub table_slip: Option<f64>,
+    /// `[table]` contacts: largest measured friction use `|f_t| / (μ f_n)` while pressed.
+    pub table_friction_use: Option<f64>,
+    /// `[table]` contacts: measured normal force stays above this while pressed (N).
+    pub table_min_normal_force: Option<f64>,
+    /// `[table]`: no robot geom but the pads touches the table.
+    pub no_table_contact: Option<bool>,
 }
 
 /// When the robot counts as fallen.
@@ -427,6 +456,7 @@ impl Scenario {
         s.robot()?;
         s.check_walk()
             .and_then(|_| s.check_handover())
+            .and_then(|_| s.check_table())
             .map_err(|e| ScenarioError::Invalid(format!("{}: {e}", path.display())))?;
         Ok(s)
     }
@@ -439,7 +469,44 @@ impl Scenario {
         s.robot()?;
         s.check_walk()?;
         s.check_handover()?;
+        s.check_table()?;
         Ok(s)
+    }
+
+    /// `[table]` and `record_every` alone (the contacts are checked against the program in
+    /// [`Scenario::check`]).
+    fn check_table(&self) -> Result<(), ScenarioError> {
+        if self.record_every == 0 {
+            return Err(ScenarioError::Invalid(
+                "`record_every` = 0: keep at least every tick (1) or every n-th (n > 1)".into(),
+            ));
+        }
+        if self.record_every > 1 && self.walk.is_some() {
+            return Err(ScenarioError::Invalid(format!(
+                "`record_every` = {} with [walk]: the walker reads every tick's measurement; use 1",
+                self.record_every
+            )));
+        }
+        for e in &self.contact_event {
+            if let Some(f) = e.fmin {
+                if !(f.is_finite() && f >= 0.0) {
+                    return Err(ScenarioError::Invalid(format!(
+                        "contact event at {} s for `{}`: `fmin` = {f} must be finite and ≥ 0",
+                        e.t, e.contact
+                    )));
+                }
+            }
+            if !(e.ramp.is_finite() && e.ramp >= 0.0) {
+                return Err(ScenarioError::Invalid(format!(
+                    "contact event at {} s for `{}`: `ramp` = {} must be finite and ≥ 0",
+                    e.t, e.contact, e.ramp
+                )));
+            }
+        }
+        match &self.table {
+            Some(t) => t.validate(),
+            None => Ok(()),
+        }
     }
 
     /// The `[walk]` section alone: its values, the walking program it needs, and no contact
@@ -644,6 +711,20 @@ fn check_reference(r: &Reference, program: &Program) -> Result<(), ScenarioError
         )));
     }
     for w in &r.waypoints {
+        if w.at.is_some() && w.over.is_some() {
+            return Err(ScenarioError::Invalid(format!(
+                "reference of `{}`: waypoint at {} s has both `at` and `over`; give one",
+                r.task, w.t
+            )));
+        }
+        if let Some(a) = w.at {
+            if !a.iter().all(|x| x.is_finite()) {
+                return Err(ScenarioError::Invalid(format!(
+                    "reference of `{}`: waypoint at {} s: `at` = {a:?} must be finite",
+                    r.task, w.t
+                )));
+            }
+        }
         if let Some(c) = &w.over {
             if !program.contacts.iter().any(|x| &x.name == c) {
                 return Err(ScenarioError::Invalid(format!(
@@ -753,9 +834,9 @@ impl Scenario {
             check_reference(r, program)?;
         }
         for e in &self.contact_event {
-            if e.active.is_none() && e.fmax.is_none() {
+            if e.active.is_none() && e.fmax.is_none() && e.fmin.is_none() {
                 return Err(ScenarioError::Invalid(format!(
-                    "event at {} s for `{}` changes nothing (give `active` and/or `fmax`)",
+                    "event at {} s for `{}` changes nothing (give `active`, `fmax` and/or `fmin`)",
                     e.t, e.contact
                 )));
             }
@@ -765,6 +846,9 @@ impl Scenario {
                     e.contact
                 )));
             }
+        }
+        if let Some(t) = &self.table {
+            t.check_program(program)?;
         }
         let ratio = program.dt / self.sim.timestep;
         if (ratio - ratio.round()).abs() > 1e-9 || ratio.round() < 1.0 {

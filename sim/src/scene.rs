@@ -2,7 +2,8 @@
 //! contact geometry at the soles consistent with the program's contacts, friction, time step.
 //!
 //! * Every robot geom collides with the floor only (`contype 0, conaffinity 1`; the floor keeps
-//!   `contype 1`): no self-collision.
+//!   `contype 1`): no self-collision. A `[table]` ([`crate::table`]) adds a box that collides with
+//!   every robot geom and a sphere pad on each table contact.
 //! * Soles ([`SoleGeometry`]): `Box` disables the collision geoms of the links rigidly attached to
 //!   the contact frame and adds a 2 cm thick box whose bottom face is the program's sole polygon
 //!   (its bounding rectangle) in the contact frame's x-y plane; `Urdf` keeps the URDF's collision
@@ -22,6 +23,7 @@ use wbc_runtime::program::{ContactModel, Program};
 use wbc_runtime::spatial::{Se3, V3};
 
 use crate::load::{urdf_spec, LoadError, LoadOptions, FLOOR};
+use crate::table::{TableScene, TableSpec};
 
 /// How the soles are made in MuJoCo.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
@@ -34,6 +36,9 @@ pub enum SoleGeometry {
     Box,
     /// The URDF's own collision geoms.
     Urdf,
+    /// A sphere pad of a `[table]` contact ([`crate::table`]); not selectable in `[sim]`.
+    #[serde(skip)]
+    Pad,
 }
 
 /// MuJoCo settings of a closed-loop run.
@@ -103,6 +108,8 @@ pub struct Scene {
     pub feet: Vec<Foot>,
     /// Floor geom id.
     pub floor: usize,
+    /// The `[table]` and the pads of its contacts, if the scenario has one.
+    pub table: Option<TableScene>,
 }
 
 /// Placement of each frame at the neutral configuration (world = root).
@@ -203,6 +210,17 @@ pub fn build_scene(
     program: &Program,
     options: &SimOptions,
 ) -> Result<Scene, LoadError> {
+    build_scene_with(urdf, program, options, None)
+}
+
+/// [`build_scene`] with a `[table]`: the table box and a pad per table contact
+/// ([`crate::table`]) instead of a sole.
+pub fn build_scene_with(
+    urdf: &Path,
+    program: &Program,
+    options: &SimOptions,
+    table: Option<&TableSpec>,
+) -> Result<Scene, LoadError> {
     let model = &program.model;
     let load = LoadOptions {
         meshes: true,
@@ -243,6 +261,12 @@ pub fn build_scene(
         let placement = placements[link_frame]
             .inverse()
             .compose(&placements[c.frame]);
+        if let Some(tb) = table.filter(|t| t.has(&c.name)) {
+            feet.push(crate::table::add_pad(
+                &mut spec, c, &body_name, &placement, tb,
+            )?);
+            continue;
+        }
         // The URDF links merged into the contact's body: MuJoCo bodies rigidly attached to it.
         let links: Vec<String> = model
             .frames
@@ -332,6 +356,9 @@ pub fn build_scene(
             note,
         });
     }
+    if let Some(tb) = table {
+        crate::table::add_table(&mut spec, tb)?;
+    }
     let mj = spec
         .compile()
         .map_err(|e| LoadError::Compile(format!("{e:?}")))?;
@@ -348,10 +375,15 @@ pub fn build_scene(
     let floor = mj
         .name_to_id(MjtObjBase::mjOBJ_GEOM, FLOOR)
         .ok_or_else(|| LoadError::Edit("no floor".into()))?;
+    let table = match table {
+        Some(tb) => Some(crate::table::resolve(&mj, tb, &feet)?),
+        None => None,
+    };
     Ok(Scene {
         model: mj,
         feet,
         floor,
+        table,
     })
 }
 

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use wbc_sim::endurance;
 use wbc_sim::metrics::{self, Metrics};
 use wbc_sim::push::{search_all, PushResult};
 use wbc_sim::report;
@@ -134,11 +135,19 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
         if !landings.is_empty() {
             print!("\n{landings}");
         }
+        let heat = m.thermal.as_ref().map(endurance::table).unwrap_or_default();
+        if !heat.is_empty() {
+            print!("\n{heat}");
+        }
         let checks = metrics::check(&m, &scenario.criteria);
         let mut text = table.clone();
         if !landings.is_empty() {
             text.push('\n');
             text.push_str(&landings);
+        }
+        if !heat.is_empty() {
+            text.push('\n');
+            text.push_str(&heat);
         }
         text.push_str("\n| criterion | value | bound | pass |\n|---|---|---|---|\n");
         for c in &checks {
@@ -185,6 +194,22 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
             "\n## contacts and motors: planned vs measured\n\n{}",
             metrics::constraint_comparison(&rows)
         );
+        if rows.iter().any(|r| r.1.table.is_some()) {
+            println!(
+                "\n## hands on the table\n\n{}",
+                metrics::table_comparison(&rows)
+            );
+        }
+        let heats: Vec<(String, &endurance::ThermalSummary)> = rows
+            .iter()
+            .filter_map(|(n, m)| m.thermal.as_ref().map(|t| (n.clone(), t)))
+            .collect();
+        if !heats.is_empty() {
+            println!(
+                "\n## motor temperatures (simulator thermal model)\n\n{}",
+                endurance::comparison(&heats)
+            );
+        }
     }
     if all_pass {
         ExitCode::SUCCESS
