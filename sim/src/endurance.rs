@@ -75,7 +75,10 @@ impl ThermalSummary {
             (None, Some((t, j))) if t.is_finite() => {
                 format!("not reached in {:.1} s; predicted {t:.1} s ({j})", self.end)
             }
-            _ => format!("not reached in {:.1} s; never (every motor below τmct)", self.end),
+            _ => format!(
+                "not reached in {:.1} s; never (every motor below τmct)",
+                self.end
+            ),
         }
     }
 

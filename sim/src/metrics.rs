@@ -1,8 +1,8 @@
 //! Metrics of a [`Recording`] and the pass criteria of a scenario.
 
+use crate::endurance::{self, ThermalSummary};
 use crate::run::{Recording, FORCE_FLOOR};
 use crate::scenario::Criteria;
-use crate::endurance::{self, ThermalSummary};
 use crate::scene::polygon_margin;
 use crate::table::{table_metrics, TableMetrics};
 
@@ -586,7 +586,8 @@ pub fn table_comparison(runs: &[(String, Metrics)]) -> String {
             t.min_normal,
             t.mean_normal,
             t.max_friction_use,
-            t.intrusion.map_or("none".into(), |x| format!("at {x:.2} s")),
+            t.intrusion
+                .map_or("none".into(), |x| format!("at {x:.2} s")),
             match &m.fall {
                 Some((t, _)) => format!("yes, {t:.2} s"),
                 None => "no".into(),

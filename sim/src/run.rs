@@ -9,7 +9,7 @@
 use std::time::Instant;
 
 use mujoco_rs::prelude::*;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use wbc_runtime::controller::{ContactHandle, Controller, TaskHandle};
 use wbc_runtime::dynamics::{compute_all, frame_placement, Data};
 use wbc_runtime::program::{Program, TaskKind};
@@ -234,6 +234,9 @@ enum PlanKind {
     },
     /// `(t, position)` knots; minimum-jerk between them.
     Knots(Vec<(f64, [f64; 3])>),
+    /// `(t, orientation)` knots of an orientation task; minimum-jerk rotation about the fixed
+    /// axis of each segment (world axes).
+    Rotations(Vec<(f64, UnitQuaternion<f64>)>),
 }
 
 /// Quintic smoothstep `s(u)` and its first two derivatives in `u`.
@@ -283,6 +286,7 @@ impl Plan {
                     a[k] = amp[k] * (dde * s + 2.0 * de * w * c - e * w * w * s);
                 }
             }
+            PlanKind::Rotations(_) => {}
             PlanKind::Knots(knots) => {
                 let base = [self.base[0], self.base[1], self.base[2]];
                 let rel = |x: &[f64; 3]| [x[0] - base[0], x[1] - base[1], x[2] - base[2]];
@@ -312,7 +316,38 @@ impl Plan {
         (p, v, a)
     }
 
+    /// Orientation, angular velocity and acceleration (world axes) of a rotation plan at `t`.
+    fn rotation(knots: &[(f64, UnitQuaternion<f64>)], t: f64) -> (UnitQuaternion<f64>, V3, V3) {
+        let zero = V3::zeros();
+        let (first, last) = (knots[0], knots[knots.len() - 1]);
+        if t <= first.0 {
+            return (first.1, zero, zero);
+        }
+        if t >= last.0 {
+            return (last.1, zero, zero);
+        }
+        let i = knots.iter().rposition(|k| k.0 <= t).unwrap_or(0);
+        let ((t0, q0), (t1, q1)) = (knots[i], knots[i + 1]);
+        let d = t1 - t0;
+        // q1 = exp(r) q0 with r in world axes.
+        let r = (q1 * q0.inverse()).scaled_axis();
+        let (s, ds, dds) = smoothstep((t - t0) / d);
+        (
+            UnitQuaternion::from_scaled_axis(r * s) * q0,
+            r * (ds / d),
+            r * (dds / (d * d)),
+        )
+    }
+
     fn apply(&self, c: &mut Controller, t: f64, pos: &mut [f64], vel: &mut [f64], acc: &mut [f64]) {
+        if let PlanKind::Rotations(knots) = &self.kind {
+            let (q, w, a) = Self::rotation(knots, t);
+            pos[..4].copy_from_slice(&[q.w, q.i, q.j, q.k]);
+            vel[..3].copy_from_slice(w.as_slice());
+            acc[..3].copy_from_slice(a.as_slice());
+            c.set_reference(self.handle, &pos[..4], &vel[..3], &acc[..3]);
+            return;
+        }
         let (p, v, a) = self.offset(t);
         pos[..self.len].copy_from_slice(&self.base);
         vel[..self.dim].fill(0.0);
@@ -364,14 +399,56 @@ fn plans(
                 b.extend([q.w, q.i, q.j, q.k]);
                 (b, 7, 6, false)
             }
+            TaskKind::Orientation { frame } => {
+                let x = frame_placement(model, data, *frame);
+                let q0 = x.quaternion();
+                if r.sinusoid.is_some() {
+                    return Err(ScenarioError::Invalid(format!(
+                        "reference of orientation task `{}`: give waypoints with `rpy`, not a \
+                         sinusoid",
+                        r.task
+                    )));
+                }
+                let mut knots = Vec::new();
+                let mut prev = q0;
+                for w in &r.waypoints {
+                    if w.at.is_some() || w.over.is_some() || w.offset != [0.0; 3] {
+                        return Err(ScenarioError::Invalid(format!(
+                            "reference of orientation task `{}`: waypoint at {} s has a position \
+                             (`at`, `over`, `offset`); give `rpy`",
+                            r.task, w.t
+                        )));
+                    }
+                    if let Some([roll, pitch, yaw]) = w.rpy {
+                        prev = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+                    }
+                    knots.push((w.t, prev));
+                }
+                knots.sort_by(|a, b| a.0.total_cmp(&b.0));
+                out.push(Plan {
+                    handle,
+                    len: 4,
+                    dim: 3,
+                    base: vec![q0.w, q0.i, q0.j, q0.k],
+                    kind: PlanKind::Rotations(knots),
+                    is_com: false,
+                });
+                continue;
+            }
             other => {
                 return Err(ScenarioError::Invalid(format!(
-                    "task `{}` ({other:?}): references are supported for com, position and frame \
-                     tasks",
+                    "task `{}` ({other:?}): references are supported for com, position, frame \
+                     and orientation tasks",
                     r.task
                 )))
             }
         };
+        if let Some(w) = r.waypoints.iter().find(|w| w.rpy.is_some()) {
+            return Err(ScenarioError::Invalid(format!(
+                "reference of `{}`: waypoint at {} s has `rpy`, which only orientation tasks take",
+                r.task, w.t
+            )));
+        }
         let kind = if let Some(s) = &r.sinusoid {
             PlanKind::Sinusoid {
                 amp: s.amplitude,
@@ -856,7 +933,8 @@ pub fn run_with_pushes(
                     Some(f) => f,
                     None => {
                         table_contact = true;
-                        if let Some(tr) = rec.table.as_mut().filter(|r| r.first_intrusion.is_none()) {
+                        if let Some(tr) = rec.table.as_mut().filter(|r| r.first_intrusion.is_none())
+                        {
                             let body = mj.geom_bodyid()[other] as usize;
                             let name = mj.id_to_name(MjtObjBase::mjOBJ_BODY, body).unwrap_or("?");
                             tr.first_intrusion = Some((t, name.to_string()));
@@ -978,32 +1056,32 @@ pub fn run_with_pushes(
         let base_height = data.qpos()[2];
         let keep = tick % scenario.record_every == 0 || failed || tick + 1 == ticks;
         if keep {
-        rec.samples.push(Sample {
-            t,
-            com: [com.x, com.y, com.z],
-            com_ref,
-            feet,
-            tau: cmd.tau.clone(),
-            solve,
-            solve_cpu,
-            failed,
-            iterations,
-            base_height,
-            non_foot_contact: non_foot,
-            swing_error,
-            cop_total,
-            support_margin,
-            walk: walk_tick,
-            core_temp: match (&heat, &rec.thermal) {
-                (Some(h), Some(th)) => th
-                    .joints
-                    .iter()
-                    .map(|&k| h.core_temperatures()[k])
-                    .collect(),
-                _ => Vec::new(),
-            },
-            table_contact,
-        });
+            rec.samples.push(Sample {
+                t,
+                com: [com.x, com.y, com.z],
+                com_ref,
+                feet,
+                tau: cmd.tau.clone(),
+                solve,
+                solve_cpu,
+                failed,
+                iterations,
+                base_height,
+                non_foot_contact: non_foot,
+                swing_error,
+                cop_total,
+                support_margin,
+                walk: walk_tick,
+                core_temp: match (&heat, &rec.thermal) {
+                    (Some(h), Some(th)) => th
+                        .joints
+                        .iter()
+                        .map(|&k| h.core_temperatures()[k])
+                        .collect(),
+                    _ => Vec::new(),
+                },
+                table_contact,
+            });
         }
         if rec.fall.is_none() {
             let fd = &scenario.fall;

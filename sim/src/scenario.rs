@@ -296,6 +296,10 @@ pub struct Waypoint {
     /// `over`).
     #[serde(default)]
     pub at: Option<[f64; 3]>,
+    /// Orientation tasks only: the absolute orientation (world, `[roll, pitch, yaw]` rad,
+    /// `R = Rz Ry Rx`); a waypoint without it holds the previous one (the first: the initial).
+    #[serde(default)]
+    pub rpy: Option<[f64; 3]>,
     /// Fraction of the way from the initial value to `over` (1 = right over it).
     #[serde(default = "one")]
     pub fraction: f64,
