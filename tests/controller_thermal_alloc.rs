@@ -1,6 +1,8 @@
 //! Zero allocation per tick with every joint-load term enabled: 10,000 ticks of TALOS with the
 //! minimax and weighted terms and margin-dependent weights (`examples/talos_thermal.toml`), a
-//! moving CoM, a foot released and re-activated, a hot motor and the temperature estimate.
+//! moving CoM, a foot released and re-activated, a hot motor and the temperature estimate; then
+//! 3,000 ticks with everything of issue #7 at once: the load terms, a hand contact and both
+//! thigh-on-calf self-contacts (`examples/talos_squat_pads.toml` plus a hand and `[thermal]`).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -100,4 +102,90 @@ fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
     );
     assert!(ratio_max > 0.0 && ratio_max.is_finite());
     assert_eq!(allocs, 0, "allocations in 10,000 ticks");
+    every_term_at_once();
+}
+
+/// The squat with both self-contacts, a right-hand point contact and the load terms.
+fn every_term_at_once() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let squat = std::fs::read_to_string(dir.join("talos_squat_pads.toml")).unwrap();
+    let thermal = std::fs::read_to_string(dir.join("talos_thermal.toml")).unwrap();
+    assert!(squat.contains("[thermal]"));
+    let mut text: String = squat
+        .lines()
+        .map(|l| {
+            if l.starts_with("stack =") {
+                "stack = \"com + torso / posture / thermal.minimax + 0.01*thermal.weighted\"\n"
+                    .into()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    text.push_str(
+        "\n[[contact]]\nname = \"right_hand\"\nframe = \"gripper_right_base_link\"\nmodel = \"point\"\nmu = 0.5\nfmax = 200.0\n\n",
+    );
+    // The squat spec has the leg motors; the load-term sections come from the thermal example.
+    text.push_str(&thermal[thermal.find("[thermal.minimax]").unwrap()..]);
+    let mut sources = SourceMap::new();
+    let p = wbc_compiler::compile::compile_source(
+        &text,
+        dir.join("every_term.toml").to_str().unwrap(),
+        &mut sources,
+        &mut wbc_compiler::compile::UrdfCache::new(),
+    )
+    .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
+    .0;
+    assert_eq!(
+        p.contacts
+            .iter()
+            .filter(|c| c.other_frame.is_some())
+            .count(),
+        2
+    );
+    let model = &p.model;
+    let mut q = Robot::Talos.standing(model);
+    for (j, x) in [("3", -1.12), ("4", 2.3), ("5", -1.18)] {
+        for side in ["left", "right"] {
+            let k = model.joint_index(&format!("leg_{side}_{j}_joint")).unwrap();
+            q[model.joint_q_index(k)] = x;
+        }
+    }
+    let mut v = vec![0.0; model.nv()];
+    let knee = model.joint_v_index(model.joint_index("leg_left_4_joint").unwrap());
+    let mut c = Controller::new(&p).unwrap();
+    let mut cmd = c.command();
+    let pads = [
+        c.contact("left_thigh_on_calf").unwrap(),
+        c.contact("right_thigh_on_calf").unwrap(),
+    ];
+    for h in pads {
+        c.set_contact_active(h, true);
+    }
+    c.step(&q, &v, &mut cmd)
+        .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
+    let (mut ok, mut pad_force) = (0, 0.0_f64);
+    let before = allocations();
+    for i in 0..3000 {
+        if i == 1500 {
+            c.set_contact_active(pads[1], false);
+        }
+        if i == 1520 {
+            c.set_contact_active(pads[1], true);
+        }
+        v[knee] = 0.01 * ((i % 7) as f64 - 3.0);
+        if c.step(&q, &v, &mut cmd).is_ok() && !cmd.safe {
+            ok += 1;
+            pad_force = pad_force.max(c.contact_wrench(pads[0], &cmd)[2]);
+        }
+    }
+    let allocs = allocations() - before;
+    let ratio = cmd.load_ratio.unwrap_or(f64::NAN);
+    println!("every term: {ok}/3000 ticks solved, thigh-on-calf force up to {pad_force:.1} N, load ratio {ratio:.3}, {allocs} allocations");
+    assert!(ok >= 2990, "only {ok} ticks solved");
+    assert!(
+        pad_force > 1.0,
+        "the self-contact carries load: {pad_force} N"
+    );
+    assert_eq!(allocs, 0, "allocations with every term enabled");
 }
