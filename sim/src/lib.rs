@@ -6,12 +6,14 @@
 //!   mass matrices, joints matched by name.
 //! * [`probe`]: MuJoCo's dynamics quantities at a state (mass matrix, bias, gravity, CoM,
 //!   body placements, Jacobians and their time derivatives).
-//! * [`scene`]: the MuJoCo model of a closed-loop run (sole geometry, friction, time step).
+//! * [`scene`]: the MuJoCo model of a closed-loop run (sole geometry, friction, time step);
+//!   [`pads`]: the self-collision pads of `between` contacts and their contact pairs.
 //! * [`programs`]: controller programs built in code for the scenarios.
 //! * [`scenario`]: scenario files (TOML): program, references, pushes, contact schedule,
 //!   criteria.
 //! * [`run`]: the closed loop and its recording; [`metrics`]: metrics and pass criteria;
 //!   [`report`]: CSV and SVG plots; [`push`]: push-recovery search.
+//! * [`joint_load`]: applied torques, load ratios `|τ|/τmct` and pad forces of a hold.
 //! * [`walk`]: the `[walk]` section (a [`wbc_gait`] pattern) and the walker that follows it.
 //!
 //! The robot files come from [`wbc_compiler::robots`] (provisioned by `scripts/setup.sh`).
@@ -19,8 +21,10 @@
 #![warn(missing_docs)]
 
 pub mod convention;
+pub mod joint_load;
 pub mod load;
 pub mod metrics;
+pub mod pads;
 pub mod probe;
 pub mod programs;
 pub mod push;

@@ -127,7 +127,8 @@ pub fn compute(rec: &Recording) -> Metrics {
             }
         }
         for (k, f) in x.feet.iter().enumerate() {
-            if !f.active || x.t < rec.settle {
+            // Self-contacts are not soles: see `joint_load` for their pads.
+            if !f.active || x.t < rec.settle || rec.self_contacts.get(k) == Some(&true) {
                 continue;
             }
             m.min_normal = m.min_normal.min(f.normal);

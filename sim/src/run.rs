@@ -94,6 +94,8 @@ pub struct Sample {
     /// Core temperature (°C) per joint of [`ThermalRecord::joints`], integrated by the simulator
     /// from the torques MuJoCo applied; empty without thermal data.
     pub core_temp: Vec<f64>,
+    /// Joint torques MuJoCo applied in the tick's last substep (our joint order, N m).
+    pub applied: Vec<f64>,
 }
 
 /// The simulator's own thermal model: the program's motor model integrated every MuJoCo step
@@ -168,6 +170,9 @@ pub struct Recording {
     pub thermal: Option<ThermalRecord>,
     /// `[handover]`: switch time (s) and the second program's summary.
     pub handover: Option<(f64, String)>,
+    /// Per contact: a `between` contact (its sample holds the pad pair's force; the sole
+    /// metrics skip it).
+    pub self_contacts: Vec<bool>,
 }
 
 /// Why a run could not start.
@@ -574,6 +579,7 @@ pub fn run_with_pushes(
             }
         }),
         handover: None,
+        self_contacts: scene.feet.iter().map(|f| f.self_contact).collect(),
     };
     let mut applied = vec![0.0; nj];
     let mut walk_tick: Option<WalkTick> = None;
@@ -770,7 +776,11 @@ pub fn run_with_pushes(
                 continue;
             };
             let weld = mj.body_weldid()[mj.geom_bodyid()[other] as usize] as usize;
-            let Some(f) = scene.feet.iter().position(|ft| ft.weld == weld) else {
+            let Some(f) = scene
+                .feet
+                .iter()
+                .position(|ft| ft.weld == weld && !ft.self_contact)
+            else {
                 non_foot = true;
                 continue;
             };
@@ -790,6 +800,12 @@ pub fn run_with_pushes(
             moment_xy[f][0] += fw.z * c.pos[0];
             moment_xy[f][1] += fw.z * c.pos[1];
         }
+        // Self-contacts: what MuJoCo carries through their pad pairs.
+        for (f, foot) in scene.feet.iter().enumerate() {
+            if let Some(p) = &foot.pads {
+                (force[f], touching[f]) = crate::pads::pair_force(p, &data);
+            }
+        }
         let mut feet = Vec::with_capacity(nfeet);
         let mut support_pts: Vec<[f64; 2]> = Vec::with_capacity(8 * nfeet);
         for f in 0..nfeet {
@@ -804,6 +820,16 @@ pub fn run_with_pushes(
                 ((o.x - s[0]).powi(2) + (o.y - s[1]).powi(2)).sqrt()
             });
             let fl = rot.transpose() * force[f];
+            if scene.feet[f].self_contact {
+                let mut x = self_contact_sample(&program.contacts[f], &fl, &force[f]);
+                x.active = active[f];
+                x.planned = planned[f];
+                x.touching = touching[f];
+                x.sole = [o.x, o.y, o.z];
+                x.yaw = rot[(1, 0)].atan2(rot[(0, 0)]);
+                feet.push(x);
+                continue;
+            }
             let normal = fl.z;
             let (cop, cop_world, margin, fuse) = if normal > FORCE_FLOOR && fz_sum[f] > 0.0 {
                 let cw = [moment_xy[f][0] / fz_sum[f], moment_xy[f][1] / fz_sum[f]];
@@ -866,6 +892,15 @@ pub fn run_with_pushes(
             cop_total,
             support_margin,
             walk: walk_tick,
+            applied: {
+                let mut a = vec![0.0; nj];
+                for (i, f) in data.actuator_force().iter().take(ctrl.len()).enumerate() {
+                    if let Some(k) = conv.actuator_joint(i) {
+                        a[k] += f;
+                    }
+                }
+                a
+            },
             core_temp: match (&heat, &rec.thermal) {
                 (Some(h), Some(th)) => th
                     .joints
@@ -1015,4 +1050,30 @@ pub fn program_summary(p: &Program) -> String {
         p.levels.len(),
         p.tasks.len()
     )
+}
+
+/// The sample of a `between` contact from the force its pads carry, `local` in the contact
+/// frame's axes and `world` in world axes (on the first link): the normal force along the
+/// program's normal and the friction use; no CoP, no slip (it is not a sole).
+fn self_contact_sample(
+    c: &wbc_runtime::program::ContactProgram,
+    local: &Vector3<f64>,
+    world: &Vector3<f64>,
+) -> FootSample {
+    let n = c.normal.unwrap_or_else(V3::z);
+    let normal = local.dot(&n);
+    let tangential = (local - n * normal).norm();
+    FootSample {
+        measured: [world.x, world.y, world.z],
+        normal,
+        cop: [f64::NAN; 2],
+        cop_world: [f64::NAN; 2],
+        cop_margin: f64::NAN,
+        friction_use: if normal > FORCE_FLOOR {
+            tangential / (c.mu * normal)
+        } else {
+            f64::NAN
+        },
+        ..FootSample::default()
+    }
 }

@@ -91,6 +91,9 @@ pub struct Scenario {
     /// A controller handover: at `t` a second program (compiled from its own spec) takes over.
     #[serde(default)]
     pub handover: Option<Handover>,
+    /// Joint-load metrics over the end of the run ([`crate::joint_load`]).
+    #[serde(default)]
+    pub joint_load: Option<crate::joint_load::JointLoadSpec>,
     /// Folder of the scenario file (set by [`Scenario::load`]).
     #[serde(skip)]
     pub dir: PathBuf,

@@ -22,6 +22,7 @@ use wbc_runtime::program::{ContactModel, Program};
 use wbc_runtime::spatial::{Se3, V3};
 
 use crate::load::{urdf_spec, LoadError, LoadOptions, FLOOR};
+use crate::pads::{PadOptions, PadPair};
 
 /// How the soles are made in MuJoCo.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
@@ -57,6 +58,8 @@ pub struct SimOptions {
     /// Write the MJCF of the model here.
     #[serde(skip)]
     pub save_xml: Option<PathBuf>,
+    /// `[sim.pads]`: pads and contact pairs of the `between` contacts ([`crate::pads`]).
+    pub pads: PadOptions,
 }
 
 impl Default for SimOptions {
@@ -70,6 +73,7 @@ impl Default for SimOptions {
             impratio: 1.0,
             noslip_iterations: 0,
             save_xml: None,
+            pads: PadOptions::default(),
         }
     }
 }
@@ -93,6 +97,10 @@ pub struct Foot {
     pub geometry: SoleGeometry,
     /// What was checked or built (for reports).
     pub note: String,
+    /// A `between` contact (not a foot: no sole, no floor contact of its own).
+    pub self_contact: bool,
+    /// Its MuJoCo pads and pair, unless `[sim.pads] enabled = false`.
+    pub pads: Option<PadPair>,
 }
 
 /// A compiled MuJoCo model ready for a closed loop.
@@ -232,6 +240,16 @@ pub fn build_scene(
     let placements = neutral_placements(model);
     let mut feet = Vec::new();
     for c in &program.contacts {
+        if c.other_frame.is_some() {
+            feet.push(self_contact(
+                &mut spec,
+                model,
+                c,
+                &placements,
+                &options.pads,
+            )?);
+            continue;
+        }
         let frame = &model.frames[c.frame];
         let body_name = model.bodies[frame.body].name.clone();
         let link_frame = model.frame_index(&body_name).ok_or_else(|| {
@@ -330,6 +348,8 @@ pub fn build_scene(
             polygon,
             geometry,
             note,
+            self_contact: false,
+            pads: None,
         });
     }
     let mj = spec
@@ -344,6 +364,9 @@ pub fn build_scene(
             .name_to_id(MjtObjBase::mjOBJ_BODY, name)
             .ok_or_else(|| LoadError::Edit(format!("MuJoCo has no body `{name}`")))?;
         foot.weld = mj.body_weldid()[foot.body] as usize;
+        if let Some(p) = &mut foot.pads {
+            crate::pads::resolve(p, &mj)?;
+        }
     }
     let floor = mj
         .name_to_id(MjtObjBase::mjOBJ_GEOM, FLOOR)
@@ -352,6 +375,52 @@ pub fn build_scene(
         model: mj,
         feet,
         floor,
+    })
+}
+
+/// The [`Foot`] of a `between` contact, with its pads added to `spec` unless disabled.
+fn self_contact(
+    spec: &mut MjSpec,
+    model: &Model,
+    c: &wbc_runtime::program::ContactProgram,
+    placements: &[Se3],
+    options: &PadOptions,
+) -> Result<Foot, LoadError> {
+    let body = model.frames[c.frame].body;
+    let link = model.frame_index(&model.bodies[body].name).ok_or_else(|| {
+        LoadError::Edit(format!(
+            "no frame for the first link of contact `{}`",
+            c.name
+        ))
+    })?;
+    let pads = if options.enabled {
+        let q = crate::pads::touch_configuration(model, options)?;
+        Some(crate::pads::add_pads(spec, model, c, &q, options)?)
+    } else {
+        None
+    };
+    let note = match &pads {
+        Some(_) => format!(
+            "self-contact: box pads {:.3} × {:.3} × {:.3} m on both links, meeting on the contact \
+             plane at {:?}, explicit contact pair",
+            2.0 * options.half_size[0],
+            2.0 * options.half_size[1],
+            options.thickness,
+            options.touch
+        ),
+        None => "self-contact: no pads ([sim.pads] enabled = false)".to_string(),
+    };
+    Ok(Foot {
+        name: c.name.clone(),
+        frame: c.frame,
+        body: 0,
+        placement: placements[link].inverse().compose(&placements[c.frame]),
+        weld: 0,
+        polygon: contact_polygon(&c.model),
+        geometry: SoleGeometry::Urdf,
+        note,
+        self_contact: true,
+        pads,
     })
 }
 

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use wbc_sim::joint_load;
 use wbc_sim::metrics::{self, Metrics};
 use wbc_sim::push::{search_all, PushResult};
 use wbc_sim::report;
@@ -64,6 +65,7 @@ fn main() -> ExitCode {
 fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCode {
     let mut all_pass = true;
     let mut rows: Vec<(String, Metrics)> = Vec::new();
+    let mut loads: Vec<(String, joint_load::JointLoad)> = Vec::new();
     for path in paths {
         let scenario = match Scenario::load(path) {
             Ok(s) => s,
@@ -136,6 +138,18 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
         }
         let checks = metrics::check(&m, &scenario.criteria);
         let mut text = table.clone();
+        if let Some(spec) = &scenario.joint_load {
+            let normals: Vec<Option<[f64; 3]>> = program
+                .contacts
+                .iter()
+                .map(|c| c.normal.map(|n| [n.x, n.y, n.z]))
+                .collect();
+            let l = joint_load::compute(&rec, spec, &normals);
+            let t = joint_load::table(&l);
+            print!("{t}");
+            text.push_str(&t);
+            loads.push((scenario.name.clone(), l));
+        }
         if !landings.is_empty() {
             text.push('\n');
             text.push_str(&landings);
@@ -184,6 +198,12 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
         println!(
             "\n## contacts and motors: planned vs measured\n\n{}",
             metrics::constraint_comparison(&rows)
+        );
+    }
+    if loads.len() > 1 {
+        println!(
+            "\n## joint load side by side\n\n{}",
+            joint_load::comparison(&loads)
         );
     }
     if all_pass {

@@ -1,0 +1,55 @@
+//! Issue #7, scenario 2 (CI-short, 4.5 s): TALOS squats (knee 2.3 rad) and rests the backs of its
+//! thighs on its calves through one `between` contact per leg, MuJoCo carrying the load through
+//! the pad pairs, against the same program and squat without them. Asserted: neither falls nor
+//! fails a tick, the pads carry a real force in MuJoCo close to the planned one, and the applied
+//! knee torques and the legs' maximum load ratio |τ|/τmct drop by more than half.
+
+use std::path::PathBuf;
+
+use wbc_sim::joint_load::{self, JointLoad};
+use wbc_sim::metrics;
+use wbc_sim::run::run;
+use wbc_sim::scenario::Scenario;
+
+fn go(name: &str) -> (JointLoad, metrics::Metrics) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../scenarios/{name}.toml"));
+    let s = Scenario::load(path).expect("scenario file").shortened();
+    let program = s.build_program().expect("program");
+    let rec = run(&s, &program).expect("closed loop");
+    let normals: Vec<_> = program
+        .contacts
+        .iter()
+        .map(|c| c.normal.map(|n| [n.x, n.y, n.z]))
+        .collect();
+    let l = joint_load::compute(&rec, s.joint_load.as_ref().expect("[joint_load]"), &normals);
+    print!("{name}:{}", joint_load::table(&l));
+    (l, metrics::compute(&rec))
+}
+
+#[test]
+fn thighs_resting_on_calves_unload_the_knees() {
+    let (without, mw) = go("talos_squat");
+    let (with, mp) = go("talos_squat_pads");
+    for (l, m) in [(&without, &mw), (&with, &mp)] {
+        assert!(!l.fell && !m.fell, "fell: {:?}", m.fall);
+        assert_eq!(m.failures, 0);
+    }
+    // Without pads nothing touches; with them each pair carries hundreds of newtons, near plan.
+    assert!(without.pads.iter().all(|p| p.1.abs() < 1e-9));
+    assert_eq!(with.pads.len(), 2);
+    for (name, measured, planned) in &with.pads {
+        assert!(*measured > 100.0, "{name}: {measured} N");
+        assert!(
+            (measured - planned).abs() < 0.25 * planned,
+            "{name}: {measured} vs {planned} N"
+        );
+    }
+    for ((j, tw), (_, tp)) in without.torque.iter().zip(&with.torque) {
+        assert!(*tw > 60.0, "{j}: the squat loads the knee ({tw} N m)");
+        assert!(
+            *tp < 0.5 * tw,
+            "{j}: {tp} N m with the pads, {tw} N m without"
+        );
+    }
+    assert!(with.max_ratio.0 < 0.5 * without.max_ratio.0);
+}
