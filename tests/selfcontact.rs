@@ -313,3 +313,27 @@ fn released_self_contacts_carry_nothing_and_nullspace_refuses_them() {
         other => panic!("expected a refusal, got {:?}", other.err()),
     }
 }
+
+#[test]
+fn contact_position_places_the_contact_frame_on_its_link() {
+    let p = squat_program(Backend::Dense);
+    let m = &p.model;
+    for (name, link) in [
+        ("left_thigh_on_calf", "leg_left_3_link"),
+        ("right_thigh_on_calf", "leg_right_3_link"),
+    ] {
+        let c = p.contacts.iter().find(|c| c.name == name).unwrap();
+        let f = &m.frames[c.frame];
+        let l = &m.frames[m.frame_index(link).unwrap()];
+        assert_eq!(f.body, l.body, "{name}");
+        // The contact frame is the link frame translated by `position` (same axes).
+        let rel = l.placement.inverse().compose(&f.placement);
+        assert!(
+            (rel.trans - V3::new(-0.081697, 0.0, -0.197447)).norm() < 1e-12,
+            "{name}"
+        );
+        assert!((rel.rot - M3::identity()).norm() < 1e-12, "{name}");
+        let other = m.frames[c.other_frame.unwrap()].body;
+        assert_eq!(m.bodies[other].name, link.replace("_3_", "_4_"));
+    }
+}

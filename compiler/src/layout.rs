@@ -115,6 +115,20 @@ impl Tree {
         cols
     }
 
+    /// Columns of the relative Jacobian `J_a − J_b` of a self-contact between bodies `a` and `b`:
+    /// the DoFs on one path but not the other (the shared ones cancel).
+    pub fn relative_support(&self, a: usize, b: usize) -> Vec<usize> {
+        let (pa, pb) = (&self.path[a], &self.path[b]);
+        let mut cols: Vec<usize> = pa
+            .iter()
+            .filter(|c| !pb.contains(c))
+            .chain(pb.iter().filter(|c| !pa.contains(c)))
+            .copied()
+            .collect();
+        cols.sort_unstable();
+        cols
+    }
+
     /// Columns and non-zeros of a Jacobian of `bodies` with `lin` linear and `ang` angular rows.
     pub fn jacobian(&self, bodies: &[usize], lin: usize, ang: usize) -> (Vec<usize>, usize) {
         let mut cols = Vec::new();
@@ -322,7 +336,13 @@ pub fn build(inp: &LayoutInput<'_>) -> Layout {
             b
         })
         .collect();
-    let supports: Vec<Vec<usize>> = bodies.iter().map(|b| tree.support(b)).collect();
+    let supports: Vec<Vec<usize>> = bodies
+        .iter()
+        .map(|b| match b[..] {
+            [a, o] => tree.relative_support(a, o),
+            _ => tree.support(b),
+        })
+        .collect();
     // Wrench columns touched by row `r` of `J_cᵀ` (all contacts).
     let wrench_cols = |r: usize| -> Vec<usize> {
         let mut out = Vec::new();
@@ -356,8 +376,24 @@ pub fn build(inp: &LayoutInput<'_>) -> Layout {
         let mut a = Acc::new(format!("contact:{}", c.name), RowKind::Equality, n);
         let ang = c.motion_dim() - 3;
         let (cols, nnz) = tree.jacobian(&bodies[ci], 3, ang);
-        a.rows(c.motion_dim(), cols);
-        a.nnz = nnz;
+        if c.other_frame.is_some() {
+            // Self-contact: J_rel's columns; with fewer of them than motion rows the runtime
+            // keeps one row per column, J_pathᵀ J_rel (dense over the path).
+            let path = &supports[ci];
+            let rows = c.motion_dim().min(path.len());
+            let nnz = if rows < c.motion_dim() {
+                rows * path.len()
+            } else {
+                path.iter()
+                    .map(|&k| 3 + if tree.kind[k].angular() { ang } else { 0 })
+                    .sum()
+            };
+            a.rows(rows, path.clone());
+            a.nnz = nnz;
+        } else {
+            a.rows(c.motion_dim(), cols);
+            a.nnz = nnz;
+        }
         constraints.push(a.done());
     }
     for (ci, c) in inp.contacts.iter().enumerate() {

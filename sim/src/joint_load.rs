@@ -85,8 +85,9 @@ pub fn compute(rec: &Recording, spec: &JointLoadSpec, normals: &[Option<[f64; 3]
                 .iter()
                 .map(|s| (0..3).map(|r| s.feet[k].planned[r] * nrm[r]).sum::<f64>())
                 .sum::<f64>()
-                / n;
-            (rec.feet[k].clone(), measured, planned)
+                / n
+                + 0.0; // no "-0 N" for a released contact
+            (rec.feet[k].clone(), measured + 0.0, planned)
         })
         .collect();
     JointLoad {

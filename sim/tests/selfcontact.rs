@@ -53,3 +53,28 @@ fn thighs_resting_on_calves_unload_the_knees() {
     }
     assert!(with.max_ratio.0 < 0.5 * without.max_ratio.0);
 }
+
+#[test]
+fn bad_pad_settings_are_errors() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+    let text = std::fs::read_to_string(dir.join("talos_squat_pads.toml")).unwrap();
+    let touch = "touch = { leg_left_4_joint = 2.3, leg_right_4_joint = 2.3 }";
+    assert!(text.contains(touch));
+    for (bad, expect) in [
+        (
+            text.replace(touch, "touch = { knee = 2.3 }"),
+            "no joint `knee`",
+        ),
+        (
+            text.replace("thickness = 0.025", "thickness = -0.01"),
+            "must be positive",
+        ),
+    ] {
+        let s = Scenario::from_str(&bad, &dir).expect("parses").shortened();
+        let program = s.build_program().expect("program");
+        match run(&s, &program) {
+            Err(e) => assert!(e.to_string().contains(expect), "{e}"),
+            Ok(_) => panic!("expected an error containing `{expect}`"),
+        }
+    }
+}
