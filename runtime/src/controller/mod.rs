@@ -17,6 +17,12 @@
 //! An inactive contact keeps its rows: its kinematic rows become `w = 0` and its normal-force
 //! bound `[0, 0]`, so switching never reallocates or rebuilds solver structures.
 //!
+//! A self-contact (`between`, METHOD.md §6 "self-collision as support") uses the relative Jacobian
+//! `J_c = J_a(p) − J_b(p)` of its two links at the contact point: its wrench acts on `a` and the
+//! opposite on `b`, is internal (zero in the floating-base rows), and enters the torque map like
+//! any contact. Between links joined by fewer joints than it has motion rows (thigh and calf) its
+//! kinematic rows are reduced to one per joint (see `contact.rs`).
+//!
 //! # Condensing (dense backend)
 //!
 //! The hard equalities (floating-base rows and contact rows) are the same in every level, so with
