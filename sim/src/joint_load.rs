@@ -85,9 +85,10 @@ pub fn compute(rec: &Recording, spec: &JointLoadSpec, normals: &[Option<[f64; 3]
                 .iter()
                 .map(|s| (0..3).map(|r| s.feet[k].planned[r] * nrm[r]).sum::<f64>())
                 .sum::<f64>()
-                / n
-                + 0.0; // no "-0 N" for a released contact
-            (rec.feet[k].clone(), measured + 0.0, planned)
+                / n;
+            // Rounding noise of a released contact is 0 N, not "-0 N".
+            let tidy = |x: f64| if x.abs() < 1e-6 { 0.0 } else { x };
+            (rec.feet[k].clone(), tidy(measured), tidy(planned))
         })
         .collect();
     JointLoad {
