@@ -15,12 +15,15 @@
 //!   [`report`]: CSV and SVG plots; [`push`]: push-recovery search.
 //! * [`joint_load`]: applied torques, load ratios `|τ|/τmct` and pad forces of a hold.
 //! * [`walk`]: the `[walk]` section (a [`wbc_gait`] pattern) and the walker that follows it.
+//! * [`table`]: the `[table]` section (a table top, hand pads) and its contact metrics;
+//!   [`endurance`]: time until a motor reaches `t_max` (simulated, else predicted).
 //!
 //! The robot files come from [`wbc_compiler::robots`] (provisioned by `scripts/setup.sh`).
 
 #![warn(missing_docs)]
 
 pub mod convention;
+pub mod endurance;
 pub mod joint_load;
 pub mod load;
 pub mod metrics;
@@ -32,6 +35,7 @@ pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod scene;
+pub mod table;
 pub mod walk;
 
 pub use mujoco_rs;

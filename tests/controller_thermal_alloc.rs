@@ -1,0 +1,191 @@
+//! Zero allocation per tick with every joint-load term enabled: 10,000 ticks of TALOS with the
+//! minimax and weighted terms and margin-dependent weights (`examples/talos_thermal.toml`), a
+//! moving CoM, a foot released and re-activated, a hot motor and the temperature estimate; then
+//! 3,000 ticks with everything of issue #7 at once: the load terms, a hand contact and both
+//! thigh-on-calf self-contacts (`examples/talos_squat_pads.toml` plus a hand and `[thermal]`).
+
+#![allow(clippy::needless_range_loop)]
+
+mod common;
+
+use common::alloc::{allocations, trace_next};
+use wbc_compiler::compile::compile_file;
+use wbc_compiler::robots::Robot;
+use wbc_runtime::configuration::integrate;
+use wbc_runtime::controller::Controller;
+use wbc_spec::SourceMap;
+
+#[global_allocator]
+static GLOBAL: common::alloc::Counting = common::alloc::Counting;
+
+#[test]
+fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/talos_thermal.toml");
+    let mut sources = SourceMap::new();
+    let p = compile_file(path, &mut sources)
+        .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
+        .0;
+    let th = p.thermal.as_ref().unwrap();
+    assert!(th.minimax.is_some() && th.weighted.is_some() && th.margin.is_some());
+    let robot = Robot::Talos;
+    let knee = p.model.joint_index("leg_left_4_joint").unwrap();
+    let q0 = robot.standing(&p.model);
+    let mut q = q0.clone();
+    let mut v = vec![0.0; p.model.nv()];
+    let mut qn = q.clone();
+    let mut c = Controller::new(&p).unwrap();
+    let mut cmd = c.command();
+    let com = c.task("com").unwrap();
+    let right = c.contact("right_foot").unwrap();
+    c.step(&q, &v, &mut cmd).unwrap();
+    let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+    let (mut ok, mut failed, mut ratio_max) = (0, 0, 0.0_f64);
+    let mut first_error = None;
+    let dt = p.dt;
+    let before = allocations();
+    for i in 0..10_000 {
+        let t = i as f64 * dt;
+        let w = std::f64::consts::PI;
+        let y = 0.03 * (w * t).sin();
+        c.set_reference(
+            com,
+            &[c0[0], c0[1] + y, c0[2]],
+            &[0.0, 0.03 * w * (w * t).cos(), 0.0],
+            &[0.0, -0.03 * w * w * (w * t).sin(), 0.0],
+        );
+        match i {
+            3000 => {
+                // A hot knee: the margin-dependent weights take over.
+                c.thermal_mut()
+                    .unwrap()
+                    .set_temperatures(knee, 120.0, 100.0)
+                    .unwrap();
+            }
+            4000 => c.set_contact_active(right, false),
+            4030 => c.set_contact_active(right, true),
+            _ => {}
+        }
+        if std::env::var_os("WBC_TRACE_ALLOC").is_some() && i == 100 {
+            trace_next();
+        }
+        match c.step(&q, &v, &mut cmd) {
+            Ok(_) => {
+                ok += 1;
+                ratio_max = ratio_max.max(cmd.load_ratio.unwrap());
+            }
+            Err(e) => {
+                first_error.get_or_insert((i, e));
+                failed += 1
+            }
+        }
+        if !cmd.safe {
+            for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+                *vi += ai * dt;
+            }
+        }
+        integrate(&p.model, &q, &v, dt, &mut qn);
+        q.copy_from_slice(&qn);
+        if i % 1000 == 999 {
+            q.copy_from_slice(&q0);
+            v.fill(0.0);
+        }
+    }
+    let allocs = allocations() - before;
+    if let Some((i, e)) = first_error {
+        println!("first failure at tick {i}: {}", c.describe(&e));
+    }
+    let hot = c.thermal().unwrap().core_temperatures()[knee];
+    println!("{ok} ticks solved, {failed} failed, max load ratio {ratio_max:.3}, hot knee now {hot:.2} °C, {allocs} allocations");
+    assert_eq!(
+        failed, 0,
+        "every tick solves (a released foot and a hot motor included)"
+    );
+    assert!(ratio_max > 0.0 && ratio_max.is_finite());
+    assert_eq!(allocs, 0, "allocations in 10,000 ticks");
+    every_term_at_once();
+}
+
+/// The squat with both self-contacts, a right-hand point contact and the load terms.
+fn every_term_at_once() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let squat = std::fs::read_to_string(dir.join("talos_squat_pads.toml")).unwrap();
+    let thermal = std::fs::read_to_string(dir.join("talos_thermal.toml")).unwrap();
+    assert!(squat.contains("[thermal]"));
+    let mut text: String = squat
+        .lines()
+        .map(|l| {
+            if l.starts_with("stack =") {
+                "stack = \"com + torso / posture / thermal.minimax + 0.01*thermal.weighted\"\n"
+                    .into()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    text.push_str(
+        "\n[[contact]]\nname = \"right_hand\"\nframe = \"gripper_right_base_link\"\nmodel = \"point\"\nmu = 0.5\nfmax = 200.0\n\n",
+    );
+    // The squat spec has the leg motors; the load-term sections come from the thermal example.
+    text.push_str(&thermal[thermal.find("[thermal.minimax]").unwrap()..]);
+    let mut sources = SourceMap::new();
+    let p = wbc_compiler::compile::compile_source(
+        &text,
+        dir.join("every_term.toml").to_str().unwrap(),
+        &mut sources,
+        &mut wbc_compiler::compile::UrdfCache::new(),
+    )
+    .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
+    .0;
+    assert_eq!(
+        p.contacts
+            .iter()
+            .filter(|c| c.other_frame.is_some())
+            .count(),
+        2
+    );
+    let model = &p.model;
+    let mut q = Robot::Talos.standing(model);
+    for (j, x) in [("3", -1.12), ("4", 2.3), ("5", -1.18)] {
+        for side in ["left", "right"] {
+            let k = model.joint_index(&format!("leg_{side}_{j}_joint")).unwrap();
+            q[model.joint_q_index(k)] = x;
+        }
+    }
+    let mut v = vec![0.0; model.nv()];
+    let knee = model.joint_v_index(model.joint_index("leg_left_4_joint").unwrap());
+    let mut c = Controller::new(&p).unwrap();
+    let mut cmd = c.command();
+    let pads = [
+        c.contact("left_thigh_on_calf").unwrap(),
+        c.contact("right_thigh_on_calf").unwrap(),
+    ];
+    for h in pads {
+        c.set_contact_active(h, true);
+    }
+    c.step(&q, &v, &mut cmd)
+        .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
+    let (mut ok, mut pad_force) = (0, 0.0_f64);
+    let before = allocations();
+    for i in 0..3000 {
+        if i == 1500 {
+            c.set_contact_active(pads[1], false);
+        }
+        if i == 1520 {
+            c.set_contact_active(pads[1], true);
+        }
+        v[knee] = 0.01 * ((i % 7) as f64 - 3.0);
+        if c.step(&q, &v, &mut cmd).is_ok() && !cmd.safe {
+            ok += 1;
+            pad_force = pad_force.max(c.contact_wrench(pads[0], &cmd)[2]);
+        }
+    }
+    let allocs = allocations() - before;
+    let ratio = cmd.load_ratio.unwrap_or(f64::NAN);
+    println!("every term: {ok}/3000 ticks solved, thigh-on-calf force up to {pad_force:.1} N, load ratio {ratio:.3}, {allocs} allocations");
+    assert!(ok >= 2990, "only {ok} ticks solved");
+    assert!(
+        pad_force > 1.0,
+        "the self-contact carries load: {pad_force} N"
+    );
+    assert_eq!(allocs, 0, "allocations with every term enabled");
+}
