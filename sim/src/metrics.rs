@@ -135,7 +135,9 @@ pub fn compute(rec: &Recording) -> Metrics {
         }
         for (k, f) in x.feet.iter().enumerate() {
             let on_table = rec.table.as_ref().is_some_and(|tb| tb.contacts[k]);
-            if !f.active || x.t < rec.settle || on_table {
+            // Self-contacts are not soles: see `joint_load` for their pads.
+            let self_contact = rec.self_contacts.get(k) == Some(&true);
+            if !f.active || x.t < rec.settle || on_table || self_contact {
                 continue;
             }
             m.min_normal = m.min_normal.min(f.normal);

@@ -96,6 +96,8 @@ pub struct Sample {
     /// Core temperature (°C) per joint of [`ThermalRecord::joints`], integrated by the simulator
     /// from the torques MuJoCo applied; empty without thermal data.
     pub core_temp: Vec<f64>,
+    /// Joint torques MuJoCo applied in the tick's last substep (our joint order, N m).
+    pub applied: Vec<f64>,
     /// A robot geom other than a `[table]` pad touches the table.
     pub table_contact: bool,
 }
@@ -191,6 +193,9 @@ pub struct Recording {
     pub thermal: Option<ThermalRecord>,
     /// `[handover]`: switch time (s) and the second program's summary.
     pub handover: Option<(f64, String)>,
+    /// Per contact: a `between` contact (its sample holds the pad pair's force; the sole
+    /// metrics skip it).
+    pub self_contacts: Vec<bool>,
     /// The `[table]` contacts, if the scenario has a table.
     pub table: Option<TableRecord>,
 }
@@ -685,6 +690,7 @@ pub fn run_with_pushes(
             }
         }),
         handover: None,
+        self_contacts: scene.feet.iter().map(|f| f.self_contact).collect(),
         table: scenario.table.as_ref().map(|tb| TableRecord {
             contacts: program.contacts.iter().map(|c| tb.has(&c.name)).collect(),
             pressed: program
@@ -945,7 +951,9 @@ pub fn run_with_pushes(
             } else {
                 let weld = mj.body_weldid()[mj.geom_bodyid()[other] as usize] as usize;
                 // A hand resting on a table is not a foot: on the floor it counts as a fall.
-                match (0..nfeet).find(|&f| scene.feet[f].weld == weld && !is_table_foot(f)) {
+                match (0..nfeet).find(|&f| {
+                    scene.feet[f].weld == weld && !is_table_foot(f) && !scene.feet[f].self_contact
+                }) {
                     Some(f) => f,
                     None => {
                         non_foot = true;
@@ -969,6 +977,12 @@ pub fn run_with_pushes(
             moment_xy[f][0] += fw.z * c.pos[0];
             moment_xy[f][1] += fw.z * c.pos[1];
         }
+        // Self-contacts: what MuJoCo carries through their pad pairs.
+        for (f, foot) in scene.feet.iter().enumerate() {
+            if let Some(p) = &foot.pads {
+                (force[f], touching[f]) = crate::pads::pair_force(p, &data);
+            }
+        }
         let mut feet = Vec::with_capacity(nfeet);
         let mut support_pts: Vec<[f64; 2]> = Vec::with_capacity(8 * nfeet);
         for f in 0..nfeet {
@@ -982,6 +996,17 @@ pub fn run_with_pushes(
             let slip = slip_origin[f].map_or(0.0, |s| {
                 ((o.x - s[0]).powi(2) + (o.y - s[1]).powi(2)).sqrt()
             });
+            if scene.feet[f].self_contact {
+                let local = rot.transpose() * force[f];
+                let mut x = self_contact_sample(&program.contacts[f], &local, &force[f]);
+                x.active = active[f];
+                x.planned = planned[f];
+                x.touching = touching[f];
+                x.sole = [o.x, o.y, o.z];
+                x.yaw = rot[(1, 0)].atan2(rot[(0, 0)]);
+                feet.push(x);
+                continue;
+            }
             // A table contact is measured in world axes (the top's normal is world z), without a
             // CoP: a point contact has none.
             let table_foot = is_table_foot(f);
@@ -1081,6 +1106,15 @@ pub fn run_with_pushes(
                     _ => Vec::new(),
                 },
                 table_contact,
+                applied: {
+                    let mut a = vec![0.0; nj];
+                    for (i, f) in data.actuator_force().iter().take(ctrl.len()).enumerate() {
+                        if let Some(k) = conv.actuator_joint(i) {
+                            a[k] += f;
+                        }
+                    }
+                    a
+                },
             });
         }
         if rec.fall.is_none() {
@@ -1230,4 +1264,30 @@ pub fn program_summary(p: &Program) -> String {
         p.levels.len(),
         p.tasks.len()
     )
+}
+
+/// The sample of a `between` contact from the force its pads carry, `local` in the contact
+/// frame's axes and `world` in world axes (on the first link): the normal force along the
+/// program's normal and the friction use; no CoP, no slip (it is not a sole).
+fn self_contact_sample(
+    c: &wbc_runtime::program::ContactProgram,
+    local: &Vector3<f64>,
+    world: &Vector3<f64>,
+) -> FootSample {
+    let n = c.normal.unwrap_or_else(V3::z);
+    let normal = local.dot(&n);
+    let tangential = (local - n * normal).norm();
+    FootSample {
+        measured: [world.x, world.y, world.z],
+        normal,
+        cop: [f64::NAN; 2],
+        cop_world: [f64::NAN; 2],
+        cop_margin: f64::NAN,
+        friction_use: if normal > FORCE_FLOOR {
+            tangential / (c.mu * normal)
+        } else {
+            f64::NAN
+        },
+        ..FootSample::default()
+    }
 }

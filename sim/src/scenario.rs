@@ -92,6 +92,9 @@ pub struct Scenario {
     /// A controller handover: at `t` a second program (compiled from its own spec) takes over.
     #[serde(default)]
     pub handover: Option<Handover>,
+    /// Joint-load metrics over the end of the run ([`crate::joint_load`]).
+    #[serde(default)]
+    pub joint_load: Option<crate::joint_load::JointLoadSpec>,
     /// A table top in the MuJoCo world and the contacts (hands) that rest on it.
     #[serde(default)]
     pub table: Option<TableSpec>,

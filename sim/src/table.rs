@@ -305,6 +305,8 @@ pub fn add_pad(
              {:.2} × {:.2} m table, top at z = {:.3} m",
             table.pad_depth, table.size[0], table.size[1], table.thickness, table.top
         ),
+        self_contact: false,
+        pads: None,
     })
 }
 
