@@ -13,7 +13,10 @@ use super::contact::ContactRows;
 use super::{level_rows, Controller, RowMap, MIN_REGULARIZATION};
 use crate::dynamics::Data;
 use crate::program::Program;
-use crate::qp::kernels::{axpy, dot, gemm, gemm_lower, householder_qr, wy_triangle};
+use crate::qp::kernels::{
+    axpy, copy, dot, gemm_lower, gemm_over, gemv_n, householder_qr, sparse_rows_times, transpose,
+    wy_triangle,
+};
 use crate::qp::QpProblem;
 use faer::{Mat, MatRef};
 
@@ -22,7 +25,8 @@ use faer::{Mat, MatRef};
 /// The QR is our own unblocked Householder loop on the column-major dot and axpy kernels: at
 /// these sizes (`n ≈ 50`, `m ≈ 18`) faer's blocked QR and Householder application spend several
 /// times more in dispatch than in arithmetic. `Z` is formed in one product through the compact
-/// WY form `Q = I − V T Vᵀ`: `Z = [0; I] − V (T V₂ᵀ)`, `V₂` the rows of `V` below `m`.
+/// WY form `Q = I − V T Vᵀ`: `Z = [0; I] − V (T V₂ᵀ)`, `V₂` the rows of `V` below `m` (read
+/// through a transposed view: the gemm kernel takes its right operand with any strides).
 pub(super) struct NullSpace {
     n: usize,
     m: usize,
@@ -34,8 +38,7 @@ pub(super) struct NullSpace {
     v: Mat<f64>,
     /// The triangular factor `T` of `Q = H_0 ⋯ H_{m−1} = I − V T Vᵀ`.
     t: Mat<f64>,
-    /// `V₂ᵀ` and `T V₂ᵀ` (`m × (n − m)`).
-    v2t: Mat<f64>,
+    /// `T V₂ᵀ` (`m × (n − m)`).
     tv: Mat<f64>,
     /// `Z` (`n × (n − m)`), orthonormal, `E Z = 0`.
     z: Mat<f64>,
@@ -59,7 +62,6 @@ impl NullSpace {
             tau: vec![0.0; m],
             v: Mat::zeros(n, m),
             t: Mat::zeros(m, m),
-            v2t: Mat::zeros(m, nz),
             tv: Mat::zeros(m, nz),
             z: Mat::zeros(n, nz),
             zt: Mat::zeros(nz, n),
@@ -78,7 +80,7 @@ impl NullSpace {
     /// `E` that is (numerically) a combination of the rows before it.
     pub fn factor(&mut self, e_mat: MatRef<'_, f64>, e: &[f64]) -> Result<(), usize> {
         let (n, m) = (self.n, self.m);
-        self.qr.as_mut().copy_from(e_mat.transpose());
+        transpose(e_mat, self.qr.as_mut());
         let mut scale = 0.0_f64;
         for i in 0..m {
             scale = scale.max(dot(col(&self.qr, i), col(&self.qr, i)));
@@ -116,16 +118,14 @@ impl NullSpace {
         for k in 0..m {
             axpy(-self.y2[k], col(&self.v, k), &mut self.xp);
         }
-        // Z = [0; I] − V (T V₂ᵀ); faer's kernels want column-major operands, so V₂ᵀ is copied.
-        transpose_into(self.v.as_ref().subrows(m, n - m), self.v2t.as_mut());
-        self.tv.fill(0.0);
-        gemm(self.tv.as_mut(), self.t.as_ref(), self.v2t.as_ref(), 1.0);
-        self.z.fill(0.0);
+        // Z = [0; I] − V (T V₂ᵀ).
+        let v2t = self.v.as_ref().subrows(m, n - m).transpose();
+        gemm_over(self.tv.as_mut(), self.t.as_ref(), v2t, 1.0);
+        gemm_over(self.z.as_mut(), self.v.as_ref(), self.tv.as_ref(), -1.0);
         for j in 0..n - m {
-            self.z[(m + j, j)] = 1.0;
+            self.z[(m + j, j)] += 1.0;
         }
-        gemm(self.z.as_mut(), self.v.as_ref(), self.tv.as_ref(), -1.0);
-        transpose_into(self.z.as_ref(), self.zt.as_mut());
+        transpose(self.z.as_ref(), self.zt.as_mut());
         Ok(())
     }
 
@@ -181,28 +181,20 @@ fn eliminated(row: &mut [f64], full2: f64) -> bool {
     gone
 }
 
-/// `dst = srcᵀ` (reads columns, writes rows: cheaper than faer's strided copy at this size).
-fn transpose_into(src: MatRef<'_, f64>, mut dst: faer::MatMut<'_, f64>) {
-    for j in 0..src.ncols() {
-        let c = src.col(j);
-        for i in 0..src.nrows() {
-            dst[(j, i)] = c[i];
-        }
+/// `m[row, :] = src` (one strided row of a column-major matrix).
+fn put_row(m: &mut Mat<f64>, row: usize, src: &[f64]) {
+    assert!(row < m.nrows() && src.len() == m.ncols());
+    let ld = m.col_stride() as usize;
+    let p = m.as_ptr_mut();
+    for (j, &v) in src.iter().enumerate() {
+        // SAFETY: row < nrows and j < ncols, checked above.
+        unsafe { *p.add(j * ld + row) = v };
     }
 }
 
 /// Column `j` of a column-major matrix.
 #[inline(always)]
 fn col(m: &Mat<f64>, j: usize) -> &[f64] {
-    m.col(j)
-        .try_as_col_major()
-        .expect("column-major")
-        .as_slice()
-}
-
-/// Column `j` of a column-major view.
-#[inline(always)]
-fn col_ref(m: MatRef<'_, f64>, j: usize) -> &[f64] {
     m.col(j)
         .try_as_col_major()
         .expect("column-major")
@@ -236,13 +228,14 @@ pub(super) struct Condensed {
     /// `l − C x_p` and `u − C x_p`.
     lz: Vec<f64>,
     uz: Vec<f64>,
-    /// A level's weighted task rows times `Z`, transposed (`nz × rows`) and not (`rows × nz`).
+    /// A level's weighted task rows times `Z`, transposed (`nz × rows`).
     yt: Mat<f64>,
-    y: Mat<f64>,
     /// Their weighted residuals at `x_p`.
     yr: Vec<f64>,
     /// One row times `Z`.
     jz: Vec<f64>,
+    /// Scratch: the non-zero columns of one row of `T`.
+    idx: Vec<usize>,
 }
 
 impl Condensed {
@@ -261,9 +254,9 @@ impl Condensed {
             lz: vec![0.0; m_in],
             uz: vec![0.0; m_in],
             yt: Mat::zeros(nz, rows),
-            y: Mat::zeros(rows, nz),
             yr: vec![0.0; rows],
             jz: vec![0.0; nz],
+            idx: vec![0; n],
         }
     }
 
@@ -285,19 +278,13 @@ impl Condensed {
         let nw = n - nv;
         let ns = &self.ns;
         let (z, zt, xp) = (ns.z(), ns.zt(), ns.xp());
-        // Torques τ = T x + n_a = (T Z) z + (T x_p + n_a).
-        self.tz.fill(0.0);
-        gemm(
-            self.tz.as_mut(),
-            MatRef::from_column_major_slice(tmat, nj, n),
-            z,
-            1.0,
-        );
-        transpose_into(self.tz.as_ref(), self.tzt.as_mut());
+        // Torques τ = T x + n_a = (T Z) z + (T x_p + n_a). T is sparse (a foot's forces act on
+        // its leg, the mass matrix follows the tree): (T Z)ᵀ is formed from its non-zeros.
+        let tm = MatRef::from_column_major_slice(tmat, nj, n);
+        sparse_rows_times(self.tzt.as_mut(), tm, zt, &mut self.idx);
+        transpose(self.tzt.as_ref(), self.tz.as_mut());
         self.txp.copy_from_slice(&data.nonlinear[bnv..bnv + nj]);
-        for (col, &x) in xp.iter().enumerate() {
-            axpy(x, &tmat[col * nj..(col + 1) * nj], &mut self.txp);
-        }
+        gemv_n(&mut self.txp, tm, xp, 1.0);
         // Zᵀ D Z with D = diag(d_v on v̇, d_w on w) and Zᵀ Z = I: d_v I + (d_w − d_v) Z_wᵀ Z_w.
         let reg = |r: f64| r.max(MIN_REGULARIZATION);
         let (dv, dw) = (reg(lim.reg_acceleration), reg(lim.reg_wrench));
@@ -320,13 +307,9 @@ impl Condensed {
         // Zᵀ D x_p = (d_w − d_v) Z_wᵀ x_p,w: x_p, the minimum-norm solution, is orthogonal to
         // the null space (Zᵀ x_p = 0).
         self.g.fill(0.0);
-        for i in nv..n {
-            axpy((dw - dv) * xp[i], ns.z_row(i), &mut self.g);
-        }
+        gemv_n(&mut self.g, zt.subcols(nv, nw), &xp[nv..], dw - dv);
         if et > 0.0 {
-            for (r, &t) in self.txp.iter().enumerate() {
-                axpy(et * t, col(&self.tzt, r), &mut self.g);
-            }
+            gemv_n(&mut self.g, self.tzt.as_ref(), &self.txp, et);
         }
         // C Z and C x_p by blocks: cone rows act on their contact's forces, torque rows are T,
         // joint-limit rows select v̇_a.
@@ -353,17 +336,15 @@ impl Condensed {
                     self.lz[row] = l[row] - cx;
                     self.uz[row] = u[row] - cx;
                 }
-                for (j, &v) in self.jz.iter().enumerate() {
-                    self.cz[(row, j)] = v;
-                }
+                put_row(&mut self.cz, row, &self.jz);
             }
         }
-        for j in 0..ns.nz() {
-            let dst = col_mut(&mut self.cz, j);
-            dst[rows.torque..rows.torque + nj].copy_from_slice(col(&self.tz, j));
-            if let Some(r0) = rows.joint_limits {
-                dst[r0..r0 + nj].copy_from_slice(&col_ref(z, j)[bnv..bnv + nj]);
-            }
+        copy(
+            self.tz.as_ref(),
+            self.cz.as_mut().subrows_mut(rows.torque, nj),
+        );
+        if let Some(r0) = rows.joint_limits {
+            copy(z.subrows(bnv, nj), self.cz.as_mut().subrows_mut(r0, nj));
         }
         for r in 0..nj {
             let row = rows.torque + r;
@@ -395,8 +376,16 @@ impl Controller {
             let s = w.max(0.0).sqrt();
             let yc = col_mut(&mut c.yt, p);
             yc.fill(0.0);
-            c.ns.add_row_times_z(&task.support, |cc| s * task.j(r, cc), yc);
-            let jx: f64 = task.support.iter().map(|&cc| task.j(r, cc) * xp[cc]).sum();
+            // One pass over the support: the row times Z and times x_p (most posture entries
+            // are zero).
+            let mut jx = 0.0;
+            for &cc in &task.support {
+                let a = task.j(r, cc);
+                if a != 0.0 {
+                    axpy(s * a, c.ns.z_row(cc), yc);
+                    jx += a * xp[cc];
+                }
+            }
             c.yr[p] = s * (jx - task.rhs[r]);
             p += 1;
         }
@@ -404,25 +393,14 @@ impl Controller {
         {
             // H = shared + Yᵀ Y (Y = the weighted task rows times Z).
             let yt = c.yt.as_ref().subcols(0, p);
-            transpose_into(yt, c.y.as_mut().subrows_mut(0, p));
             let mut h = qp.h_mut();
-            for j in 0..h.ncols() {
-                let dst = h
-                    .as_mut()
-                    .col_mut(j)
-                    .try_as_col_major_mut()
-                    .expect("column-major")
-                    .as_slice_mut();
-                dst.copy_from_slice(col(&c.h, j));
-            }
-            gemm_lower(h, yt, c.y.as_ref().subrows(0, p), 1.0);
+            copy(c.h.as_ref(), h.as_mut());
+            gemm_lower(h, yt, yt.transpose(), 1.0);
         }
         {
             let g = qp.g_mut();
             g.copy_from_slice(&c.g);
-            for (i, &yr) in c.yr[..p].iter().enumerate() {
-                axpy(yr, col(&c.yt, i), g);
-            }
+            gemv_n(g, c.yt.as_ref().subcols(0, p), &c.yr[..p], 1.0);
         }
         if k > 0 {
             let prev = &before[k - 1].x;
@@ -447,15 +425,7 @@ impl Controller {
             }
         }
         {
-            let mut cm = qp.c_mut();
-            for j in 0..cm.ncols() {
-                cm.as_mut()
-                    .col_mut(j)
-                    .try_as_col_major_mut()
-                    .expect("column-major")
-                    .as_slice_mut()
-                    .copy_from_slice(col(&c.cz, j));
-            }
+            copy(c.cz.as_ref(), qp.c_mut());
         }
         let (l, u) = qp.bounds_mut();
         l.copy_from_slice(&c.lz);

@@ -40,7 +40,10 @@
 //! allocation, on success or on any error path (pinned by `runtime/tests/qp_alloc.rs`).
 
 use super::backend::{check_dims, ConstraintRef, Duals, Numerical, QpBackend, QpError, SolveInfo};
-use super::kernels::{axpy, bordered_cholesky, dot, gemv_n, gemv_t, rot, trsv_lower, trsv_lower_t};
+use super::kernels::{
+    add_row_squares, axpy, bordered_cholesky, copy, dot, gemv_n, gemv_t, rot, trsv_lower,
+    trsv_lower_t,
+};
 use super::problem::QpProblem;
 use faer::Mat;
 
@@ -410,22 +413,12 @@ impl DenseBackend {
         self.fact_key = None;
         self.set_valid = false;
         let (n, me) = (self.n, self.m_eq);
-        self.t.as_mut().subrows_mut(0, n).copy_from(qp.h());
-        self.t.as_mut().subrows_mut(n, me).copy_from(qp.a());
+        copy(qp.h(), self.t.as_mut().subrows_mut(0, n));
+        copy(qp.a(), self.t.as_mut().subrows_mut(n, me));
         bordered_cholesky(self.t.as_mut(), n, self.opts.regularization, &mut self.lrow)
             .map_err(|pivot| QpError::Numerical(Numerical::NotPositiveDefinite { pivot }))?;
-        let c = qp.c();
         self.inv_cnorm.fill(0.0);
-        for j in 0..n {
-            let col = c
-                .col(j)
-                .try_as_col_major()
-                .expect("column-major C")
-                .as_slice();
-            for (s, &v) in self.inv_cnorm.iter_mut().zip(col) {
-                *s += v * v;
-            }
-        }
+        add_row_squares(qp.c(), &mut self.inv_cnorm);
         for s in &mut self.inv_cnorm {
             *s = if *s > 0.0 { 1.0 / s.sqrt() } else { 1.0 };
         }

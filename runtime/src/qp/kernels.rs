@@ -350,12 +350,18 @@ fn householder_qr_imp<A: Arith>(
     Ok(())
 }
 
-kernel!(
-    /// Householder QR in place (LAPACK layout): `R` in the upper triangle, the vectors `v_i`
-    /// (implicit unit head) below, `H_i = I − τ_i v_i v_iᵀ`. Fails with the first column whose
-    /// remaining norm is at most `tol` (dependent on the columns before it) or NaN.
-    fn householder_qr => householder_qr_imp(a: MatMut<'_, f64>, tau: &mut [f64], tol: f64) -> Result<(), usize>
-);
+/// Householder QR in place (LAPACK layout): `R` in the upper triangle, the vectors `v_i`
+/// (implicit unit head) below, `H_i = I − τ_i v_i v_iᵀ`. Fails with the first column whose
+/// remaining norm is at most `tol` (dependent on the columns before it) or NaN.
+#[inline]
+pub(crate) fn householder_qr(a: MatMut<'_, f64>, tau: &mut [f64], tol: f64) -> Result<(), usize> {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && a.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::householder_qr(a, tau, tol) };
+    }
+    householder_qr_imp::<Plain>(a, tau, tol)
+}
 
 #[inline(always)]
 fn wy_triangle_imp<A: Arith>(
@@ -386,45 +392,63 @@ fn wy_triangle_imp<A: Arith>(
     }
 }
 
-kernel!(
-    /// The upper-triangular `T` of the compact WY form `H_0 ⋯ H_{m−1} = I − V T Vᵀ` (forward,
-    /// columnwise: `T[..i, i] = −τ_i T[..i, ..i] V[:, ..i]ᵀ v_i`), `V` with explicit unit
-    /// diagonal and zeros above; `y` is scratch of length `m`.
-    fn wy_triangle => wy_triangle_imp(v: MatRef<'_, f64>, tau: &[f64], t: MatMut<'_, f64>, y: &mut [f64])
-);
+/// The upper-triangular `T` of the compact WY form `H_0 ⋯ H_{m−1} = I − V T Vᵀ` (forward,
+/// columnwise: `T[..i, i] = −τ_i T[..i, ..i] V[:, ..i]ᵀ v_i`), `V` with explicit unit
+/// diagonal and zeros above; `y` is scratch of length `m`.
+#[inline]
+pub(crate) fn wy_triangle(v: MatRef<'_, f64>, tau: &[f64], t: MatMut<'_, f64>, y: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && v.row_stride() == 1 && t.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::wy_triangle(v, tau, t, y) };
+    }
+    wy_triangle_imp::<Plain>(v, tau, t, y)
+}
 
 #[inline(always)]
-fn gemm_imp<A: Arith>(mut c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
+fn gemm_imp(
+    mut c: MatMut<'_, f64>,
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    alpha: f64,
+    over: bool,
+) {
+    if over {
+        c.fill(0.0);
+    }
     for j in 0..b.ncols() {
-        let cj = c
-            .as_mut()
-            .col_mut(j)
-            .try_as_col_major_mut()
-            .expect("column-major storage")
-            .as_slice_mut();
         for kk in 0..a.ncols() {
             let s = alpha * b[(kk, j)];
             if s != 0.0 {
-                axpy_imp::<A>(s, col(a, kk), cj);
+                for i in 0..a.nrows() {
+                    c[(i, j)] += s * a[(i, kk)];
+                }
             }
         }
     }
 }
 
-/// `C += alpha · A B` for column-major `A` (`m × k`), `B` (`k × n`), `C` (`m × n`).
+/// `C += alpha · A B` for `A` (`m × k`), `B` (`k × n`), `C` (`m × n`); `A` and `C` column-major
+/// (unit row stride), `B` any strides (a transposed view is free).
 ///
 /// Ours rather than faer's matmul: at these sizes faer hands the product to AVX-512
 /// micro-kernels whose frequency and state transitions, interleaved with the rest of a control
 /// tick, cost ten times their arithmetic (measured: ~50 µs instead of ~3 µs for `Z = Q [0; I]`).
+#[allow(dead_code)]
 pub(crate) fn gemm(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
-    gemm_dispatch(c, a, b, alpha, false)
+    gemm_dispatch(c, a, b, alpha, false, false)
+}
+
+/// [`gemm`] overwriting: `C = alpha · A B`.
+pub(crate) fn gemm_over(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
+    gemm_dispatch(c, a, b, alpha, false, true)
 }
 
 /// [`gemm`] for a symmetric result (`B = Aᵀ` in value): only tiles touching the lower triangle of
 /// the square `C` are computed; the strict upper triangle is left partly stale.
 pub(crate) fn gemm_lower(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
     assert!(c.nrows() == c.ncols(), "gemm_lower needs a square result");
-    gemm_dispatch(c, a, b, alpha, true)
+    gemm_dispatch(c, a, b, alpha, true, false)
 }
 
 fn gemm_dispatch(
@@ -433,17 +457,109 @@ fn gemm_dispatch(
     b: MatRef<'_, f64>,
     alpha: f64,
     lower: bool,
+    over: bool,
 ) {
     assert!(
         a.nrows() == c.nrows() && b.nrows() == a.ncols() && b.ncols() == c.ncols(),
         "gemm dimensions"
     );
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
+    if has_avx2_fma() && a.row_stride() == 1 && c.row_stride() == 1 {
         // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
-        return unsafe { avx::gemm(c, a, b, alpha, lower) };
+        return unsafe { avx::gemm(c, a, b, alpha, lower, over) };
     }
-    gemm_imp::<Plain>(c, a, b, alpha)
+    gemm_imp(c, a, b, alpha, over)
+}
+
+/// `dst = srcᵀ` (`dst` is `src.ncols() × src.nrows()`).
+pub(crate) fn transpose(src: MatRef<'_, f64>, mut dst: MatMut<'_, f64>) {
+    assert!(
+        dst.nrows() == src.ncols() && dst.ncols() == src.nrows(),
+        "transpose dimensions"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && src.row_stride() == 1 && dst.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 (checked at run time); dimensions checked.
+        return unsafe { avx::transpose(src, dst) };
+    }
+    for j in 0..src.ncols() {
+        for i in 0..src.nrows() {
+            dst[(j, i)] = src[(i, j)];
+        }
+    }
+}
+
+/// `dst = src` for column-major views of the same shape (column slices, no per-entry checks).
+pub(crate) fn copy(src: MatRef<'_, f64>, mut dst: MatMut<'_, f64>) {
+    assert!(
+        dst.nrows() == src.nrows() && dst.ncols() == src.ncols(),
+        "copy dimensions"
+    );
+    if src.row_stride() != 1 || dst.row_stride() != 1 {
+        dst.copy_from(src);
+        return;
+    }
+    let (m, lds, ldd) = (
+        src.nrows(),
+        src.col_stride() as usize,
+        dst.col_stride() as usize,
+    );
+    let (ps, pd) = (src.as_ptr(), dst.as_mut().as_ptr_mut());
+    for j in 0..src.ncols() {
+        // SAFETY: column j of each view holds m contiguous entries; the views do not overlap
+        // (one is borrowed mutably).
+        unsafe { std::ptr::copy_nonoverlapping(ps.add(j * lds), pd.add(j * ldd), m) };
+    }
+}
+
+/// `ct = (A B)ᵀ` given `bt = Bᵀ`: column `i` of `ct` is `Σ_k A[i, k] bt[:, k]`, the exact zeros
+/// of `A` skipped (a sparse `A` costs its non-zeros). `idx` is scratch of `A.ncols()` entries.
+pub(crate) fn sparse_rows_times(
+    mut ct: MatMut<'_, f64>,
+    a: MatRef<'_, f64>,
+    bt: MatRef<'_, f64>,
+    idx: &mut [usize],
+) {
+    assert!(
+        bt.ncols() == a.ncols() && ct.nrows() == bt.nrows() && ct.ncols() == a.nrows(),
+        "sparse_rows_times dimensions"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma()
+        && a.row_stride() == 1
+        && bt.row_stride() == 1
+        && ct.row_stride() == 1
+        && idx.len() >= a.ncols()
+    {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+        return unsafe { avx::sparse_rows_times(ct, a, bt, idx) };
+    }
+    ct.fill(0.0);
+    for i in 0..a.nrows() {
+        for k in 0..a.ncols() {
+            let s = a[(i, k)];
+            if s != 0.0 {
+                for r in 0..bt.nrows() {
+                    ct[(r, i)] += s * bt[(r, k)];
+                }
+            }
+        }
+    }
+}
+
+/// `out[i] += Σ_j M[i, j]²` (squared row norms, accumulated).
+pub(crate) fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
+    assert!(out.len() >= m.nrows(), "add_row_squares length");
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && m.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); length checked.
+        return unsafe { avx::add_row_squares(m, out) };
+    }
+    for j in 0..m.ncols() {
+        for (i, o) in out.iter_mut().enumerate().take(m.nrows()) {
+            *o += m[(i, j)] * m[(i, j)];
+        }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -701,8 +817,136 @@ mod avx {
         }
         s == 0.0
     }
-    /// Register-blocked `C += alpha · A B` (8 × 4 tiles). Safety: AVX2 and FMA; dimensions
-    /// agree (checked by the caller); every matrix column-major.
+    /// Lane masks: `MASKS[4 - r..8 - r]` enables the first `r` lanes.
+    static MASKS: [i64; 8] = [-1, -1, -1, -1, 0, 0, 0, 0];
+
+    /// Mask of the first `r ≤ 4` lanes.
+    #[inline(always)]
+    unsafe fn lanes(r: usize) -> __m256i {
+        // SAFETY: 4 − r + 4 ≤ 8 for r ≤ 4 (r = 0 gives the empty mask).
+        unsafe { _mm256_loadu_si256(MASKS.as_ptr().add(4 - r.min(4)) as *const __m256i) }
+    }
+
+    /// The four horizontal sums `[Σ a, Σ b, Σ c, Σ d]` in one vector.
+    #[inline(always)]
+    unsafe fn hsum4(a: __m256d, b: __m256d, c: __m256d, d: __m256d) -> __m256d {
+        let ab = _mm256_hadd_pd(a, b); // a01 b01 a23 b23
+        let cd = _mm256_hadd_pd(c, d); // c01 d01 c23 d23
+        let lo = _mm256_permute2f128_pd::<0x20>(ab, cd); // a01 b01 c01 d01
+        let hi = _mm256_permute2f128_pd::<0x31>(ab, cd); // a23 b23 c23 d23
+        _mm256_add_pd(lo, hi)
+    }
+
+    /// One `MV·4 × NR` tile of `C (=|+=) alpha · A B`: `r ≤ 4·MV` rows (`FULL`: exactly
+    /// `4·MV`), `A` at its first row (column stride `lda`), `B` at its first column (strides
+    /// `rsb`, `csb`), `C` at the tile corner (column stride `ldc`).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn tile<const NR: usize, const MV: usize, const FULL: bool>(
+        r: usize,
+        k: usize,
+        pa: *const f64,
+        lda: usize,
+        pb: *const f64,
+        rsb: isize,
+        csb: isize,
+        pc: *mut f64,
+        ldc: usize,
+        av: __m256d,
+        over: bool,
+    ) {
+        let masks: [__m256i; 2] = if FULL {
+            [_mm256_set1_epi64x(-1); 2]
+        } else {
+            unsafe { [lanes(r), lanes(r.saturating_sub(4))] }
+        };
+        let mut acc = [[_mm256_setzero_pd(); MV]; NR];
+        for kk in 0..k {
+            // SAFETY (all pointer arithmetic): the caller passes pointers to a tile inside the
+            // views; masked lanes are never touched (wrapping offsets are not dereferenced).
+            unsafe {
+                let ak = pa.wrapping_add(kk * lda);
+                let mut a = [_mm256_setzero_pd(); MV];
+                for (v, av) in a.iter_mut().enumerate() {
+                    *av = if FULL {
+                        _mm256_loadu_pd(ak.add(4 * v))
+                    } else {
+                        _mm256_maskload_pd(ak.wrapping_add(4 * v), masks[v])
+                    };
+                }
+                let bk = pb.wrapping_offset(kk as isize * rsb);
+                for (jj, accj) in acc.iter_mut().enumerate() {
+                    let bv = _mm256_broadcast_sd(&*bk.wrapping_offset(jj as isize * csb));
+                    for v in 0..MV {
+                        accj[v] = _mm256_fmadd_pd(a[v], bv, accj[v]);
+                    }
+                }
+            }
+        }
+        for (jj, accj) in acc.iter().enumerate() {
+            for (v, &s) in accj.iter().enumerate() {
+                // SAFETY: as above; the tile lies inside C.
+                unsafe {
+                    let cp = pc.wrapping_add(jj * ldc + 4 * v);
+                    if FULL {
+                        let out = if over {
+                            _mm256_mul_pd(av, s)
+                        } else {
+                            _mm256_fmadd_pd(av, s, _mm256_loadu_pd(cp))
+                        };
+                        _mm256_storeu_pd(cp, out);
+                    } else {
+                        let out = if over {
+                            _mm256_mul_pd(av, s)
+                        } else {
+                            _mm256_fmadd_pd(av, s, _mm256_maskload_pd(cp, masks[v]))
+                        };
+                        _mm256_maskstore_pd(cp, masks[v], out);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The tiles of one panel of `NR` columns of `C`, rows from `i0`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn panel<const NR: usize>(
+        m: usize,
+        i0: usize,
+        k: usize,
+        pa: *const f64,
+        lda: usize,
+        pb: *const f64,
+        rsb: isize,
+        csb: isize,
+        pc: *mut f64,
+        ldc: usize,
+        av: __m256d,
+        over: bool,
+    ) {
+        let mut i = i0;
+        // SAFETY: every tile lies inside the views (rows i..i+r < m).
+        unsafe {
+            while i + 8 <= m {
+                tile::<NR, 2, true>(8, k, pa.add(i), lda, pb, rsb, csb, pc.add(i), ldc, av, over);
+                i += 8;
+            }
+            let r = m - i;
+            if r > 4 {
+                tile::<NR, 2, false>(r, k, pa.add(i), lda, pb, rsb, csb, pc.add(i), ldc, av, over);
+            } else if r == 4 {
+                tile::<NR, 1, true>(4, k, pa.add(i), lda, pb, rsb, csb, pc.add(i), ldc, av, over);
+            } else if r > 0 {
+                tile::<NR, 1, false>(r, k, pa.add(i), lda, pb, rsb, csb, pc.add(i), ldc, av, over);
+            }
+        }
+    }
+
+    /// Register-blocked `C (=|+=) alpha · A B` (8 × 6 tiles); `A`, `C` with unit row stride,
+    /// `B` with any strides (a transposed view costs nothing). `lower`: only the tiles touching
+    /// the lower triangle of the square `C`. Safety: AVX2 and FMA; dimensions agree (checked by
+    /// the caller).
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn gemm(
         mut c: faer::MatMut<'_, f64>,
@@ -710,90 +954,398 @@ mod avx {
         b: MatRef<'_, f64>,
         alpha: f64,
         lower: bool,
+        over: bool,
     ) {
         let (m, k, n) = (a.nrows(), a.ncols(), b.ncols());
-        if m == 0 || n == 0 || k == 0 {
+        if m == 0 || n == 0 {
             return;
         }
-        assert!(a.row_stride() == 1 && b.row_stride() == 1 && c.row_stride() == 1);
-        let (lda, ldb, ldc) = (
-            a.col_stride() as usize,
-            b.col_stride() as usize,
-            c.col_stride() as usize,
-        );
+        if k == 0 {
+            if over {
+                for j in 0..n {
+                    for i in 0..m {
+                        c[(i, j)] = 0.0;
+                    }
+                }
+            }
+            return;
+        }
+        assert!(a.row_stride() == 1 && c.row_stride() == 1);
+        let (lda, ldc) = (a.col_stride() as usize, c.col_stride() as usize);
+        let (rsb, csb) = (b.row_stride(), b.col_stride());
         let (pa, pb, pc) = (a.as_ptr(), b.as_ptr(), c.as_mut().as_ptr_mut());
         let av = _mm256_set1_pd(alpha);
         let mut j = 0;
-        while j + 4 <= n {
+        while j < n {
+            let nr = (n - j).min(6);
             // Lower only: skip the tiles strictly above the diagonal (i + 8 ≤ j).
-            let mut i = if lower { (j / 8) * 8 } else { 0 };
-            while i + 8 <= m {
-                let mut acc = [[_mm256_setzero_pd(); 2]; 4];
-                for kk in 0..k {
-                    // SAFETY (all pointer arithmetic): i + 8 ≤ m, j + 4 ≤ n, kk < k, and the
-                    // strides are those of the views.
-                    unsafe {
-                        let ak = pa.add(kk * lda + i);
-                        let (a0, a1) = (_mm256_loadu_pd(ak), _mm256_loadu_pd(ak.add(4)));
-                        for (jj, accj) in acc.iter_mut().enumerate() {
-                            let bv = _mm256_set1_pd(*pb.add((j + jj) * ldb + kk));
-                            accj[0] = _mm256_fmadd_pd(a0, bv, accj[0]);
-                            accj[1] = _mm256_fmadd_pd(a1, bv, accj[1]);
-                        }
-                    }
+            let i0 = if lower { (j / 8) * 8 } else { 0 };
+            let pbj = pb.wrapping_offset(j as isize * csb);
+            let pcj = pc.wrapping_add(j * ldc);
+            // SAFETY: columns j..j+nr ≤ n of B and C; rows handled by `panel`.
+            unsafe {
+                match nr {
+                    6 => panel::<6>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
+                    5 => panel::<5>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
+                    4 => panel::<4>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
+                    3 => panel::<3>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
+                    2 => panel::<2>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
+                    _ => panel::<1>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
                 }
-                for (jj, accj) in acc.iter().enumerate() {
-                    unsafe {
-                        let cp = pc.add((j + jj) * ldc + i);
-                        _mm256_storeu_pd(cp, _mm256_fmadd_pd(av, accj[0], _mm256_loadu_pd(cp)));
-                        let cp = cp.add(4);
-                        _mm256_storeu_pd(cp, _mm256_fmadd_pd(av, accj[1], _mm256_loadu_pd(cp)));
-                    }
-                }
-                i += 8;
             }
-            // Row tail (< 8 rows): 4-row tiles, the last one masked.
-            while i < m {
-                let r = (m - i).min(4) as i64;
-                let mask = _mm256_set_epi64x(
-                    if r > 3 { -1 } else { 0 },
-                    if r > 2 { -1 } else { 0 },
-                    if r > 1 { -1 } else { 0 },
-                    -1,
-                );
-                let mut acc = [_mm256_setzero_pd(); 4];
-                for kk in 0..k {
-                    // SAFETY: masked lanes stay below m; kk < k, j + 4 ≤ n.
-                    unsafe {
-                        let a0 = _mm256_maskload_pd(pa.add(kk * lda + i), mask);
-                        for (jj, accj) in acc.iter_mut().enumerate() {
-                            let bv = _mm256_set1_pd(*pb.add((j + jj) * ldb + kk));
-                            *accj = _mm256_fmadd_pd(a0, bv, *accj);
-                        }
-                    }
+            j += nr;
+        }
+    }
+
+    /// `dst = srcᵀ` (both unit row stride), 4 × 4 blocks through registers. Safety: AVX2;
+    /// `dst` is `src.ncols() × src.nrows()`.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn transpose(src: MatRef<'_, f64>, mut dst: faer::MatMut<'_, f64>) {
+        let (m, n) = (src.nrows(), src.ncols());
+        assert!(src.row_stride() == 1 && dst.row_stride() == 1);
+        assert!(dst.nrows() == n && dst.ncols() == m);
+        let (lds, ldd) = (src.col_stride() as usize, dst.col_stride() as usize);
+        let (ps, pd) = (src.as_ptr(), dst.as_mut().as_ptr_mut());
+        let mut j = 0;
+        // SAFETY (all accesses): i + 4 ≤ m and j + 4 ≤ n in the blocks, i < m and j < n in the
+        // edges; dst (j, i) is inside the n × m destination.
+        while j + 4 <= n {
+            let mut i = 0;
+            while i + 4 <= m {
+                unsafe {
+                    let s = ps.add(j * lds + i);
+                    let c0 = _mm256_loadu_pd(s);
+                    let c1 = _mm256_loadu_pd(s.add(lds));
+                    let c2 = _mm256_loadu_pd(s.add(2 * lds));
+                    let c3 = _mm256_loadu_pd(s.add(3 * lds));
+                    let t0 = _mm256_unpacklo_pd(c0, c1); // c0[0] c1[0] c0[2] c1[2]
+                    let t1 = _mm256_unpackhi_pd(c0, c1); // c0[1] c1[1] c0[3] c1[3]
+                    let t2 = _mm256_unpacklo_pd(c2, c3);
+                    let t3 = _mm256_unpackhi_pd(c2, c3);
+                    let d = pd.add(i * ldd + j);
+                    _mm256_storeu_pd(d, _mm256_permute2f128_pd::<0x20>(t0, t2));
+                    _mm256_storeu_pd(d.add(ldd), _mm256_permute2f128_pd::<0x20>(t1, t3));
+                    _mm256_storeu_pd(d.add(2 * ldd), _mm256_permute2f128_pd::<0x31>(t0, t2));
+                    _mm256_storeu_pd(d.add(3 * ldd), _mm256_permute2f128_pd::<0x31>(t1, t3));
                 }
-                for (jj, accj) in acc.iter().enumerate() {
-                    unsafe {
-                        let cp = pc.add((j + jj) * ldc + i);
-                        let cv = _mm256_maskload_pd(cp, mask);
-                        _mm256_maskstore_pd(cp, mask, _mm256_fmadd_pd(av, *accj, cv));
-                    }
+                i += 4;
+            }
+            for i in i..m {
+                for jj in j..j + 4 {
+                    unsafe { *pd.add(i * ldd + jj) = *ps.add(jj * lds + i) };
                 }
-                i += r as usize;
             }
             j += 4;
         }
         for j in j..n {
-            let cj = c
-                .as_mut()
-                .col_mut(j)
-                .try_as_col_major_mut()
-                .expect("column-major storage")
-                .as_slice_mut();
-            for kk in 0..k {
-                let s = alpha * b[(kk, j)];
-                if s != 0.0 {
-                    super::axpy_imp::<super::Fma>(s, col(a, kk), cj);
+            for i in 0..m {
+                unsafe { *pd.add(i * ldd + j) = *ps.add(j * lds + i) };
+            }
+        }
+    }
+
+    /// `Σ a[r] b[r]` over `len` entries behind raw pointers. Safety: AVX2 and FMA; both valid
+    /// for `len` reads.
+    #[inline(always)]
+    unsafe fn dot_raw(a: *const f64, b: *const f64, len: usize) -> f64 {
+        let mut acc = [_mm256_setzero_pd(); 2];
+        let mut r = 0;
+        // SAFETY: r + width ≤ len; the masked tail reads only lanes below len.
+        unsafe {
+            while r + 8 <= len {
+                acc[0] =
+                    _mm256_fmadd_pd(_mm256_loadu_pd(a.add(r)), _mm256_loadu_pd(b.add(r)), acc[0]);
+                acc[1] = _mm256_fmadd_pd(
+                    _mm256_loadu_pd(a.add(r + 4)),
+                    _mm256_loadu_pd(b.add(r + 4)),
+                    acc[1],
+                );
+                r += 8;
+            }
+            while r < len {
+                let mk = lanes(len - r);
+                acc[0] = _mm256_fmadd_pd(
+                    _mm256_maskload_pd(a.add(r), mk),
+                    _mm256_maskload_pd(b.add(r), mk),
+                    acc[0],
+                );
+                r += 4;
+            }
+            hsum(_mm256_add_pd(acc[0], acc[1]))
+        }
+    }
+
+    /// `out[c] = Σ_r v[r] x_c[r]` for `NC` columns `x_c`, `len` rows, one pass over `v`.
+    #[inline(always)]
+    unsafe fn dots<const NC: usize>(v: *const f64, x: [*const f64; NC], len: usize) -> [f64; NC] {
+        let mut acc = [_mm256_setzero_pd(); NC];
+        let mut r = 0;
+        // SAFETY: r + 4 ≤ len, or masked lanes below len.
+        unsafe {
+            while r < len {
+                let mk = lanes(len - r);
+                let full = r + 4 <= len;
+                let vv = if full {
+                    _mm256_loadu_pd(v.add(r))
+                } else {
+                    _mm256_maskload_pd(v.add(r), mk)
+                };
+                for c in 0..NC {
+                    let xv = if full {
+                        _mm256_loadu_pd(x[c].add(r))
+                    } else {
+                        _mm256_maskload_pd(x[c].add(r), mk)
+                    };
+                    acc[c] = _mm256_fmadd_pd(vv, xv, acc[c]);
+                }
+                r += 4;
+            }
+            let mut out = [0.0; NC];
+            if NC == 4 {
+                let s = hsum4(acc[0], acc[1 % NC], acc[2 % NC], acc[3 % NC]);
+                _mm256_storeu_pd(out.as_mut_ptr(), s);
+            } else {
+                for c in 0..NC {
+                    out[c] = hsum(acc[c]);
+                }
+            }
+            out
+        }
+    }
+
+    /// `x_c[r] += w[c] v[r]` for `NC` columns, `len` rows, one pass over `v`.
+    #[inline(always)]
+    unsafe fn axpys<const NC: usize>(w: [f64; NC], v: *const f64, x: [*mut f64; NC], len: usize) {
+        let wv: [__m256d; NC] = core::array::from_fn(|c| _mm256_set1_pd(w[c]));
+        let mut r = 0;
+        // SAFETY: r + 4 ≤ len, or masked lanes below len.
+        unsafe {
+            while r + 4 <= len {
+                let vv = _mm256_loadu_pd(v.add(r));
+                for c in 0..NC {
+                    let p = x[c].add(r);
+                    _mm256_storeu_pd(p, _mm256_fmadd_pd(wv[c], vv, _mm256_loadu_pd(p)));
+                }
+                r += 4;
+            }
+            if r < len {
+                let mk = lanes(len - r);
+                let vv = _mm256_maskload_pd(v.add(r), mk);
+                for c in 0..NC {
+                    let p = x[c].add(r);
+                    let out = _mm256_fmadd_pd(wv[c], vv, _mm256_maskload_pd(p, mk));
+                    _mm256_maskstore_pd(p, mk, out);
+                }
+            }
+        }
+    }
+
+    /// Applies `H = I − τ [1; v][1; v]ᵀ` (rows `i..`, `v` below row `i`) to `NC` columns.
+    #[inline(always)]
+    unsafe fn reflect<const NC: usize>(
+        t: f64,
+        v: *const f64,
+        len: usize,
+        i: usize,
+        cols: [*mut f64; NC],
+    ) {
+        // SAFETY: every column has rows i..i+1+len; v has len entries.
+        unsafe {
+            let tails: [*const f64; NC] =
+                core::array::from_fn(|c| cols[c].add(i + 1) as *const f64);
+            let d = dots::<NC>(v, tails, len);
+            let mut w = [0.0; NC];
+            for c in 0..NC {
+                let head = cols[c].add(i);
+                w[c] = t * (*head + d[c]);
+                *head -= w[c];
+                w[c] = -w[c];
+            }
+            let tails: [*mut f64; NC] = core::array::from_fn(|c| cols[c].add(i + 1));
+            axpys::<NC>(w, v, tails, len);
+        }
+    }
+
+    /// Householder QR in place (see `super::householder_qr`), the reflector applied to four
+    /// trailing columns per pass. Safety: AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn householder_qr(
+        mut a: faer::MatMut<'_, f64>,
+        tau: &mut [f64],
+        tol: f64,
+    ) -> Result<(), usize> {
+        let (n, m) = (a.nrows(), a.ncols());
+        assert!(a.row_stride() == 1 && m <= n && tau.len() >= m);
+        let lda = a.col_stride() as usize;
+        let p = a.as_mut().as_ptr_mut();
+        for i in 0..m {
+            // SAFETY: column i has n rows; i < m ≤ n.
+            unsafe {
+                let ci = p.add(i * lda);
+                let len = n - i - 1;
+                let alpha = *ci.add(i);
+                let tail2 = dot_raw(ci.add(i + 1), ci.add(i + 1), len);
+                let norm = (alpha * alpha + tail2).sqrt();
+                // Also rejects NaN.
+                if norm.is_nan() || norm <= tol {
+                    return Err(i);
+                }
+                let beta = if alpha > 0.0 { -norm } else { norm };
+                let t = (beta - alpha) / beta;
+                tau[i] = t;
+                let inv = 1.0 / (alpha - beta);
+                *ci.add(i) = beta;
+                for r in 0..len {
+                    *ci.add(i + 1 + r) *= inv;
+                }
+                let v = ci.add(i + 1) as *const f64;
+                let mut j = i + 1;
+                while j + 4 <= m {
+                    let cols = core::array::from_fn(|c| p.add((j + c) * lda));
+                    reflect::<4>(t, v, len, i, cols);
+                    j += 4;
+                }
+                match m - j {
+                    3 => reflect::<3>(t, v, len, i, core::array::from_fn(|c| p.add((j + c) * lda))),
+                    2 => reflect::<2>(t, v, len, i, core::array::from_fn(|c| p.add((j + c) * lda))),
+                    1 => reflect::<1>(t, v, len, i, [p.add(j * lda)]),
+                    _ => {}
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The WY triangle (see `super::wy_triangle`), the products `V[:, ..i]ᵀ v_i` four columns
+    /// per pass. Safety: AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn wy_triangle(
+        v: MatRef<'_, f64>,
+        tau: &[f64],
+        mut t: faer::MatMut<'_, f64>,
+        y: &mut [f64],
+    ) {
+        let (n, m) = (v.nrows(), v.ncols());
+        assert!(v.row_stride() == 1 && t.row_stride() == 1);
+        assert!(t.nrows() >= m && t.ncols() >= m && y.len() >= m && tau.len() >= m);
+        let (ldv, ldt) = (v.col_stride() as usize, t.col_stride() as usize);
+        let pv = v.as_ptr();
+        let pt = t.as_mut().as_ptr_mut();
+        for i in 0..m {
+            // SAFETY: columns of V have n rows (from row i: n − i); T is at least m × m.
+            unsafe {
+                let vi = pv.add(i * ldv + i);
+                let len = n - i;
+                let mut k = 0;
+                while k + 4 <= i {
+                    let cols = core::array::from_fn(|c| pv.add((k + c) * ldv + i));
+                    let d = dots::<4>(vi, cols, len);
+                    y[k..k + 4].copy_from_slice(&d);
+                    k += 4;
+                }
+                while k < i {
+                    y[k] = dot_raw(pv.add(k * ldv + i), vi, len);
+                    k += 1;
+                }
+                // T[..i, i] = −τ_i T[..i, ..i] y, by columns of the triangle.
+                let ti = pt.add(i * ldt);
+                for r in 0..i {
+                    *ti.add(r) = 0.0;
+                }
+                for (k, &yk) in y.iter().enumerate().take(i) {
+                    let a = -tau[i] * yk;
+                    let tk = pt.add(k * ldt);
+                    for r in 0..=k {
+                        *ti.add(r) = a.mul_add(*tk.add(r), *ti.add(r));
+                    }
+                }
+                *ti.add(i) = tau[i];
+            }
+        }
+    }
+
+    /// `ct[:, i] = alpha Σ_k A[i, k] bt[:, k]` (`(A B)ᵀ` with `bt = Bᵀ`), skipping the exact
+    /// zeros of `A`; `idx` holds at least `A.ncols()` entries. Safety: AVX2 and FMA; `ct` is
+    /// `bt.nrows() × A.nrows()`, `bt` has `A.ncols()` columns, all with unit row stride.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn sparse_rows_times(
+        mut ct: faer::MatMut<'_, f64>,
+        a: MatRef<'_, f64>,
+        bt: MatRef<'_, f64>,
+        idx: &mut [usize],
+    ) {
+        let (rows, k) = (a.nrows(), a.ncols());
+        let len = bt.nrows();
+        assert!(a.row_stride() == 1 && bt.row_stride() == 1 && ct.row_stride() == 1);
+        assert!(bt.ncols() == k && ct.nrows() == len && ct.ncols() == rows && idx.len() >= k);
+        let (lda, ldb, ldc) = (
+            a.col_stride() as usize,
+            bt.col_stride() as usize,
+            ct.col_stride() as usize,
+        );
+        let (pa, pb, pc) = (a.as_ptr(), bt.as_ptr(), ct.as_mut().as_ptr_mut());
+        for i in 0..rows {
+            // SAFETY: i < rows, kk < k, r < len: all inside the views.
+            unsafe {
+                let mut nnz = 0;
+                for kk in 0..k {
+                    if *pa.add(kk * lda + i) != 0.0 {
+                        idx[nnz] = kk;
+                        nnz += 1;
+                    }
+                }
+                let out = pc.add(i * ldc);
+                let mut r = 0;
+                while r < len {
+                    let w = (len - r).min(16);
+                    let m: [__m256i; 4] = core::array::from_fn(|v| lanes(w.saturating_sub(4 * v)));
+                    let mut acc = [_mm256_setzero_pd(); 4];
+                    for &kk in &idx[..nnz] {
+                        let s = _mm256_broadcast_sd(&*pa.add(kk * lda + i));
+                        let b = pb.add(kk * ldb + r);
+                        if w == 16 {
+                            for (v, accv) in acc.iter_mut().enumerate() {
+                                *accv = _mm256_fmadd_pd(s, _mm256_loadu_pd(b.add(4 * v)), *accv);
+                            }
+                        } else {
+                            for (v, accv) in acc.iter_mut().enumerate() {
+                                let bv = _mm256_maskload_pd(b.wrapping_add(4 * v), m[v]);
+                                *accv = _mm256_fmadd_pd(s, bv, *accv);
+                            }
+                        }
+                    }
+                    for (v, &accv) in acc.iter().enumerate() {
+                        _mm256_maskstore_pd(out.wrapping_add(r + 4 * v), m[v], accv);
+                    }
+                    r += 16;
+                }
+            }
+        }
+    }
+
+    /// `out[i] += Σ_j M[i, j]²`. Safety: AVX2 and FMA; `out` has `M.nrows()` entries.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
+        let rows = m.nrows();
+        assert!(m.row_stride() == 1 && out.len() >= rows);
+        let ld = m.col_stride() as usize;
+        let (pm, po) = (m.as_ptr(), out.as_mut_ptr());
+        for j in 0..m.ncols() {
+            let mut r = 0;
+            // SAFETY: r + 4 ≤ rows, or masked lanes below rows.
+            unsafe {
+                let c = pm.add(j * ld);
+                while r + 4 <= rows {
+                    let x = _mm256_loadu_pd(c.add(r));
+                    let o = po.add(r);
+                    _mm256_storeu_pd(o, _mm256_fmadd_pd(x, x, _mm256_loadu_pd(o)));
+                    r += 4;
+                }
+                if r < rows {
+                    let mk = lanes(rows - r);
+                    let x = _mm256_maskload_pd(c.add(r), mk);
+                    let o = po.add(r);
+                    _mm256_maskstore_pd(o, mk, _mm256_fmadd_pd(x, x, _mm256_maskload_pd(o, mk)));
                 }
             }
         }
