@@ -15,7 +15,7 @@ use crate::dynamics::Data;
 use crate::program::Program;
 use crate::qp::kernels::{
     axpy, copy, dot, gemm_lower, gemm_over, gemv_n, householder_qr, sparse_rows_times, transpose,
-    wy_triangle,
+    wy_triangle, SparseRows,
 };
 use crate::qp::QpProblem;
 use faer::{Mat, MatRef};
@@ -173,23 +173,12 @@ impl NullSpace {
 /// Whether a condensed row `r Z` vanishes next to its full row (squared norm `full2`): the
 /// hard equalities fix it, and what is left is rounding noise, zeroed here.
 fn eliminated(row: &mut [f64], full2: f64) -> bool {
-    let n2: f64 = row.iter().map(|v| v * v).sum();
+    let n2 = dot(row, row);
     let gone = n2 <= 1e-18 * full2;
     if gone {
         row.fill(0.0);
     }
     gone
-}
-
-/// `m[row, :] = src` (one strided row of a column-major matrix).
-fn put_row(m: &mut Mat<f64>, row: usize, src: &[f64]) {
-    assert!(row < m.nrows() && src.len() == m.ncols());
-    let ld = m.col_stride() as usize;
-    let p = m.as_ptr_mut();
-    for (j, &v) in src.iter().enumerate() {
-        // SAFETY: row < nrows and j < ncols, checked above.
-        unsafe { *p.add(j * ld + row) = v };
-    }
 }
 
 /// Column `j` of a column-major matrix.
@@ -225,6 +214,8 @@ pub(super) struct Condensed {
     g: Vec<f64>,
     /// `C Z` (`m_in × nz`).
     cz: Mat<f64>,
+    /// Scratch for blocks of `(C Z)ᵀ` (`nz × m_in`).
+    czt: Mat<f64>,
     /// `l − C x_p` and `u − C x_p`.
     lz: Vec<f64>,
     uz: Vec<f64>,
@@ -234,8 +225,8 @@ pub(super) struct Condensed {
     yr: Vec<f64>,
     /// One row times `Z`.
     jz: Vec<f64>,
-    /// Scratch: the non-zero columns of one row of `T`.
-    idx: Vec<usize>,
+    /// Scratch: the row lists of the sparse `T`.
+    sparse: SparseRows,
 }
 
 impl Condensed {
@@ -251,12 +242,13 @@ impl Condensed {
             h: Mat::zeros(nz, nz),
             g: vec![0.0; nz],
             cz: Mat::zeros(m_in, nz),
+            czt: Mat::zeros(nz, m_in),
             lz: vec![0.0; m_in],
             uz: vec![0.0; m_in],
             yt: Mat::zeros(nz, rows),
             yr: vec![0.0; rows],
             jz: vec![0.0; nz],
-            idx: vec![0; n],
+            sparse: SparseRows::new(nj, n),
         }
     }
 
@@ -281,7 +273,7 @@ impl Condensed {
         // Torques τ = T x + n_a = (T Z) z + (T x_p + n_a). T is sparse (a foot's forces act on
         // its leg, the mass matrix follows the tree): (T Z)ᵀ is formed from its non-zeros.
         let tm = MatRef::from_column_major_slice(tmat, nj, n);
-        sparse_rows_times(self.tzt.as_mut(), tm, zt, &mut self.idx);
+        sparse_rows_times(self.tzt.as_mut(), tm, zt, &mut self.sparse);
         transpose(self.tzt.as_ref(), self.tz.as_mut());
         self.txp.copy_from_slice(&data.nonlinear[bnv..bnv + nj]);
         gemv_n(&mut self.txp, tm, xp, 1.0);
@@ -315,19 +307,20 @@ impl Condensed {
         // joint-limit rows select v̇_a.
         let (l, u) = (hard.l(), hard.u());
         for (ci, c) in contacts.iter().enumerate() {
-            for r in 0..c.cone_rows {
-                let row = rows.cone[ci] + r;
-                self.jz.fill(0.0);
-                let mut cx = 0.0;
-                for f in 0..c.d {
-                    let a = c.cone[r * c.d + f];
-                    if a != 0.0 {
-                        axpy(a, ns.z_row(c.offset + f), &mut self.jz);
-                        cx += a * xp[c.offset + f];
-                    }
-                }
-                let full: f64 = (0..c.d).map(|f| c.cone[r * c.d + f].powi(2)).sum();
-                if eliminated(&mut self.jz, full) {
+            // The contact's cone rows times Z, transposed: Z_cᵀ Cᵀ (one product per contact).
+            let (r0, nr, fw) = (rows.cone[ci], c.cone_rows, c.offset..c.offset + c.d);
+            let cone = MatRef::from_row_major_slice(&c.cone, nr, c.d);
+            gemm_over(
+                self.czt.as_mut().subcols_mut(0, nr),
+                zt.subcols(c.offset, c.d),
+                cone.transpose(),
+                1.0,
+            );
+            for r in 0..nr {
+                let row = r0 + r;
+                let a = &c.cone[r * c.d..(r + 1) * c.d];
+                let cx = dot(a, &xp[fw.clone()]);
+                if eliminated(col_mut(&mut self.czt, r), dot(a, a)) {
                     // The row is fixed by the hard equalities (a released contact's forces):
                     // nothing to enforce here, the final hard check still covers it.
                     self.lz[row] = f64::NEG_INFINITY;
@@ -336,8 +329,11 @@ impl Condensed {
                     self.lz[row] = l[row] - cx;
                     self.uz[row] = u[row] - cx;
                 }
-                put_row(&mut self.cz, row, &self.jz);
             }
+            transpose(
+                self.czt.as_ref().subcols(0, nr),
+                self.cz.as_mut().subrows_mut(r0, nr),
+            );
         }
         copy(
             self.tz.as_ref(),

@@ -183,34 +183,6 @@ kernel!(
 );
 
 #[inline(always)]
-fn all_finite_imp<A: Arith>(v: &[f64]) -> bool {
-    // x · 0 is NaN exactly for ±∞ and NaN; summing keeps the NaN.
-    let mut acc = [0.0f64; 8];
-    let (c, r) = v.split_at(v.len() - v.len() % 8);
-    for x in c.chunks_exact(8) {
-        for k in 0..8 {
-            acc[k] = A::madd(x[k], 0.0, acc[k]);
-        }
-    }
-    let mut s = acc.iter().sum::<f64>();
-    for &x in r {
-        s += x * 0.0;
-    }
-    s == 0.0
-}
-
-/// True if every entry is finite.
-#[inline]
-pub(crate) fn all_finite(v: &[f64]) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
-        return unsafe { avx::all_finite(v) };
-    }
-    all_finite_imp::<Plain>(v)
-}
-
-#[inline(always)]
 fn trsv_lower_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
     let n = x.len();
     for k in 0..n {
@@ -512,13 +484,32 @@ pub(crate) fn copy(src: MatRef<'_, f64>, mut dst: MatMut<'_, f64>) {
     }
 }
 
+/// Scratch of [`sparse_rows_times`]: the row lists of a sparse `rows × cols` matrix.
+#[derive(Clone, Debug)]
+pub(crate) struct SparseRows {
+    cnt: Vec<usize>,
+    off: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl SparseRows {
+    /// Storage for a `rows × cols` left operand.
+    pub(crate) fn new(rows: usize, cols: usize) -> SparseRows {
+        SparseRows {
+            cnt: vec![0; rows],
+            off: vec![0; rows * cols],
+            val: vec![0.0; rows * cols],
+        }
+    }
+}
+
 /// `ct = (A B)ᵀ` given `bt = Bᵀ`: column `i` of `ct` is `Σ_k A[i, k] bt[:, k]`, the exact zeros
-/// of `A` skipped (a sparse `A` costs its non-zeros). `idx` is scratch of `A.ncols()` entries.
+/// of `A` skipped (a sparse `A` costs its non-zeros); `sp` sized for `A`.
 pub(crate) fn sparse_rows_times(
     mut ct: MatMut<'_, f64>,
     a: MatRef<'_, f64>,
     bt: MatRef<'_, f64>,
-    idx: &mut [usize],
+    sp: &mut SparseRows,
 ) {
     assert!(
         bt.ncols() == a.ncols() && ct.nrows() == bt.nrows() && ct.ncols() == a.nrows(),
@@ -529,22 +520,34 @@ pub(crate) fn sparse_rows_times(
         && a.row_stride() == 1
         && bt.row_stride() == 1
         && ct.row_stride() == 1
-        && idx.len() >= a.ncols()
+        && sp.cnt.len() >= a.nrows()
+        && sp.off.len() >= a.nrows() * a.ncols()
+        && sp.val.len() >= a.nrows() * a.ncols()
     {
         // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
-        return unsafe { avx::sparse_rows_times(ct, a, bt, idx) };
+        return unsafe { avx::sparse_rows_times(ct, a, bt, sp) };
     }
     ct.fill(0.0);
     for i in 0..a.nrows() {
         for k in 0..a.ncols() {
             let s = a[(i, k)];
-            if s != 0.0 {
+            if s != 0.0 || s.is_nan() {
                 for r in 0..bt.nrows() {
                     ct[(r, i)] += s * bt[(r, k)];
                 }
             }
         }
     }
+}
+
+/// The first column of `M` holding a non-finite entry (NaN or ±∞), if any.
+pub(crate) fn first_non_finite_col(m: MatRef<'_, f64>) -> Option<usize> {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && m.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::first_non_finite_col(m) };
+    }
+    (0..m.ncols()).find(|&j| (0..m.nrows()).any(|i| !m[(i, j)].is_finite()))
 }
 
 /// `out[i] += Σ_j M[i, j]²` (squared row norms, accumulated).
@@ -795,28 +798,6 @@ mod avx {
         Ok(())
     }
 
-    /// True if every entry is finite (`x · 0` is NaN exactly for ±∞ and NaN). Safety: AVX2.
-    #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn all_finite(v: &[f64]) -> bool {
-        let n = v.len();
-        let p = v.as_ptr();
-        let zero = _mm256_setzero_pd();
-        let mut acc = [zero; 2];
-        let mut i = 0;
-        while i + 8 <= n {
-            // SAFETY: i + 8 ≤ n.
-            let (a, b) = unsafe { (_mm256_loadu_pd(p.add(i)), _mm256_loadu_pd(p.add(i + 4))) };
-            acc[0] = _mm256_add_pd(acc[0], _mm256_mul_pd(a, zero));
-            acc[1] = _mm256_add_pd(acc[1], _mm256_mul_pd(b, zero));
-            i += 8;
-        }
-        let mut s = unsafe { hsum(_mm256_add_pd(acc[0], acc[1])) };
-        while i < n {
-            s += v[i] * 0.0;
-            i += 1;
-        }
-        s == 0.0
-    }
     /// Lane masks: `MASKS[4 - r..8 - r]` enables the first `r` lanes.
     static MASKS: [i64; 8] = [-1, -1, -1, -1, 0, 0, 0, 0];
 
@@ -1082,23 +1063,19 @@ mod avx {
         let mut r = 0;
         // SAFETY: r + 4 ≤ len, or masked lanes below len.
         unsafe {
-            while r < len {
-                let mk = lanes(len - r);
-                let full = r + 4 <= len;
-                let vv = if full {
-                    _mm256_loadu_pd(v.add(r))
-                } else {
-                    _mm256_maskload_pd(v.add(r), mk)
-                };
+            while r + 4 <= len {
+                let vv = _mm256_loadu_pd(v.add(r));
                 for c in 0..NC {
-                    let xv = if full {
-                        _mm256_loadu_pd(x[c].add(r))
-                    } else {
-                        _mm256_maskload_pd(x[c].add(r), mk)
-                    };
-                    acc[c] = _mm256_fmadd_pd(vv, xv, acc[c]);
+                    acc[c] = _mm256_fmadd_pd(vv, _mm256_loadu_pd(x[c].add(r)), acc[c]);
                 }
                 r += 4;
+            }
+            if r < len {
+                let mk = lanes(len - r);
+                let vv = _mm256_maskload_pd(v.add(r), mk);
+                for c in 0..NC {
+                    acc[c] = _mm256_fmadd_pd(vv, _mm256_maskload_pd(x[c].add(r), mk), acc[c]);
+                }
             }
             let mut out = [0.0; NC];
             if NC == 4 {
@@ -1253,71 +1230,102 @@ mod avx {
                     *ti.add(r) = 0.0;
                 }
                 for (k, &yk) in y.iter().enumerate().take(i) {
-                    let a = -tau[i] * yk;
-                    let tk = pt.add(k * ldt);
-                    for r in 0..=k {
-                        *ti.add(r) = a.mul_add(*tk.add(r), *ti.add(r));
-                    }
+                    axpys::<1>([-tau[i] * yk], pt.add(k * ldt), [ti], k + 1);
                 }
                 *ti.add(i) = tau[i];
             }
         }
     }
 
-    /// `ct[:, i] = alpha Σ_k A[i, k] bt[:, k]` (`(A B)ᵀ` with `bt = Bᵀ`), skipping the exact
-    /// zeros of `A`; `idx` holds at least `A.ncols()` entries. Safety: AVX2 and FMA; `ct` is
-    /// `bt.nrows() × A.nrows()`, `bt` has `A.ncols()` columns, all with unit row stride.
+    /// `ct[:, i] = Σ_k A[i, k] bt[:, k]` (`(A B)ᵀ` with `bt = Bᵀ`) over the non-zeros of `A`
+    /// (NaN counts as non-zero), gathered column by column into `sp`. Safety: AVX2 and FMA;
+    /// `ct` is `bt.nrows() × A.nrows()`, `bt` has `A.ncols()` columns, all with unit row stride,
+    /// `sp` sized for `A`.
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn sparse_rows_times(
         mut ct: faer::MatMut<'_, f64>,
         a: MatRef<'_, f64>,
         bt: MatRef<'_, f64>,
-        idx: &mut [usize],
+        sp: &mut super::SparseRows,
     ) {
         let (rows, k) = (a.nrows(), a.ncols());
         let len = bt.nrows();
         assert!(a.row_stride() == 1 && bt.row_stride() == 1 && ct.row_stride() == 1);
-        assert!(bt.ncols() == k && ct.nrows() == len && ct.ncols() == rows && idx.len() >= k);
+        assert!(bt.ncols() == k && ct.nrows() == len && ct.ncols() == rows);
+        assert!(sp.cnt.len() >= rows && sp.off.len() >= rows * k && sp.val.len() >= rows * k);
         let (lda, ldb, ldc) = (
             a.col_stride() as usize,
             bt.col_stride() as usize,
             ct.col_stride() as usize,
         );
         let (pa, pb, pc) = (a.as_ptr(), bt.as_ptr(), ct.as_mut().as_ptr_mut());
-        for i in 0..rows {
-            // SAFETY: i < rows, kk < k, r < len: all inside the views.
-            unsafe {
-                let mut nnz = 0;
-                for kk in 0..k {
-                    if *pa.add(kk * lda + i) != 0.0 {
-                        idx[nnz] = kk;
-                        nnz += 1;
+        let cnt = &mut sp.cnt[..rows];
+        cnt.fill(0);
+        let (off, val) = (sp.off.as_mut_ptr(), sp.val.as_mut_ptr());
+        let zero = _mm256_setzero_pd();
+        // Row lists: for row i, entries i·k .. i·k + cnt[i] of `off` (offset of bt's column) and
+        // `val` (the entry of A).
+        for kk in 0..k {
+            let mut i = 0;
+            while i < rows {
+                // SAFETY: lanes below `rows` only; list slots i·k + cnt[i] < (i + 1)·k.
+                unsafe {
+                    let mk = lanes(rows - i);
+                    let x = _mm256_maskload_pd(pa.add(kk * lda + i), mk);
+                    let nz = _mm256_and_pd(
+                        _mm256_cmp_pd::<_CMP_NEQ_UQ>(x, zero),
+                        _mm256_castsi256_pd(mk),
+                    );
+                    let mut bits = _mm256_movemask_pd(nz) as u32;
+                    while bits != 0 {
+                        let b = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        let r = i + b;
+                        let slot = r * k + cnt[r];
+                        *off.add(slot) = kk * ldb;
+                        *val.add(slot) = *pa.add(kk * lda + r);
+                        cnt[r] += 1;
                     }
                 }
+                i += 4;
+            }
+        }
+        for (i, &nnz) in cnt.iter().enumerate() {
+            // SAFETY: the lists hold columns of bt (offsets kk·ldb, kk < k); r + lane < len.
+            unsafe {
                 let out = pc.add(i * ldc);
+                let (oi, vi) = (off.add(i * k) as *const usize, val.add(i * k) as *const f64);
                 let mut r = 0;
                 while r < len {
-                    let w = (len - r).min(16);
-                    let m: [__m256i; 4] = core::array::from_fn(|v| lanes(w.saturating_sub(4 * v)));
-                    let mut acc = [_mm256_setzero_pd(); 4];
-                    for &kk in &idx[..nnz] {
-                        let s = _mm256_broadcast_sd(&*pa.add(kk * lda + i));
-                        let b = pb.add(kk * ldb + r);
-                        if w == 16 {
+                    let w = (len - r).min(32);
+                    let mut acc = [_mm256_setzero_pd(); 8];
+                    if w == 32 {
+                        for e in 0..nnz {
+                            let s = _mm256_broadcast_sd(&*vi.add(e));
+                            let b = pb.add(*oi.add(e) + r);
                             for (v, accv) in acc.iter_mut().enumerate() {
                                 *accv = _mm256_fmadd_pd(s, _mm256_loadu_pd(b.add(4 * v)), *accv);
                             }
-                        } else {
+                        }
+                        for (v, &accv) in acc.iter().enumerate() {
+                            _mm256_storeu_pd(out.add(r + 4 * v), accv);
+                        }
+                    } else {
+                        let m: [__m256i; 8] =
+                            core::array::from_fn(|v| lanes(w.saturating_sub(4 * v)));
+                        for e in 0..nnz {
+                            let s = _mm256_broadcast_sd(&*vi.add(e));
+                            let b = pb.add(*oi.add(e) + r);
                             for (v, accv) in acc.iter_mut().enumerate() {
                                 let bv = _mm256_maskload_pd(b.wrapping_add(4 * v), m[v]);
                                 *accv = _mm256_fmadd_pd(s, bv, *accv);
                             }
                         }
+                        for (v, &accv) in acc.iter().enumerate() {
+                            _mm256_maskstore_pd(out.wrapping_add(r + 4 * v), m[v], accv);
+                        }
                     }
-                    for (v, &accv) in acc.iter().enumerate() {
-                        _mm256_maskstore_pd(out.wrapping_add(r + 4 * v), m[v], accv);
-                    }
-                    r += 16;
+                    r += 32;
                 }
             }
         }
@@ -1326,29 +1334,67 @@ mod avx {
     /// `out[i] += Σ_j M[i, j]²`. Safety: AVX2 and FMA; `out` has `M.nrows()` entries.
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
-        let rows = m.nrows();
+        let (rows, cols) = (m.nrows(), m.ncols());
         assert!(m.row_stride() == 1 && out.len() >= rows);
         let ld = m.col_stride() as usize;
         let (pm, po) = (m.as_ptr(), out.as_mut_ptr());
-        for j in 0..m.ncols() {
-            let mut r = 0;
-            // SAFETY: r + 4 ≤ rows, or masked lanes below rows.
+        // Blocks of 16 rows accumulated in registers across all columns.
+        let mut r = 0;
+        while r < rows {
+            let w = (rows - r).min(16);
+            let mk: [__m256i; 4] =
+                core::array::from_fn(|v| unsafe { lanes(w.saturating_sub(4 * v)) });
+            // SAFETY: masked lanes stay below `rows`; j < cols.
+            unsafe {
+                let mut acc: [__m256d; 4] =
+                    core::array::from_fn(|v| _mm256_maskload_pd(po.wrapping_add(r + 4 * v), mk[v]));
+                for j in 0..cols {
+                    let c = pm.add(j * ld + r);
+                    for v in 0..4 {
+                        let x = _mm256_maskload_pd(c.wrapping_add(4 * v), mk[v]);
+                        acc[v] = _mm256_fmadd_pd(x, x, acc[v]);
+                    }
+                }
+                for v in 0..4 {
+                    _mm256_maskstore_pd(po.wrapping_add(r + 4 * v), mk[v], acc[v]);
+                }
+            }
+            r += 16;
+        }
+    }
+
+    /// The first column of `M` holding a non-finite entry. Safety: AVX2.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn first_non_finite_col(m: MatRef<'_, f64>) -> Option<usize> {
+        let (rows, cols) = (m.nrows(), m.ncols());
+        if rows == 0 {
+            return None;
+        }
+        assert!(m.row_stride() == 1);
+        let ld = m.col_stride() as usize;
+        let pm = m.as_ptr();
+        let zero = _mm256_setzero_pd();
+        let tail = unsafe { lanes(rows % 4) };
+        for j in 0..cols {
+            // SAFETY: column j holds `rows` entries; the tail is masked.
             unsafe {
                 let c = pm.add(j * ld);
+                // x · 0 is NaN exactly for ±∞ and NaN; summing keeps the NaN.
+                let mut acc = zero;
+                let mut r = 0;
                 while r + 4 <= rows {
-                    let x = _mm256_loadu_pd(c.add(r));
-                    let o = po.add(r);
-                    _mm256_storeu_pd(o, _mm256_fmadd_pd(x, x, _mm256_loadu_pd(o)));
+                    acc = _mm256_fmadd_pd(_mm256_loadu_pd(c.add(r)), zero, acc);
                     r += 4;
                 }
                 if r < rows {
-                    let mk = lanes(rows - r);
-                    let x = _mm256_maskload_pd(c.add(r), mk);
-                    let o = po.add(r);
-                    _mm256_maskstore_pd(o, mk, _mm256_fmadd_pd(x, x, _mm256_maskload_pd(o, mk)));
+                    acc = _mm256_fmadd_pd(_mm256_maskload_pd(c.add(r), tail), zero, acc);
+                }
+                if hsum(acc) != 0.0 {
+                    return Some(j);
                 }
             }
         }
+        None
     }
 }
 
@@ -1416,7 +1462,13 @@ mod tests {
             let e: f64 = (0..n).map(|i| m[(i, j)] * y[i]).sum();
             assert!((z[j] - e).abs() < 1e-9);
         }
-        assert!(all_finite(&y) && !all_finite(&[1.0, f64::NAN]) && !all_finite(&[f64::INFINITY]));
+        let bad = Mat::<f64>::from_fn(7, 5, |i, j| match (i, j) {
+            (6, 3) => f64::NAN,
+            (2, 4) => f64::INFINITY,
+            _ => 1.0,
+        });
+        assert_eq!(first_non_finite_col(bad.as_ref()), Some(3));
+        assert_eq!(first_non_finite_col(m.as_ref()), None);
         // Bordered Cholesky: T = [H; B] with H = MᵀM + I (M 30 × 23), B with 11 rows.
         let k = 23;
         let big = Mat::<f64>::from_fn(30, k, |i, j| (((i * 37 + j * 11) % 17) as f64 - 8.0) / 8.0);

@@ -208,15 +208,15 @@ impl QpProblem {
     /// Checks every entry: matrices, `g`, `b`, `d` finite; `l` finite or `-∞`; `u` finite or `+∞`.
     pub fn check_finite(&self) -> Result<(), QpError> {
         fn mat(m: &Mat<f64>, field: QpField) -> Result<(), QpError> {
-            for j in 0..m.ncols() {
-                let col = m.col_as_slice(j);
-                // Branch-free scan first; locate the entry only on failure.
-                if !kernels::all_finite(col) {
-                    let row = col.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                    return Err(QpError::NonFinite(NonFinite { field, row, col: j }));
+            // Branch-free scan first; locate the entry only on failure.
+            match kernels::first_non_finite_col(m.as_ref()) {
+                Some(j) => {
+                    let row = m.col_as_slice(j).iter().position(|v| !v.is_finite());
+                    let row = row.unwrap_or(0);
+                    Err(QpError::NonFinite(NonFinite { field, row, col: j }))
                 }
+                None => Ok(()),
             }
-            Ok(())
         }
         fn vec(v: &[f64], field: QpField, ok: impl Fn(f64) -> bool) -> Result<(), QpError> {
             match v.iter().position(|&x| !ok(x)) {
