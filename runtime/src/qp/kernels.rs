@@ -656,141 +656,64 @@ mod avx {
         }
     }
 
-    /// `P[:, c] −= A · w[c·k .. (c+1)·k]` for the four panel columns `c` (`A` is `r × k`),
-    /// register-blocked over 8 rows × 4 columns. Safety: AVX2 and FMA available.
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn panel_update(p: [&mut [f64]; 4], a: MatRef<'_, f64>, w: &[f64]) {
-        let r = p[0].len();
-        let k = a.ncols();
-        let cols: [*mut f64; 4] = [
-            p[0].as_mut_ptr(),
-            p[1].as_mut_ptr(),
-            p[2].as_mut_ptr(),
-            p[3].as_mut_ptr(),
-        ];
-        let pw = w.as_ptr();
-        let mut i = 0;
-        while i + 8 <= r {
-            let mut acc = [_mm256_setzero_pd(); 8];
-            for kk in 0..k {
-                let ak = col(a, kk).as_ptr();
-                // SAFETY: i + 8 ≤ r ≤ column length; c·k + kk < 4k = w.len().
-                let (a0, a1) =
-                    unsafe { (_mm256_loadu_pd(ak.add(i)), _mm256_loadu_pd(ak.add(i + 4))) };
-                for c in 0..4 {
-                    let wv = unsafe { _mm256_broadcast_sd(&*pw.add(c * k + kk)) };
-                    acc[c] = _mm256_fmadd_pd(a0, wv, acc[c]);
-                    acc[4 + c] = _mm256_fmadd_pd(a1, wv, acc[4 + c]);
-                }
-            }
-            for c in 0..4 {
-                // SAFETY: i + 8 ≤ r = length of every panel column.
-                unsafe {
-                    let d = cols[c].add(i);
-                    _mm256_storeu_pd(d, _mm256_sub_pd(_mm256_loadu_pd(d), acc[c]));
-                    let d = cols[c].add(i + 4);
-                    _mm256_storeu_pd(d, _mm256_sub_pd(_mm256_loadu_pd(d), acc[4 + c]));
-                }
-            }
-            i += 8;
-        }
-        while i < r {
-            let mut acc = [0.0f64; 4];
-            for kk in 0..k {
-                let av = col(a, kk)[i];
-                for (c, s) in acc.iter_mut().enumerate() {
-                    *s = av.mul_add(w[c * k + kk], *s);
-                }
-            }
-            for c in 0..4 {
-                // SAFETY: i < r.
-                unsafe { *cols[c].add(i) -= acc[c] };
-            }
-            i += 1;
-        }
-    }
-
-    /// Blocked (4-column panels) version of `bordered_cholesky_imp`. Safety: AVX2 and FMA.
+    /// Blocked (4-column panels) version of `bordered_cholesky_imp`: each panel is updated from
+    /// the columns before it by one [`gemm`] call (its right operand a transposed view of the
+    /// panel's rows of `L`), then factored in place. Safety: AVX2 and FMA.
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn bordered_cholesky(
         mut t: faer::MatMut<'_, f64>,
         n: usize,
         reg: f64,
-        w: &mut [f64],
+        _w: &mut [f64],
     ) -> Result<(), usize> {
         let rows = t.nrows();
+        assert!(t.row_stride() == 1 && t.ncols() >= n && rows >= n);
+        let ld = t.col_stride() as usize;
         let mut j0 = 0;
         while j0 < n {
             let b = (n - j0).min(4);
-            let diag: [f64; 4] = core::array::from_fn(|c| {
-                if c < b {
-                    t[(j0 + c, j0 + c)] + reg
-                } else {
-                    0.0
+            let p = t.as_mut().as_ptr_mut();
+            let mut diag = [0.0; 4];
+            for (c, d) in diag.iter_mut().enumerate().take(b) {
+                // SAFETY: (j0 + c, j0 + c) is inside the n × n block.
+                unsafe {
+                    let e = p.add((j0 + c) * ld + j0 + c);
+                    *d = *e + reg;
+                    *e = *d;
                 }
-            });
-            for c in 0..b {
-                t[(j0 + c, j0 + c)] = diag[c];
             }
             // Left-looking update of the whole panel from the columns before it.
             if j0 > 0 {
-                for c in 0..4 {
-                    for kk in 0..j0 {
-                        w[c * j0 + kk] = if c < b { t[(j0 + c, kk)] } else { 0.0 };
-                    }
-                }
                 let (left, right) = t.as_mut().split_at_col_mut(j0);
-                let a = left.as_ref().subrows(j0, rows - j0);
-                let mut pcols: [&mut [f64]; 4] = [&mut [], &mut [], &mut [], &mut []];
-                let mut rest = right.subrows_mut(j0, rows - j0);
-                for slot in pcols.iter_mut().take(b) {
-                    let (this, tail) = rest.split_at_col_mut(1);
-                    *slot = this
-                        .col_mut(0)
-                        .try_as_col_major_mut()
-                        .expect("column-major storage")
-                        .as_slice_mut();
-                    rest = tail;
-                }
-                if b == 4 {
-                    unsafe { panel_update(pcols, a, &w[..4 * j0]) };
-                } else {
-                    for (c, pc) in pcols.iter_mut().enumerate().take(b) {
-                        super::gemv_n_imp::<super::Fma>(pc, a, &w[c * j0..(c + 1) * j0], -1.0);
-                    }
-                }
+                let left = left.as_ref();
+                let a = left.subrows(j0, rows - j0);
+                let lt = left.subrows(j0, b).transpose();
+                let c = right.subrows_mut(j0, rows - j0).subcols_mut(0, b);
+                unsafe { gemm(c, a, lt, -1.0, false, false) };
             }
             // Unblocked factorization inside the panel.
+            let p = t.as_mut().as_ptr_mut();
             for (c, &diag_c) in diag.iter().enumerate().take(b) {
                 let j = j0 + c;
-                for c2 in 0..c {
-                    let l = t[(j, j0 + c2)];
-                    let (left, mut right) = t.as_mut().split_at_col_mut(j);
-                    let src = col(left.as_ref(), j0 + c2);
-                    let dst = right
-                        .as_mut()
-                        .col_mut(0)
-                        .try_as_col_major_mut()
-                        .expect("column-major storage")
-                        .as_slice_mut();
-                    super::axpy_imp::<super::Fma>(-l, &src[j..rows], &mut dst[j..rows]);
-                }
-                let dst = t
-                    .as_mut()
-                    .col_mut(j)
-                    .try_as_col_major_mut()
-                    .expect("column-major storage")
-                    .as_slice_mut();
-                let d = dst[j];
-                // Also rejects NaN and pivots lost to cancellation.
-                if d.is_nan() || d <= 1e-14 * diag_c.abs() {
-                    return Err(j);
-                }
-                let s = d.sqrt();
-                dst[j] = s;
-                let inv = 1.0 / s;
-                for v in &mut dst[j + 1..rows] {
-                    *v *= inv;
+                let len = rows - j;
+                // SAFETY: columns j0..j0+b < n have `rows` entries; rows j.. are in range.
+                unsafe {
+                    let dst = p.add(j * ld + j);
+                    for c2 in 0..c {
+                        let src = p.add((j0 + c2) * ld + j);
+                        axpys::<1>([-*src], src, [dst], len);
+                    }
+                    let d = *dst;
+                    // Also rejects NaN and pivots lost to cancellation.
+                    if d.is_nan() || d <= 1e-14 * diag_c.abs() {
+                        return Err(j);
+                    }
+                    let s = d.sqrt();
+                    *dst = s;
+                    let inv = 1.0 / s;
+                    for r in 1..len {
+                        *dst.add(r) *= inv;
+                    }
                 }
             }
             j0 += b;
