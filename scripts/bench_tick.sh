@@ -8,5 +8,5 @@ cargo build --release --quiet --example tick_profile
 for round in 1 2; do
     echo "round $round"
     bash scripts/bench_tsid.sh --ticks 5000 2>/dev/null | grep -E "^tsid (talos|g1) (base|torso_bounds) "
-    ./target/release/examples/tick_profile
+    "${CARGO_TARGET_DIR:-target}/release/examples/tick_profile"
 done

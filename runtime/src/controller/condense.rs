@@ -375,7 +375,7 @@ impl Controller {
             // One pass over the support: the row times Z and times x_p (most posture entries
             // are zero).
             let mut jx = 0.0;
-            for &cc in &task.support {
+            for &cc in task.row_support(r) {
                 let a = task.j(r, cc);
                 if a != 0.0 {
                     axpy(s * a, c.ns.z_row(cc), yc);
@@ -403,8 +403,10 @@ impl Controller {
             for (i, &(t, r)) in level.inherited.iter().enumerate() {
                 let task = &self.tasks[t];
                 c.jz.fill(0.0);
-                c.ns.add_row_times_z(&task.support, |cc| task.j(r, cc), &mut c.jz);
-                let full: f64 = task.support.iter().map(|&cc| task.j(r, cc).powi(2)).sum();
+                c.ns.add_row_times_z(task.row_support(r), |cc| task.j(r, cc), &mut c.jz);
+                let full: f64 = (task.row_support(r).iter())
+                    .map(|&cc| task.j(r, cc).powi(2))
+                    .sum();
                 // A row the hard equalities already fix (a pose task on a foot in contact)
                 // leaves only rounding noise: keep it out of the active set.
                 let fixed = eliminated(&mut c.jz, full);
@@ -412,9 +414,7 @@ impl Controller {
                 for (j, &v) in c.jz.iter().enumerate() {
                     a[(i, j)] = v;
                 }
-                let b: f64 = task
-                    .support
-                    .iter()
+                let b: f64 = (task.row_support(r).iter())
                     .map(|&cc| task.j(r, cc) * (prev[cc] - xp[cc]))
                     .sum();
                 qp.b_mut()[i] = if fixed { 0.0 } else { b };

@@ -27,6 +27,8 @@ pub(crate) struct TaskRows {
     pub error: Vec<f64>,
     /// Columns of `v̇` the rows may touch (structural support).
     pub support: Vec<usize>,
+    /// Row `r` touches only column `support[r]` (posture: one joint per row).
+    one_per_row: bool,
     /// Scratch `6 × nv`.
     scratch: Vec<f64>,
 }
@@ -96,6 +98,7 @@ impl TaskRows {
             rhs: vec![0.0; dim],
             error: vec![0.0; dim],
             support: support(model, t),
+            one_per_row: matches!(t.kind, TaskKind::Posture { .. }),
             scratch: vec![0.0; 6 * nv],
         }
     }
@@ -218,6 +221,16 @@ impl TaskRows {
                     self.rhs[i] = self.acc[i] + t.kp[i] * e + t.kd[i] * (self.vel[i] - v[c]);
                 }
             }
+        }
+    }
+
+    /// The columns row `r` may touch: [`Self::support`], or its one column for a posture row.
+    #[inline]
+    pub fn row_support(&self, r: usize) -> &[usize] {
+        if self.one_per_row {
+            std::slice::from_ref(&self.support[r])
+        } else {
+            &self.support
         }
     }
 
