@@ -25,8 +25,8 @@ use faer::{Mat, MatRef};
 /// The QR is our own unblocked Householder loop on the column-major dot and axpy kernels: at
 /// these sizes (`n ≈ 50`, `m ≈ 18`) faer's blocked QR and Householder application spend several
 /// times more in dispatch than in arithmetic. `Z` is formed in one product through the compact
-/// WY form `Q = I − V T Vᵀ`: `Z = [0; I] − V (T V₂ᵀ)`, `V₂` the rows of `V` below `m` (read
-/// through a transposed view: the gemm kernel takes its right operand with any strides).
+/// WY form `Q = I − V T Vᵀ`: `Z = [0; I] − V (V₂ Tᵀ)ᵀ`, `V₂` the rows of `V` below `m` (the
+/// gemm kernel takes its right operand with any strides, so no transposed copy is made).
 pub(super) struct NullSpace {
     n: usize,
     m: usize,
@@ -38,8 +38,8 @@ pub(super) struct NullSpace {
     v: Mat<f64>,
     /// The triangular factor `T` of `Q = H_0 ⋯ H_{m−1} = I − V T Vᵀ`.
     t: Mat<f64>,
-    /// `T V₂ᵀ` (`m × (n − m)`).
-    tv: Mat<f64>,
+    /// `V₂ Tᵀ` (`(n − m) × m`).
+    tvt: Mat<f64>,
     /// `Z` (`n × (n − m)`), orthonormal, `E Z = 0`.
     z: Mat<f64>,
     /// `Zᵀ` (`(n − m) × n`): its columns are the rows of `Z`, contiguous for row combinations.
@@ -62,7 +62,7 @@ impl NullSpace {
             tau: vec![0.0; m],
             v: Mat::zeros(n, m),
             t: Mat::zeros(m, m),
-            tv: Mat::zeros(m, nz),
+            tvt: Mat::zeros(nz, m),
             z: Mat::zeros(n, nz),
             zt: Mat::zeros(nz, n),
             xp: vec![0.0; n],
@@ -118,10 +118,15 @@ impl NullSpace {
         for k in 0..m {
             axpy(-self.y2[k], col(&self.v, k), &mut self.xp);
         }
-        // Z = [0; I] − V (T V₂ᵀ).
-        let v2t = self.v.as_ref().subrows(m, n - m).transpose();
-        gemm_over(self.tv.as_mut(), self.t.as_ref(), v2t, 1.0);
-        gemm_over(self.z.as_mut(), self.v.as_ref(), self.tv.as_ref(), -1.0);
+        // Z = [0; I] − V (V₂ Tᵀ)ᵀ.
+        let v2 = self.v.as_ref().subrows(m, n - m);
+        gemm_over(self.tvt.as_mut(), v2, self.t.as_ref().transpose(), 1.0);
+        gemm_over(
+            self.z.as_mut(),
+            self.v.as_ref(),
+            self.tvt.as_ref().transpose(),
+            -1.0,
+        );
         for j in 0..n - m {
             self.z[(m + j, j)] += 1.0;
         }
@@ -285,16 +290,13 @@ impl Condensed {
             self.h[(i, i)] = dv;
         }
         if nw > 0 && dw != dv {
-            gemm_lower(
-                self.h.as_mut(),
-                zt.subcols(nv, nw),
-                z.subrows(nv, nw),
-                dw - dv,
-            );
+            let zwt = zt.subcols(nv, nw);
+            gemm_lower(self.h.as_mut(), zwt, zwt.transpose(), dw - dv);
         }
         let et = lim.reg_torque;
         if et > 0.0 {
-            gemm_lower(self.h.as_mut(), self.tzt.as_ref(), self.tz.as_ref(), et);
+            let tzt = self.tzt.as_ref();
+            gemm_lower(self.h.as_mut(), tzt, tzt.transpose(), et);
         }
         // Zᵀ D x_p = (d_w − d_v) Z_wᵀ x_p,w: x_p, the minimum-norm solution, is orthogonal to
         // the null space (Zᵀ x_p = 0).

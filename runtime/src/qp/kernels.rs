@@ -746,7 +746,7 @@ mod avx {
     /// `rsb`, `csb`), `C` at the tile corner (column stride `ldc`).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    unsafe fn tile<const NR: usize, const MV: usize, const FULL: bool>(
+    unsafe fn tile<const NR: usize, const MV: usize, const FULL: bool, const UB: bool>(
         r: usize,
         k: usize,
         pa: *const f64,
@@ -780,7 +780,13 @@ mod avx {
                 }
                 let bk = pb.wrapping_offset(kk as isize * rsb);
                 for (jj, accj) in acc.iter_mut().enumerate() {
-                    let bv = _mm256_broadcast_sd(&*bk.wrapping_offset(jj as isize * csb));
+                    // Unit column stride (a transposed view): constant offsets.
+                    let bj = if UB {
+                        bk.wrapping_add(jj)
+                    } else {
+                        bk.wrapping_offset(jj as isize * csb)
+                    };
+                    let bv = _mm256_broadcast_sd(&*bj);
                     for v in 0..MV {
                         accj[v] = _mm256_fmadd_pd(a[v], bv, accj[v]);
                     }
@@ -815,7 +821,7 @@ mod avx {
     /// The tiles of one panel of `NR` columns of `C`, rows from `i0`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    unsafe fn panel<const NR: usize>(
+    unsafe fn panel<const NR: usize, const UB: bool>(
         m: usize,
         i0: usize,
         k: usize,
@@ -833,16 +839,64 @@ mod avx {
         // SAFETY: every tile lies inside the views (rows i..i+r < m).
         unsafe {
             while i + 8 <= m {
-                tile::<NR, 2, true>(8, k, pa.add(i), lda, pb, rsb, csb, pc.add(i), ldc, av, over);
+                tile::<NR, 2, true, UB>(
+                    8,
+                    k,
+                    pa.add(i),
+                    lda,
+                    pb,
+                    rsb,
+                    csb,
+                    pc.add(i),
+                    ldc,
+                    av,
+                    over,
+                );
                 i += 8;
             }
             let r = m - i;
             if r > 4 {
-                tile::<NR, 2, false>(r, k, pa.add(i), lda, pb, rsb, csb, pc.add(i), ldc, av, over);
+                tile::<NR, 2, false, UB>(
+                    r,
+                    k,
+                    pa.add(i),
+                    lda,
+                    pb,
+                    rsb,
+                    csb,
+                    pc.add(i),
+                    ldc,
+                    av,
+                    over,
+                );
             } else if r == 4 {
-                tile::<NR, 1, true>(4, k, pa.add(i), lda, pb, rsb, csb, pc.add(i), ldc, av, over);
+                tile::<NR, 1, true, UB>(
+                    4,
+                    k,
+                    pa.add(i),
+                    lda,
+                    pb,
+                    rsb,
+                    csb,
+                    pc.add(i),
+                    ldc,
+                    av,
+                    over,
+                );
             } else if r > 0 {
-                tile::<NR, 1, false>(r, k, pa.add(i), lda, pb, rsb, csb, pc.add(i), ldc, av, over);
+                tile::<NR, 1, false, UB>(
+                    r,
+                    k,
+                    pa.add(i),
+                    lda,
+                    pb,
+                    rsb,
+                    csb,
+                    pc.add(i),
+                    ldc,
+                    av,
+                    over,
+                );
             }
         }
     }
@@ -888,13 +942,29 @@ mod avx {
             let pcj = pc.wrapping_add(j * ldc);
             // SAFETY: columns j..j+nr ≤ n of B and C; rows handled by `panel`.
             unsafe {
-                match nr {
-                    6 => panel::<6>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
-                    5 => panel::<5>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
-                    4 => panel::<4>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
-                    3 => panel::<3>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
-                    2 => panel::<2>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
-                    _ => panel::<1>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
+                match (nr, csb == 1) {
+                    (6, true) => {
+                        panel::<6, true>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (6, false) => {
+                        panel::<6, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (5, _) => {
+                        panel::<5, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (4, true) => {
+                        panel::<4, true>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (4, false) => {
+                        panel::<4, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (3, _) => {
+                        panel::<3, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (2, _) => {
+                        panel::<2, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    _ => panel::<1, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
                 }
             }
             j += nr;
