@@ -193,10 +193,20 @@ fn trsv_lower_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
     }
 }
 
-kernel!(
-    /// `x ← L⁻¹ x` for the lower triangle of a column-major `L` (`n = x.len()`).
-    fn trsv_lower => trsv_lower_imp(l: MatRef<'_, f64>, x: &mut [f64])
-);
+/// `x ← L⁻¹ x` for the lower triangle of a column-major `L` (`n = x.len()`).
+#[inline]
+pub(crate) fn trsv_lower(l: MatRef<'_, f64>, x: &mut [f64]) {
+    assert!(
+        l.nrows() >= x.len() && l.ncols() >= x.len(),
+        "trsv dimensions"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && l.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+        return unsafe { avx::trsv_lower(l, x) };
+    }
+    trsv_lower_imp::<Plain>(l, x)
+}
 
 #[inline(always)]
 fn trsv_lower_t_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
@@ -208,10 +218,20 @@ fn trsv_lower_t_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
     }
 }
 
-kernel!(
-    /// `x ← L⁻ᵀ x` for the lower triangle of a column-major `L` (`n = x.len()`).
-    fn trsv_lower_t => trsv_lower_t_imp(l: MatRef<'_, f64>, x: &mut [f64])
-);
+/// `x ← L⁻ᵀ x` for the lower triangle of a column-major `L` (`n = x.len()`).
+#[inline]
+pub(crate) fn trsv_lower_t(l: MatRef<'_, f64>, x: &mut [f64]) {
+    assert!(
+        l.nrows() >= x.len() && l.ncols() >= x.len(),
+        "trsv dimensions"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && l.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+        return unsafe { avx::trsv_lower_t(l, x) };
+    }
+    trsv_lower_t_imp::<Plain>(l, x)
+}
 
 #[inline(always)]
 fn bordered_cholesky_imp<A: Arith>(
@@ -1356,6 +1376,38 @@ mod avx {
         }
     }
 
+    /// `x ← L⁻¹ x` (column-oriented forward substitution). Safety: AVX2 and FMA; `L` has at
+    /// least `x.len()` rows and columns, unit row stride.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn trsv_lower(l: MatRef<'_, f64>, x: &mut [f64]) {
+        let n = x.len();
+        let (ld, pl, px) = (l.col_stride() as usize, l.as_ptr(), x.as_mut_ptr());
+        for k in 0..n {
+            // SAFETY: column k has rows k..n; x has n entries.
+            unsafe {
+                let ck = pl.add(k * ld + k);
+                let xk = *px.add(k) / *ck;
+                *px.add(k) = xk;
+                axpys::<1>([-xk], ck.add(1), [px.add(k + 1)], n - k - 1);
+            }
+        }
+    }
+
+    /// `x ← L⁻ᵀ x` (dot-oriented back substitution). Safety: as [`trsv_lower`].
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn trsv_lower_t(l: MatRef<'_, f64>, x: &mut [f64]) {
+        let n = x.len();
+        let (ld, pl, px) = (l.col_stride() as usize, l.as_ptr(), x.as_mut_ptr());
+        for k in (0..n).rev() {
+            // SAFETY: column k has rows k..n; x has n entries.
+            unsafe {
+                let ck = pl.add(k * ld + k);
+                let s = *px.add(k) - dot_raw(ck.add(1), px.add(k + 1), n - k - 1);
+                *px.add(k) = s / *ck;
+            }
+        }
+    }
+
     /// The first column of `M` holding a non-finite entry. Safety: AVX2.
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn first_non_finite_col(m: MatRef<'_, f64>) -> Option<usize> {
@@ -1373,8 +1425,16 @@ mod avx {
             unsafe {
                 let c = pm.add(j * ld);
                 // x · 0 is NaN exactly for ±∞ and NaN; summing keeps the NaN.
-                let mut acc = zero;
+                let mut acc = [zero; 4];
                 let mut r = 0;
+                while r + 16 <= rows {
+                    for (v, a) in acc.iter_mut().enumerate() {
+                        *a = _mm256_fmadd_pd(_mm256_loadu_pd(c.add(r + 4 * v)), zero, *a);
+                    }
+                    r += 16;
+                }
+                let mut acc =
+                    _mm256_add_pd(_mm256_add_pd(acc[0], acc[1]), _mm256_add_pd(acc[2], acc[3]));
                 while r + 4 <= rows {
                     acc = _mm256_fmadd_pd(_mm256_loadu_pd(c.add(r)), zero, acc);
                     r += 4;
