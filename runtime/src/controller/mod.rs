@@ -576,9 +576,8 @@ impl Controller {
         }
         // T = [M_a, −K_aᵀ] (torques as a function of x).
         for col in 0..nv {
-            for j in 0..nj {
-                self.tmat[col * nj + j] = data.mass_matrix[col * nv + bnv + j];
-            }
+            self.tmat[col * nj..(col + 1) * nj]
+                .copy_from_slice(&data.mass_matrix[col * nv + bnv..col * nv + bnv + nj]);
         }
         for (ci, c) in self.contacts.iter().enumerate() {
             let k = &self.kmat[ci];
