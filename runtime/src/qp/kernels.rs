@@ -510,6 +510,13 @@ pub(crate) struct SparseRows {
     cnt: Vec<usize>,
     off: Vec<usize>,
     val: Vec<f64>,
+    /// Offset of each listed entry in `A`.
+    aoff: Vec<usize>,
+    /// Non-zero pattern of `A` the lists were built for: one 4-bit mask per column and group
+    /// of four rows.
+    bits: Vec<u8>,
+    /// `(rows, cols, lda, ldb)` of the last call, if the lists are valid.
+    key: Option<(usize, usize, usize, usize)>,
 }
 
 impl SparseRows {
@@ -519,6 +526,9 @@ impl SparseRows {
             cnt: vec![0; rows],
             off: vec![0; rows * cols],
             val: vec![0.0; rows * cols],
+            aoff: vec![0; rows * cols],
+            bits: vec![0; rows.div_ceil(4) * cols],
+            key: None,
         }
     }
 }
@@ -543,6 +553,7 @@ pub(crate) fn sparse_rows_times(
         && sp.cnt.len() >= a.nrows()
         && sp.off.len() >= a.nrows() * a.ncols()
         && sp.val.len() >= a.nrows() * a.ncols()
+        && sp.bits.len() >= a.nrows().div_ceil(4) * a.ncols()
     {
         // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
         return unsafe { avx::sparse_rows_times(ct, a, bt, sp) };
@@ -1265,43 +1276,82 @@ mod avx {
         let len = bt.nrows();
         assert!(a.row_stride() == 1 && bt.row_stride() == 1 && ct.row_stride() == 1);
         assert!(bt.ncols() == k && ct.nrows() == len && ct.ncols() == rows);
+        let groups = rows.div_ceil(4);
         assert!(sp.cnt.len() >= rows && sp.off.len() >= rows * k && sp.val.len() >= rows * k);
+        assert!(sp.aoff.len() >= rows * k && sp.bits.len() >= groups * k);
         let (lda, ldb, ldc) = (
             a.col_stride() as usize,
             bt.col_stride() as usize,
             ct.col_stride() as usize,
         );
         let (pa, pb, pc) = (a.as_ptr(), bt.as_ptr(), ct.as_mut().as_ptr_mut());
-        let cnt = &mut sp.cnt[..rows];
-        cnt.fill(0);
-        let (off, val) = (sp.off.as_mut_ptr(), sp.val.as_mut_ptr());
         let zero = _mm256_setzero_pd();
-        // Row lists: for row i, entries i·k .. i·k + cnt[i] of `off` (offset of bt's column) and
-        // `val` (the entry of A).
+        // The pattern of A (exact zeros; NaN counts as non-zero), compared with the one the
+        // row lists were built for: a robot's T keeps its structure from tick to tick, so the
+        // lists are usually only refreshed with the new values.
+        let key = Some((rows, k, lda, ldb));
+        let mut same = sp.key == key;
+        let full = rows / 4;
+        // SAFETY: a lane mask (no memory access).
+        let tail = unsafe { lanes(rows % 4) };
         for kk in 0..k {
-            let mut i = 0;
-            while i < rows {
-                // SAFETY: lanes below `rows` only; list slots i·k + cnt[i] < (i + 1)·k.
-                unsafe {
-                    let mk = lanes(rows - i);
-                    let x = _mm256_maskload_pd(pa.add(kk * lda + i), mk);
-                    let nz = _mm256_and_pd(
-                        _mm256_cmp_pd::<_CMP_NEQ_UQ>(x, zero),
-                        _mm256_castsi256_pd(mk),
-                    );
-                    let mut bits = _mm256_movemask_pd(nz) as u32;
+            let (ck, bk) = (
+                pa.wrapping_add(kk * lda),
+                &mut sp.bits[kk * groups..(kk + 1) * groups],
+            );
+            for (g, slot) in bk.iter_mut().enumerate() {
+                // SAFETY: rows 4g..4g+4 ≤ rows for g < full; the tail group is masked.
+                let b = unsafe {
+                    let nz = if g < full {
+                        _mm256_cmp_pd::<_CMP_NEQ_UQ>(_mm256_loadu_pd(ck.add(4 * g)), zero)
+                    } else {
+                        let x = _mm256_maskload_pd(ck.add(4 * g), tail);
+                        _mm256_and_pd(
+                            _mm256_cmp_pd::<_CMP_NEQ_UQ>(x, zero),
+                            _mm256_castsi256_pd(tail),
+                        )
+                    };
+                    _mm256_movemask_pd(nz) as u8
+                };
+                same &= *slot == b;
+                *slot = b;
+            }
+        }
+        let cnt = &mut sp.cnt[..rows];
+        let (off, val, aoff) = (
+            sp.off.as_mut_ptr(),
+            sp.val.as_mut_ptr(),
+            sp.aoff.as_mut_ptr(),
+        );
+        if same {
+            for (i, &nnz) in cnt.iter().enumerate() {
+                for e in i * k..i * k + nnz {
+                    // SAFETY: the listed offsets are entries of A (same shape and strides).
+                    unsafe { *val.add(e) = *pa.add(*aoff.add(e)) };
+                }
+            }
+        } else {
+            // Row lists: for row i, entries i·k .. i·k + cnt[i] of `off` (offset of bt's
+            // column), `val` (the entry of A) and `aoff` (its offset in A).
+            cnt.fill(0);
+            for kk in 0..k {
+                for g in 0..groups {
+                    let mut bits = sp.bits[kk * groups + g] as u32;
                     while bits != 0 {
-                        let b = bits.trailing_zeros() as usize;
+                        let r = 4 * g + bits.trailing_zeros() as usize;
                         bits &= bits - 1;
-                        let r = i + b;
                         let slot = r * k + cnt[r];
-                        *off.add(slot) = kk * ldb;
-                        *val.add(slot) = *pa.add(kk * lda + r);
+                        // SAFETY: r < rows and cnt[r] < k, so slot < rows · k.
+                        unsafe {
+                            *off.add(slot) = kk * ldb;
+                            *aoff.add(slot) = kk * lda + r;
+                            *val.add(slot) = *pa.add(kk * lda + r);
+                        }
                         cnt[r] += 1;
                     }
                 }
-                i += 4;
             }
+            sp.key = key;
         }
         for (i, &nnz) in cnt.iter().enumerate() {
             // SAFETY: the lists hold columns of bt (offsets kk·ldb, kk < k); r + lane < len.
@@ -1495,6 +1545,47 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn transposed_views_sparse_rows_and_row_squares_match_naive() {
+        // gemm with a transposed (unit column stride) right operand, overwriting.
+        for (m, k, n) in [(13, 7, 9), (32, 18, 32), (5, 3, 1), (50, 18, 6)] {
+            let a = Mat::from_fn(m, k, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+            let bt = Mat::from_fn(n, k, |i, j| ((i * 5 + j * 13) % 7) as f64 * 0.5 - 1.5);
+            let mut c = Mat::from_fn(m, n, |i, j| (i * j) as f64);
+            gemm_over(c.as_mut(), a.as_ref(), bt.as_ref().transpose(), 2.0);
+            let want = &a * bt.transpose() * faer::Scale(2.0);
+            assert!((&c - &want).norm_max() < 1e-12, "{m}x{k}x{n}");
+            let mut t = Mat::<f64>::zeros(n, m);
+            transpose(c.as_ref(), t.as_mut());
+            assert!((t.transpose() - &c).norm_max() == 0.0);
+        }
+        // Sparse rows: the pattern changes between calls (lists rebuilt), then only values.
+        let (r, k, len) = (11, 9, 37);
+        let bt = Mat::from_fn(len, k, |i, j| ((i * 3 + j * 7) % 13) as f64 - 6.0);
+        let mut sp = SparseRows::new(r, k);
+        for round in 0..4 {
+            let a = Mat::from_fn(r, k, |i, j| {
+                let keep = (i + j + round / 2) % 3 != 0;
+                if keep {
+                    (i as f64 - j as f64) * 0.25 + round as f64
+                } else {
+                    0.0
+                }
+            });
+            let mut ct = Mat::<f64>::zeros(len, r);
+            sparse_rows_times(ct.as_mut(), a.as_ref(), bt.as_ref(), &mut sp);
+            let want = (&a * bt.transpose()).transpose().to_owned();
+            assert!((&ct - &want).norm_max() < 1e-12, "round {round}");
+        }
+        let m = Mat::from_fn(21, 5, |i, j| (i as f64 - 2.0 * j as f64) * 0.5);
+        let mut out = vec![1.0; 21];
+        add_row_squares(m.as_ref(), &mut out);
+        for (i, &o) in out.iter().enumerate() {
+            let e = 1.0 + (0..5).map(|j| m[(i, j)] * m[(i, j)]).sum::<f64>();
+            assert!((o - e).abs() < 1e-12);
         }
     }
 
