@@ -1361,34 +1361,66 @@ mod avx {
                 let mut r = 0;
                 while r < len {
                     let w = (len - r).min(32);
-                    let mut acc = [_mm256_setzero_pd(); 8];
-                    if w == 32 {
-                        for e in 0..nnz {
-                            let s = _mm256_broadcast_sd(&*vi.add(e));
-                            let b = pb.add(*oi.add(e) + r);
-                            for (v, accv) in acc.iter_mut().enumerate() {
-                                *accv = _mm256_fmadd_pd(s, _mm256_loadu_pd(b.add(4 * v)), *accv);
-                            }
-                        }
-                        for (v, &accv) in acc.iter().enumerate() {
-                            _mm256_storeu_pd(out.add(r + 4 * v), accv);
-                        }
-                    } else {
-                        let m: [__m256i; 8] =
-                            core::array::from_fn(|v| lanes(w.saturating_sub(4 * v)));
-                        for e in 0..nnz {
-                            let s = _mm256_broadcast_sd(&*vi.add(e));
-                            let b = pb.add(*oi.add(e) + r);
-                            for (v, accv) in acc.iter_mut().enumerate() {
-                                let bv = _mm256_maskload_pd(b.wrapping_add(4 * v), m[v]);
-                                *accv = _mm256_fmadd_pd(s, bv, *accv);
-                            }
-                        }
-                        for (v, &accv) in acc.iter().enumerate() {
-                            _mm256_maskstore_pd(out.wrapping_add(r + 4 * v), m[v], accv);
-                        }
+                    let (nv, masked) = (w.div_ceil(4), w % 4 != 0);
+                    let b = pb.add(r);
+                    let o = out.add(r);
+                    let t = lanes(w % 4);
+                    match (nv, masked) {
+                        (8, false) => rows_acc::<8, false>(nnz, oi, vi, b, o, t),
+                        (8, true) => rows_acc::<8, true>(nnz, oi, vi, b, o, t),
+                        (7, false) => rows_acc::<7, false>(nnz, oi, vi, b, o, t),
+                        (7, true) => rows_acc::<7, true>(nnz, oi, vi, b, o, t),
+                        (6, false) => rows_acc::<6, false>(nnz, oi, vi, b, o, t),
+                        (6, true) => rows_acc::<6, true>(nnz, oi, vi, b, o, t),
+                        (5, false) => rows_acc::<5, false>(nnz, oi, vi, b, o, t),
+                        (5, true) => rows_acc::<5, true>(nnz, oi, vi, b, o, t),
+                        (4, false) => rows_acc::<4, false>(nnz, oi, vi, b, o, t),
+                        (4, true) => rows_acc::<4, true>(nnz, oi, vi, b, o, t),
+                        (3, false) => rows_acc::<3, false>(nnz, oi, vi, b, o, t),
+                        (3, true) => rows_acc::<3, true>(nnz, oi, vi, b, o, t),
+                        (2, false) => rows_acc::<2, false>(nnz, oi, vi, b, o, t),
+                        (2, true) => rows_acc::<2, true>(nnz, oi, vi, b, o, t),
+                        (1, false) => rows_acc::<1, false>(nnz, oi, vi, b, o, t),
+                        _ => rows_acc::<1, true>(nnz, oi, vi, b, o, t),
                     }
                     r += 32;
+                }
+            }
+        }
+    }
+
+    /// `out[..4·NV] = Σ_e val[e] b[off[e] ..]` over `nnz` list entries, the last vector masked
+    /// by `tail` when `MASKED`. Safety: every `b + off[e]` and `out` hold the `4·NV` (masked)
+    /// entries.
+    #[inline(always)]
+    unsafe fn rows_acc<const NV: usize, const MASKED: bool>(
+        nnz: usize,
+        off: *const usize,
+        val: *const f64,
+        b: *const f64,
+        out: *mut f64,
+        tail: __m256i,
+    ) {
+        let mut acc = [_mm256_setzero_pd(); NV];
+        // SAFETY: see the function contract.
+        unsafe {
+            for e in 0..nnz {
+                let s = _mm256_broadcast_sd(&*val.add(e));
+                let be = b.add(*off.add(e));
+                for (v, accv) in acc.iter_mut().enumerate() {
+                    let x = if MASKED && v == NV - 1 {
+                        _mm256_maskload_pd(be.add(4 * v), tail)
+                    } else {
+                        _mm256_loadu_pd(be.add(4 * v))
+                    };
+                    *accv = _mm256_fmadd_pd(s, x, *accv);
+                }
+            }
+            for (v, &accv) in acc.iter().enumerate() {
+                if MASKED && v == NV - 1 {
+                    _mm256_maskstore_pd(out.add(4 * v), tail, accv);
+                } else {
+                    _mm256_storeu_pd(out.add(4 * v), accv);
                 }
             }
         }
