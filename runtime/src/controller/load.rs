@@ -202,7 +202,7 @@ impl<'a> RowView<'a> {
     ) -> RowView<'a> {
         match src {
             RowSrc::Task { task, row } => RowView {
-                support: &tasks[task].support,
+                support: tasks[task].row_support(row),
                 kind: View::Task(&tasks[task], row),
             },
             RowSrc::Torque(j) => RowView {

@@ -183,34 +183,6 @@ kernel!(
 );
 
 #[inline(always)]
-fn all_finite_imp<A: Arith>(v: &[f64]) -> bool {
-    // x · 0 is NaN exactly for ±∞ and NaN; summing keeps the NaN.
-    let mut acc = [0.0f64; 8];
-    let (c, r) = v.split_at(v.len() - v.len() % 8);
-    for x in c.chunks_exact(8) {
-        for k in 0..8 {
-            acc[k] = A::madd(x[k], 0.0, acc[k]);
-        }
-    }
-    let mut s = acc.iter().sum::<f64>();
-    for &x in r {
-        s += x * 0.0;
-    }
-    s == 0.0
-}
-
-/// True if every entry is finite.
-#[inline]
-pub(crate) fn all_finite(v: &[f64]) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
-        return unsafe { avx::all_finite(v) };
-    }
-    all_finite_imp::<Plain>(v)
-}
-
-#[inline(always)]
 fn trsv_lower_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
     let n = x.len();
     for k in 0..n {
@@ -221,10 +193,20 @@ fn trsv_lower_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
     }
 }
 
-kernel!(
-    /// `x ← L⁻¹ x` for the lower triangle of a column-major `L` (`n = x.len()`).
-    fn trsv_lower => trsv_lower_imp(l: MatRef<'_, f64>, x: &mut [f64])
-);
+/// `x ← L⁻¹ x` for the lower triangle of a column-major `L` (`n = x.len()`).
+#[inline]
+pub(crate) fn trsv_lower(l: MatRef<'_, f64>, x: &mut [f64]) {
+    assert!(
+        l.nrows() >= x.len() && l.ncols() >= x.len(),
+        "trsv dimensions"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && l.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+        return unsafe { avx::trsv_lower(l, x) };
+    }
+    trsv_lower_imp::<Plain>(l, x)
+}
 
 #[inline(always)]
 fn trsv_lower_t_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
@@ -236,10 +218,20 @@ fn trsv_lower_t_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
     }
 }
 
-kernel!(
-    /// `x ← L⁻ᵀ x` for the lower triangle of a column-major `L` (`n = x.len()`).
-    fn trsv_lower_t => trsv_lower_t_imp(l: MatRef<'_, f64>, x: &mut [f64])
-);
+/// `x ← L⁻ᵀ x` for the lower triangle of a column-major `L` (`n = x.len()`).
+#[inline]
+pub(crate) fn trsv_lower_t(l: MatRef<'_, f64>, x: &mut [f64]) {
+    assert!(
+        l.nrows() >= x.len() && l.ncols() >= x.len(),
+        "trsv dimensions"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && l.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+        return unsafe { avx::trsv_lower_t(l, x) };
+    }
+    trsv_lower_t_imp::<Plain>(l, x)
+}
 
 #[inline(always)]
 fn bordered_cholesky_imp<A: Arith>(
@@ -350,12 +342,18 @@ fn householder_qr_imp<A: Arith>(
     Ok(())
 }
 
-kernel!(
-    /// Householder QR in place (LAPACK layout): `R` in the upper triangle, the vectors `v_i`
-    /// (implicit unit head) below, `H_i = I − τ_i v_i v_iᵀ`. Fails with the first column whose
-    /// remaining norm is at most `tol` (dependent on the columns before it) or NaN.
-    fn householder_qr => householder_qr_imp(a: MatMut<'_, f64>, tau: &mut [f64], tol: f64) -> Result<(), usize>
-);
+/// Householder QR in place (LAPACK layout): `R` in the upper triangle, the vectors `v_i`
+/// (implicit unit head) below, `H_i = I − τ_i v_i v_iᵀ`. Fails with the first column whose
+/// remaining norm is at most `tol` (dependent on the columns before it) or NaN.
+#[inline]
+pub(crate) fn householder_qr(a: MatMut<'_, f64>, tau: &mut [f64], tol: f64) -> Result<(), usize> {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && a.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::householder_qr(a, tau, tol) };
+    }
+    householder_qr_imp::<Plain>(a, tau, tol)
+}
 
 #[inline(always)]
 fn wy_triangle_imp<A: Arith>(
@@ -386,45 +384,63 @@ fn wy_triangle_imp<A: Arith>(
     }
 }
 
-kernel!(
-    /// The upper-triangular `T` of the compact WY form `H_0 ⋯ H_{m−1} = I − V T Vᵀ` (forward,
-    /// columnwise: `T[..i, i] = −τ_i T[..i, ..i] V[:, ..i]ᵀ v_i`), `V` with explicit unit
-    /// diagonal and zeros above; `y` is scratch of length `m`.
-    fn wy_triangle => wy_triangle_imp(v: MatRef<'_, f64>, tau: &[f64], t: MatMut<'_, f64>, y: &mut [f64])
-);
+/// The upper-triangular `T` of the compact WY form `H_0 ⋯ H_{m−1} = I − V T Vᵀ` (forward,
+/// columnwise: `T[..i, i] = −τ_i T[..i, ..i] V[:, ..i]ᵀ v_i`), `V` with explicit unit
+/// diagonal and zeros above; `y` is scratch of length `m`.
+#[inline]
+pub(crate) fn wy_triangle(v: MatRef<'_, f64>, tau: &[f64], t: MatMut<'_, f64>, y: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && v.row_stride() == 1 && t.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::wy_triangle(v, tau, t, y) };
+    }
+    wy_triangle_imp::<Plain>(v, tau, t, y)
+}
 
 #[inline(always)]
-fn gemm_imp<A: Arith>(mut c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
+fn gemm_imp(
+    mut c: MatMut<'_, f64>,
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    alpha: f64,
+    over: bool,
+) {
+    if over {
+        c.fill(0.0);
+    }
     for j in 0..b.ncols() {
-        let cj = c
-            .as_mut()
-            .col_mut(j)
-            .try_as_col_major_mut()
-            .expect("column-major storage")
-            .as_slice_mut();
         for kk in 0..a.ncols() {
             let s = alpha * b[(kk, j)];
             if s != 0.0 {
-                axpy_imp::<A>(s, col(a, kk), cj);
+                for i in 0..a.nrows() {
+                    c[(i, j)] += s * a[(i, kk)];
+                }
             }
         }
     }
 }
 
-/// `C += alpha · A B` for column-major `A` (`m × k`), `B` (`k × n`), `C` (`m × n`).
+/// `C += alpha · A B` for `A` (`m × k`), `B` (`k × n`), `C` (`m × n`); `A` and `C` column-major
+/// (unit row stride), `B` any strides (a transposed view is free).
 ///
 /// Ours rather than faer's matmul: at these sizes faer hands the product to AVX-512
 /// micro-kernels whose frequency and state transitions, interleaved with the rest of a control
 /// tick, cost ten times their arithmetic (measured: ~50 µs instead of ~3 µs for `Z = Q [0; I]`).
+#[allow(dead_code)]
 pub(crate) fn gemm(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
-    gemm_dispatch(c, a, b, alpha, false)
+    gemm_dispatch(c, a, b, alpha, false, false)
+}
+
+/// [`gemm`] overwriting: `C = alpha · A B`.
+pub(crate) fn gemm_over(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
+    gemm_dispatch(c, a, b, alpha, false, true)
 }
 
 /// [`gemm`] for a symmetric result (`B = Aᵀ` in value): only tiles touching the lower triangle of
 /// the square `C` are computed; the strict upper triangle is left partly stale.
 pub(crate) fn gemm_lower(c: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
     assert!(c.nrows() == c.ncols(), "gemm_lower needs a square result");
-    gemm_dispatch(c, a, b, alpha, true)
+    gemm_dispatch(c, a, b, alpha, true, false)
 }
 
 fn gemm_dispatch(
@@ -433,17 +449,151 @@ fn gemm_dispatch(
     b: MatRef<'_, f64>,
     alpha: f64,
     lower: bool,
+    over: bool,
 ) {
     assert!(
         a.nrows() == c.nrows() && b.nrows() == a.ncols() && b.ncols() == c.ncols(),
         "gemm dimensions"
     );
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
+    if has_avx2_fma() && a.row_stride() == 1 && c.row_stride() == 1 {
         // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
-        return unsafe { avx::gemm(c, a, b, alpha, lower) };
+        return unsafe { avx::gemm(c, a, b, alpha, lower, over) };
     }
-    gemm_imp::<Plain>(c, a, b, alpha)
+    gemm_imp(c, a, b, alpha, over)
+}
+
+/// `dst = srcᵀ` (`dst` is `src.ncols() × src.nrows()`).
+pub(crate) fn transpose(src: MatRef<'_, f64>, mut dst: MatMut<'_, f64>) {
+    assert!(
+        dst.nrows() == src.ncols() && dst.ncols() == src.nrows(),
+        "transpose dimensions"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && src.row_stride() == 1 && dst.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 (checked at run time); dimensions checked.
+        return unsafe { avx::transpose(src, dst) };
+    }
+    for j in 0..src.ncols() {
+        for i in 0..src.nrows() {
+            dst[(j, i)] = src[(i, j)];
+        }
+    }
+}
+
+/// `dst = src` for column-major views of the same shape (column slices, no per-entry checks).
+pub(crate) fn copy(src: MatRef<'_, f64>, mut dst: MatMut<'_, f64>) {
+    assert!(
+        dst.nrows() == src.nrows() && dst.ncols() == src.ncols(),
+        "copy dimensions"
+    );
+    if src.row_stride() != 1 || dst.row_stride() != 1 {
+        dst.copy_from(src);
+        return;
+    }
+    let (m, lds, ldd) = (
+        src.nrows(),
+        src.col_stride() as usize,
+        dst.col_stride() as usize,
+    );
+    let (ps, pd) = (src.as_ptr(), dst.as_mut().as_ptr_mut());
+    for j in 0..src.ncols() {
+        // SAFETY: column j of each view holds m contiguous entries; the views do not overlap
+        // (one is borrowed mutably).
+        unsafe { std::ptr::copy_nonoverlapping(ps.add(j * lds), pd.add(j * ldd), m) };
+    }
+}
+
+/// Scratch of [`sparse_rows_times`]: the row lists of a sparse `rows × cols` matrix.
+#[derive(Clone, Debug)]
+pub(crate) struct SparseRows {
+    cnt: Vec<usize>,
+    off: Vec<usize>,
+    val: Vec<f64>,
+    /// Offset of each listed entry in `A`.
+    aoff: Vec<usize>,
+    /// Non-zero pattern of `A` the lists were built for: one 4-bit mask per column and group
+    /// of four rows.
+    bits: Vec<u8>,
+    /// `(rows, cols, lda, ldb)` of the last call, if the lists are valid.
+    key: Option<(usize, usize, usize, usize)>,
+}
+
+impl SparseRows {
+    /// Storage for a `rows × cols` left operand.
+    pub(crate) fn new(rows: usize, cols: usize) -> SparseRows {
+        SparseRows {
+            cnt: vec![0; rows],
+            off: vec![0; rows * cols],
+            val: vec![0.0; rows * cols],
+            aoff: vec![0; rows * cols],
+            bits: vec![0; rows.div_ceil(4) * cols],
+            key: None,
+        }
+    }
+}
+
+/// `ct = (A B)ᵀ` given `bt = Bᵀ`: column `i` of `ct` is `Σ_k A[i, k] bt[:, k]`, the exact zeros
+/// of `A` skipped (a sparse `A` costs its non-zeros); `sp` sized for `A`.
+pub(crate) fn sparse_rows_times(
+    mut ct: MatMut<'_, f64>,
+    a: MatRef<'_, f64>,
+    bt: MatRef<'_, f64>,
+    sp: &mut SparseRows,
+) {
+    assert!(
+        bt.ncols() == a.ncols() && ct.nrows() == bt.nrows() && ct.ncols() == a.nrows(),
+        "sparse_rows_times dimensions"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma()
+        && a.row_stride() == 1
+        && bt.row_stride() == 1
+        && ct.row_stride() == 1
+        && sp.cnt.len() >= a.nrows()
+        && sp.off.len() >= a.nrows() * a.ncols()
+        && sp.val.len() >= a.nrows() * a.ncols()
+        && sp.bits.len() >= a.nrows().div_ceil(4) * a.ncols()
+    {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+        return unsafe { avx::sparse_rows_times(ct, a, bt, sp) };
+    }
+    ct.fill(0.0);
+    for i in 0..a.nrows() {
+        for k in 0..a.ncols() {
+            let s = a[(i, k)];
+            if s != 0.0 || s.is_nan() {
+                for r in 0..bt.nrows() {
+                    ct[(r, i)] += s * bt[(r, k)];
+                }
+            }
+        }
+    }
+}
+
+/// The first column of `M` holding a non-finite entry (NaN or ±∞), if any.
+pub(crate) fn first_non_finite_col(m: MatRef<'_, f64>) -> Option<usize> {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && m.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+        return unsafe { avx::first_non_finite_col(m) };
+    }
+    (0..m.ncols()).find(|&j| (0..m.nrows()).any(|i| !m[(i, j)].is_finite()))
+}
+
+/// `out[i] += Σ_j M[i, j]²` (squared row norms, accumulated).
+pub(crate) fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
+    assert!(out.len() >= m.nrows(), "add_row_squares length");
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && m.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); length checked.
+        return unsafe { avx::add_row_squares(m, out) };
+    }
+    for j in 0..m.ncols() {
+        for (i, o) in out.iter_mut().enumerate().take(m.nrows()) {
+            *o += m[(i, j)] * m[(i, j)];
+        }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -537,141 +687,64 @@ mod avx {
         }
     }
 
-    /// `P[:, c] −= A · w[c·k .. (c+1)·k]` for the four panel columns `c` (`A` is `r × k`),
-    /// register-blocked over 8 rows × 4 columns. Safety: AVX2 and FMA available.
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn panel_update(p: [&mut [f64]; 4], a: MatRef<'_, f64>, w: &[f64]) {
-        let r = p[0].len();
-        let k = a.ncols();
-        let cols: [*mut f64; 4] = [
-            p[0].as_mut_ptr(),
-            p[1].as_mut_ptr(),
-            p[2].as_mut_ptr(),
-            p[3].as_mut_ptr(),
-        ];
-        let pw = w.as_ptr();
-        let mut i = 0;
-        while i + 8 <= r {
-            let mut acc = [_mm256_setzero_pd(); 8];
-            for kk in 0..k {
-                let ak = col(a, kk).as_ptr();
-                // SAFETY: i + 8 ≤ r ≤ column length; c·k + kk < 4k = w.len().
-                let (a0, a1) =
-                    unsafe { (_mm256_loadu_pd(ak.add(i)), _mm256_loadu_pd(ak.add(i + 4))) };
-                for c in 0..4 {
-                    let wv = unsafe { _mm256_broadcast_sd(&*pw.add(c * k + kk)) };
-                    acc[c] = _mm256_fmadd_pd(a0, wv, acc[c]);
-                    acc[4 + c] = _mm256_fmadd_pd(a1, wv, acc[4 + c]);
-                }
-            }
-            for c in 0..4 {
-                // SAFETY: i + 8 ≤ r = length of every panel column.
-                unsafe {
-                    let d = cols[c].add(i);
-                    _mm256_storeu_pd(d, _mm256_sub_pd(_mm256_loadu_pd(d), acc[c]));
-                    let d = cols[c].add(i + 4);
-                    _mm256_storeu_pd(d, _mm256_sub_pd(_mm256_loadu_pd(d), acc[4 + c]));
-                }
-            }
-            i += 8;
-        }
-        while i < r {
-            let mut acc = [0.0f64; 4];
-            for kk in 0..k {
-                let av = col(a, kk)[i];
-                for (c, s) in acc.iter_mut().enumerate() {
-                    *s = av.mul_add(w[c * k + kk], *s);
-                }
-            }
-            for c in 0..4 {
-                // SAFETY: i < r.
-                unsafe { *cols[c].add(i) -= acc[c] };
-            }
-            i += 1;
-        }
-    }
-
-    /// Blocked (4-column panels) version of `bordered_cholesky_imp`. Safety: AVX2 and FMA.
+    /// Blocked (4-column panels) version of `bordered_cholesky_imp`: each panel is updated from
+    /// the columns before it by one [`gemm`] call (its right operand a transposed view of the
+    /// panel's rows of `L`), then factored in place. Safety: AVX2 and FMA.
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn bordered_cholesky(
         mut t: faer::MatMut<'_, f64>,
         n: usize,
         reg: f64,
-        w: &mut [f64],
+        _w: &mut [f64],
     ) -> Result<(), usize> {
         let rows = t.nrows();
+        assert!(t.row_stride() == 1 && t.ncols() >= n && rows >= n);
+        let ld = t.col_stride() as usize;
         let mut j0 = 0;
         while j0 < n {
             let b = (n - j0).min(4);
-            let diag: [f64; 4] = core::array::from_fn(|c| {
-                if c < b {
-                    t[(j0 + c, j0 + c)] + reg
-                } else {
-                    0.0
+            let p = t.as_mut().as_ptr_mut();
+            let mut diag = [0.0; 4];
+            for (c, d) in diag.iter_mut().enumerate().take(b) {
+                // SAFETY: (j0 + c, j0 + c) is inside the n × n block.
+                unsafe {
+                    let e = p.add((j0 + c) * ld + j0 + c);
+                    *d = *e + reg;
+                    *e = *d;
                 }
-            });
-            for c in 0..b {
-                t[(j0 + c, j0 + c)] = diag[c];
             }
             // Left-looking update of the whole panel from the columns before it.
             if j0 > 0 {
-                for c in 0..4 {
-                    for kk in 0..j0 {
-                        w[c * j0 + kk] = if c < b { t[(j0 + c, kk)] } else { 0.0 };
-                    }
-                }
                 let (left, right) = t.as_mut().split_at_col_mut(j0);
-                let a = left.as_ref().subrows(j0, rows - j0);
-                let mut pcols: [&mut [f64]; 4] = [&mut [], &mut [], &mut [], &mut []];
-                let mut rest = right.subrows_mut(j0, rows - j0);
-                for slot in pcols.iter_mut().take(b) {
-                    let (this, tail) = rest.split_at_col_mut(1);
-                    *slot = this
-                        .col_mut(0)
-                        .try_as_col_major_mut()
-                        .expect("column-major storage")
-                        .as_slice_mut();
-                    rest = tail;
-                }
-                if b == 4 {
-                    unsafe { panel_update(pcols, a, &w[..4 * j0]) };
-                } else {
-                    for (c, pc) in pcols.iter_mut().enumerate().take(b) {
-                        super::gemv_n_imp::<super::Fma>(pc, a, &w[c * j0..(c + 1) * j0], -1.0);
-                    }
-                }
+                let left = left.as_ref();
+                let a = left.subrows(j0, rows - j0);
+                let lt = left.subrows(j0, b).transpose();
+                let c = right.subrows_mut(j0, rows - j0).subcols_mut(0, b);
+                unsafe { gemm(c, a, lt, -1.0, false, false) };
             }
             // Unblocked factorization inside the panel.
+            let p = t.as_mut().as_ptr_mut();
             for (c, &diag_c) in diag.iter().enumerate().take(b) {
                 let j = j0 + c;
-                for c2 in 0..c {
-                    let l = t[(j, j0 + c2)];
-                    let (left, mut right) = t.as_mut().split_at_col_mut(j);
-                    let src = col(left.as_ref(), j0 + c2);
-                    let dst = right
-                        .as_mut()
-                        .col_mut(0)
-                        .try_as_col_major_mut()
-                        .expect("column-major storage")
-                        .as_slice_mut();
-                    super::axpy_imp::<super::Fma>(-l, &src[j..rows], &mut dst[j..rows]);
-                }
-                let dst = t
-                    .as_mut()
-                    .col_mut(j)
-                    .try_as_col_major_mut()
-                    .expect("column-major storage")
-                    .as_slice_mut();
-                let d = dst[j];
-                // Also rejects NaN and pivots lost to cancellation.
-                if d.is_nan() || d <= 1e-14 * diag_c.abs() {
-                    return Err(j);
-                }
-                let s = d.sqrt();
-                dst[j] = s;
-                let inv = 1.0 / s;
-                for v in &mut dst[j + 1..rows] {
-                    *v *= inv;
+                let len = rows - j;
+                // SAFETY: columns j0..j0+b < n have `rows` entries; rows j.. are in range.
+                unsafe {
+                    let dst = p.add(j * ld + j);
+                    for c2 in 0..c {
+                        let src = p.add((j0 + c2) * ld + j);
+                        axpys::<1>([-*src], src, [dst], len);
+                    }
+                    let d = *dst;
+                    // Also rejects NaN and pivots lost to cancellation.
+                    if d.is_nan() || d <= 1e-14 * diag_c.abs() {
+                        return Err(j);
+                    }
+                    let s = d.sqrt();
+                    *dst = s;
+                    let inv = 1.0 / s;
+                    for r in 1..len {
+                        *dst.add(r) *= inv;
+                    }
                 }
             }
             j0 += b;
@@ -679,30 +752,190 @@ mod avx {
         Ok(())
     }
 
-    /// True if every entry is finite (`x · 0` is NaN exactly for ±∞ and NaN). Safety: AVX2.
-    #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn all_finite(v: &[f64]) -> bool {
-        let n = v.len();
-        let p = v.as_ptr();
-        let zero = _mm256_setzero_pd();
-        let mut acc = [zero; 2];
-        let mut i = 0;
-        while i + 8 <= n {
-            // SAFETY: i + 8 ≤ n.
-            let (a, b) = unsafe { (_mm256_loadu_pd(p.add(i)), _mm256_loadu_pd(p.add(i + 4))) };
-            acc[0] = _mm256_add_pd(acc[0], _mm256_mul_pd(a, zero));
-            acc[1] = _mm256_add_pd(acc[1], _mm256_mul_pd(b, zero));
-            i += 8;
-        }
-        let mut s = unsafe { hsum(_mm256_add_pd(acc[0], acc[1])) };
-        while i < n {
-            s += v[i] * 0.0;
-            i += 1;
-        }
-        s == 0.0
+    /// Lane masks: `MASKS[4 - r..8 - r]` enables the first `r` lanes.
+    static MASKS: [i64; 8] = [-1, -1, -1, -1, 0, 0, 0, 0];
+
+    /// Mask of the first `r ≤ 4` lanes.
+    #[inline(always)]
+    unsafe fn lanes(r: usize) -> __m256i {
+        // SAFETY: 4 − r + 4 ≤ 8 for r ≤ 4 (r = 0 gives the empty mask).
+        unsafe { _mm256_loadu_si256(MASKS.as_ptr().add(4 - r.min(4)) as *const __m256i) }
     }
-    /// Register-blocked `C += alpha · A B` (8 × 4 tiles). Safety: AVX2 and FMA; dimensions
-    /// agree (checked by the caller); every matrix column-major.
+
+    /// The four horizontal sums `[Σ a, Σ b, Σ c, Σ d]` in one vector.
+    #[inline(always)]
+    unsafe fn hsum4(a: __m256d, b: __m256d, c: __m256d, d: __m256d) -> __m256d {
+        let ab = _mm256_hadd_pd(a, b); // a01 b01 a23 b23
+        let cd = _mm256_hadd_pd(c, d); // c01 d01 c23 d23
+        let lo = _mm256_permute2f128_pd::<0x20>(ab, cd); // a01 b01 c01 d01
+        let hi = _mm256_permute2f128_pd::<0x31>(ab, cd); // a23 b23 c23 d23
+        _mm256_add_pd(lo, hi)
+    }
+
+    /// One `MV·4 × NR` tile of `C (=|+=) alpha · A B`: `r ≤ 4·MV` rows (`FULL`: exactly
+    /// `4·MV`), `A` at its first row (column stride `lda`), `B` at its first column (strides
+    /// `rsb`, `csb`), `C` at the tile corner (column stride `ldc`).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn tile<const NR: usize, const MV: usize, const FULL: bool, const UB: bool>(
+        r: usize,
+        k: usize,
+        pa: *const f64,
+        lda: usize,
+        pb: *const f64,
+        rsb: isize,
+        csb: isize,
+        pc: *mut f64,
+        ldc: usize,
+        av: __m256d,
+        over: bool,
+    ) {
+        let masks: [__m256i; 2] = if FULL {
+            [_mm256_set1_epi64x(-1); 2]
+        } else {
+            unsafe { [lanes(r), lanes(r.saturating_sub(4))] }
+        };
+        let mut acc = [[_mm256_setzero_pd(); MV]; NR];
+        for kk in 0..k {
+            // SAFETY (all pointer arithmetic): the caller passes pointers to a tile inside the
+            // views; masked lanes are never touched (wrapping offsets are not dereferenced).
+            unsafe {
+                let ak = pa.wrapping_add(kk * lda);
+                let mut a = [_mm256_setzero_pd(); MV];
+                for (v, av) in a.iter_mut().enumerate() {
+                    *av = if FULL {
+                        _mm256_loadu_pd(ak.add(4 * v))
+                    } else {
+                        _mm256_maskload_pd(ak.wrapping_add(4 * v), masks[v])
+                    };
+                }
+                let bk = pb.wrapping_offset(kk as isize * rsb);
+                for (jj, accj) in acc.iter_mut().enumerate() {
+                    // Unit column stride (a transposed view): constant offsets.
+                    let bj = if UB {
+                        bk.wrapping_add(jj)
+                    } else {
+                        bk.wrapping_offset(jj as isize * csb)
+                    };
+                    let bv = _mm256_broadcast_sd(&*bj);
+                    for v in 0..MV {
+                        accj[v] = _mm256_fmadd_pd(a[v], bv, accj[v]);
+                    }
+                }
+            }
+        }
+        for (jj, accj) in acc.iter().enumerate() {
+            for (v, &s) in accj.iter().enumerate() {
+                // SAFETY: as above; the tile lies inside C.
+                unsafe {
+                    let cp = pc.wrapping_add(jj * ldc + 4 * v);
+                    if FULL {
+                        let out = if over {
+                            _mm256_mul_pd(av, s)
+                        } else {
+                            _mm256_fmadd_pd(av, s, _mm256_loadu_pd(cp))
+                        };
+                        _mm256_storeu_pd(cp, out);
+                    } else {
+                        let out = if over {
+                            _mm256_mul_pd(av, s)
+                        } else {
+                            _mm256_fmadd_pd(av, s, _mm256_maskload_pd(cp, masks[v]))
+                        };
+                        _mm256_maskstore_pd(cp, masks[v], out);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The tiles of one panel of `NR` columns of `C`, rows from `i0`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn panel<const NR: usize, const UB: bool>(
+        m: usize,
+        i0: usize,
+        k: usize,
+        pa: *const f64,
+        lda: usize,
+        pb: *const f64,
+        rsb: isize,
+        csb: isize,
+        pc: *mut f64,
+        ldc: usize,
+        av: __m256d,
+        over: bool,
+    ) {
+        let mut i = i0;
+        // SAFETY: every tile lies inside the views (rows i..i+r < m).
+        unsafe {
+            while i + 8 <= m {
+                tile::<NR, 2, true, UB>(
+                    8,
+                    k,
+                    pa.add(i),
+                    lda,
+                    pb,
+                    rsb,
+                    csb,
+                    pc.add(i),
+                    ldc,
+                    av,
+                    over,
+                );
+                i += 8;
+            }
+            let r = m - i;
+            if r > 4 {
+                tile::<NR, 2, false, UB>(
+                    r,
+                    k,
+                    pa.add(i),
+                    lda,
+                    pb,
+                    rsb,
+                    csb,
+                    pc.add(i),
+                    ldc,
+                    av,
+                    over,
+                );
+            } else if r == 4 {
+                tile::<NR, 1, true, UB>(
+                    4,
+                    k,
+                    pa.add(i),
+                    lda,
+                    pb,
+                    rsb,
+                    csb,
+                    pc.add(i),
+                    ldc,
+                    av,
+                    over,
+                );
+            } else if r > 0 {
+                tile::<NR, 1, false, UB>(
+                    r,
+                    k,
+                    pa.add(i),
+                    lda,
+                    pb,
+                    rsb,
+                    csb,
+                    pc.add(i),
+                    ldc,
+                    av,
+                    over,
+                );
+            }
+        }
+    }
+
+    /// Register-blocked `C (=|+=) alpha · A B` (8 × 6 tiles); `A`, `C` with unit row stride,
+    /// `B` with any strides (a transposed view costs nothing). `lower`: only the tiles touching
+    /// the lower triangle of the square `C`. Safety: AVX2 and FMA; dimensions agree (checked by
+    /// the caller).
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn gemm(
         mut c: faer::MatMut<'_, f64>,
@@ -710,93 +943,593 @@ mod avx {
         b: MatRef<'_, f64>,
         alpha: f64,
         lower: bool,
+        over: bool,
     ) {
         let (m, k, n) = (a.nrows(), a.ncols(), b.ncols());
-        if m == 0 || n == 0 || k == 0 {
+        if m == 0 || n == 0 {
             return;
         }
-        assert!(a.row_stride() == 1 && b.row_stride() == 1 && c.row_stride() == 1);
-        let (lda, ldb, ldc) = (
-            a.col_stride() as usize,
-            b.col_stride() as usize,
-            c.col_stride() as usize,
-        );
+        if k == 0 {
+            if over {
+                for j in 0..n {
+                    for i in 0..m {
+                        c[(i, j)] = 0.0;
+                    }
+                }
+            }
+            return;
+        }
+        assert!(a.row_stride() == 1 && c.row_stride() == 1);
+        let (lda, ldc) = (a.col_stride() as usize, c.col_stride() as usize);
+        let (rsb, csb) = (b.row_stride(), b.col_stride());
         let (pa, pb, pc) = (a.as_ptr(), b.as_ptr(), c.as_mut().as_ptr_mut());
         let av = _mm256_set1_pd(alpha);
         let mut j = 0;
-        while j + 4 <= n {
+        while j < n {
+            let nr = (n - j).min(6);
             // Lower only: skip the tiles strictly above the diagonal (i + 8 ≤ j).
-            let mut i = if lower { (j / 8) * 8 } else { 0 };
-            while i + 8 <= m {
-                let mut acc = [[_mm256_setzero_pd(); 2]; 4];
-                for kk in 0..k {
-                    // SAFETY (all pointer arithmetic): i + 8 ≤ m, j + 4 ≤ n, kk < k, and the
-                    // strides are those of the views.
-                    unsafe {
-                        let ak = pa.add(kk * lda + i);
-                        let (a0, a1) = (_mm256_loadu_pd(ak), _mm256_loadu_pd(ak.add(4)));
-                        for (jj, accj) in acc.iter_mut().enumerate() {
-                            let bv = _mm256_set1_pd(*pb.add((j + jj) * ldb + kk));
-                            accj[0] = _mm256_fmadd_pd(a0, bv, accj[0]);
-                            accj[1] = _mm256_fmadd_pd(a1, bv, accj[1]);
-                        }
+            let i0 = if lower { (j / 8) * 8 } else { 0 };
+            let pbj = pb.wrapping_offset(j as isize * csb);
+            let pcj = pc.wrapping_add(j * ldc);
+            // SAFETY: columns j..j+nr ≤ n of B and C; rows handled by `panel`.
+            unsafe {
+                match (nr, csb == 1) {
+                    (6, true) => {
+                        panel::<6, true>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
                     }
-                }
-                for (jj, accj) in acc.iter().enumerate() {
-                    unsafe {
-                        let cp = pc.add((j + jj) * ldc + i);
-                        _mm256_storeu_pd(cp, _mm256_fmadd_pd(av, accj[0], _mm256_loadu_pd(cp)));
-                        let cp = cp.add(4);
-                        _mm256_storeu_pd(cp, _mm256_fmadd_pd(av, accj[1], _mm256_loadu_pd(cp)));
+                    (6, false) => {
+                        panel::<6, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
                     }
+                    (5, _) => {
+                        panel::<5, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (4, true) => {
+                        panel::<4, true>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (4, false) => {
+                        panel::<4, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (3, _) => {
+                        panel::<3, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    (2, _) => {
+                        panel::<2, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over)
+                    }
+                    _ => panel::<1, false>(m, i0, k, pa, lda, pbj, rsb, csb, pcj, ldc, av, over),
                 }
-                i += 8;
             }
-            // Row tail (< 8 rows): 4-row tiles, the last one masked.
-            while i < m {
-                let r = (m - i).min(4) as i64;
-                let mask = _mm256_set_epi64x(
-                    if r > 3 { -1 } else { 0 },
-                    if r > 2 { -1 } else { 0 },
-                    if r > 1 { -1 } else { 0 },
-                    -1,
-                );
-                let mut acc = [_mm256_setzero_pd(); 4];
-                for kk in 0..k {
-                    // SAFETY: masked lanes stay below m; kk < k, j + 4 ≤ n.
-                    unsafe {
-                        let a0 = _mm256_maskload_pd(pa.add(kk * lda + i), mask);
-                        for (jj, accj) in acc.iter_mut().enumerate() {
-                            let bv = _mm256_set1_pd(*pb.add((j + jj) * ldb + kk));
-                            *accj = _mm256_fmadd_pd(a0, bv, *accj);
-                        }
-                    }
+            j += nr;
+        }
+    }
+
+    /// `dst = srcᵀ` (both unit row stride), 4 × 4 blocks through registers. Safety: AVX2;
+    /// `dst` is `src.ncols() × src.nrows()`.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn transpose(src: MatRef<'_, f64>, mut dst: faer::MatMut<'_, f64>) {
+        let (m, n) = (src.nrows(), src.ncols());
+        assert!(src.row_stride() == 1 && dst.row_stride() == 1);
+        assert!(dst.nrows() == n && dst.ncols() == m);
+        let (lds, ldd) = (src.col_stride() as usize, dst.col_stride() as usize);
+        let (ps, pd) = (src.as_ptr(), dst.as_mut().as_ptr_mut());
+        let mut j = 0;
+        // SAFETY (all accesses): i + 4 ≤ m and j + 4 ≤ n in the blocks, i < m and j < n in the
+        // edges; dst (j, i) is inside the n × m destination.
+        while j + 4 <= n {
+            let mut i = 0;
+            while i + 4 <= m {
+                unsafe {
+                    let s = ps.add(j * lds + i);
+                    let c0 = _mm256_loadu_pd(s);
+                    let c1 = _mm256_loadu_pd(s.add(lds));
+                    let c2 = _mm256_loadu_pd(s.add(2 * lds));
+                    let c3 = _mm256_loadu_pd(s.add(3 * lds));
+                    let t0 = _mm256_unpacklo_pd(c0, c1); // c0[0] c1[0] c0[2] c1[2]
+                    let t1 = _mm256_unpackhi_pd(c0, c1); // c0[1] c1[1] c0[3] c1[3]
+                    let t2 = _mm256_unpacklo_pd(c2, c3);
+                    let t3 = _mm256_unpackhi_pd(c2, c3);
+                    let d = pd.add(i * ldd + j);
+                    _mm256_storeu_pd(d, _mm256_permute2f128_pd::<0x20>(t0, t2));
+                    _mm256_storeu_pd(d.add(ldd), _mm256_permute2f128_pd::<0x20>(t1, t3));
+                    _mm256_storeu_pd(d.add(2 * ldd), _mm256_permute2f128_pd::<0x31>(t0, t2));
+                    _mm256_storeu_pd(d.add(3 * ldd), _mm256_permute2f128_pd::<0x31>(t1, t3));
                 }
-                for (jj, accj) in acc.iter().enumerate() {
-                    unsafe {
-                        let cp = pc.add((j + jj) * ldc + i);
-                        let cv = _mm256_maskload_pd(cp, mask);
-                        _mm256_maskstore_pd(cp, mask, _mm256_fmadd_pd(av, *accj, cv));
-                    }
+                i += 4;
+            }
+            for i in i..m {
+                for jj in j..j + 4 {
+                    unsafe { *pd.add(i * ldd + jj) = *ps.add(jj * lds + i) };
                 }
-                i += r as usize;
             }
             j += 4;
         }
         for j in j..n {
-            let cj = c
-                .as_mut()
-                .col_mut(j)
-                .try_as_col_major_mut()
-                .expect("column-major storage")
-                .as_slice_mut();
-            for kk in 0..k {
-                let s = alpha * b[(kk, j)];
-                if s != 0.0 {
-                    super::axpy_imp::<super::Fma>(s, col(a, kk), cj);
+            for i in 0..m {
+                unsafe { *pd.add(i * ldd + j) = *ps.add(j * lds + i) };
+            }
+        }
+    }
+
+    /// `Σ a[r] b[r]` over `len` entries behind raw pointers. Safety: AVX2 and FMA; both valid
+    /// for `len` reads.
+    #[inline(always)]
+    unsafe fn dot_raw(a: *const f64, b: *const f64, len: usize) -> f64 {
+        let mut acc = [_mm256_setzero_pd(); 2];
+        let mut r = 0;
+        // SAFETY: r + width ≤ len; the masked tail reads only lanes below len.
+        unsafe {
+            while r + 8 <= len {
+                acc[0] =
+                    _mm256_fmadd_pd(_mm256_loadu_pd(a.add(r)), _mm256_loadu_pd(b.add(r)), acc[0]);
+                acc[1] = _mm256_fmadd_pd(
+                    _mm256_loadu_pd(a.add(r + 4)),
+                    _mm256_loadu_pd(b.add(r + 4)),
+                    acc[1],
+                );
+                r += 8;
+            }
+            while r < len {
+                let mk = lanes(len - r);
+                acc[0] = _mm256_fmadd_pd(
+                    _mm256_maskload_pd(a.add(r), mk),
+                    _mm256_maskload_pd(b.add(r), mk),
+                    acc[0],
+                );
+                r += 4;
+            }
+            hsum(_mm256_add_pd(acc[0], acc[1]))
+        }
+    }
+
+    /// `out[c] = Σ_r v[r] x_c[r]` for `NC` columns `x_c`, `len` rows, one pass over `v`.
+    #[inline(always)]
+    unsafe fn dots<const NC: usize>(v: *const f64, x: [*const f64; NC], len: usize) -> [f64; NC] {
+        let mut acc = [_mm256_setzero_pd(); NC];
+        let mut r = 0;
+        // SAFETY: r + 4 ≤ len, or masked lanes below len.
+        unsafe {
+            while r + 4 <= len {
+                let vv = _mm256_loadu_pd(v.add(r));
+                for c in 0..NC {
+                    acc[c] = _mm256_fmadd_pd(vv, _mm256_loadu_pd(x[c].add(r)), acc[c]);
+                }
+                r += 4;
+            }
+            if r < len {
+                let mk = lanes(len - r);
+                let vv = _mm256_maskload_pd(v.add(r), mk);
+                for c in 0..NC {
+                    acc[c] = _mm256_fmadd_pd(vv, _mm256_maskload_pd(x[c].add(r), mk), acc[c]);
+                }
+            }
+            let mut out = [0.0; NC];
+            if NC == 4 {
+                let s = hsum4(acc[0], acc[1 % NC], acc[2 % NC], acc[3 % NC]);
+                _mm256_storeu_pd(out.as_mut_ptr(), s);
+            } else {
+                for c in 0..NC {
+                    out[c] = hsum(acc[c]);
+                }
+            }
+            out
+        }
+    }
+
+    /// `x_c[r] += w[c] v[r]` for `NC` columns, `len` rows, one pass over `v`.
+    #[inline(always)]
+    unsafe fn axpys<const NC: usize>(w: [f64; NC], v: *const f64, x: [*mut f64; NC], len: usize) {
+        let wv: [__m256d; NC] = core::array::from_fn(|c| _mm256_set1_pd(w[c]));
+        let mut r = 0;
+        // SAFETY: r + 4 ≤ len, or masked lanes below len.
+        unsafe {
+            while r + 4 <= len {
+                let vv = _mm256_loadu_pd(v.add(r));
+                for c in 0..NC {
+                    let p = x[c].add(r);
+                    _mm256_storeu_pd(p, _mm256_fmadd_pd(wv[c], vv, _mm256_loadu_pd(p)));
+                }
+                r += 4;
+            }
+            if r < len {
+                let mk = lanes(len - r);
+                let vv = _mm256_maskload_pd(v.add(r), mk);
+                for c in 0..NC {
+                    let p = x[c].add(r);
+                    let out = _mm256_fmadd_pd(wv[c], vv, _mm256_maskload_pd(p, mk));
+                    _mm256_maskstore_pd(p, mk, out);
                 }
             }
         }
+    }
+
+    /// Applies `H = I − τ [1; v][1; v]ᵀ` (rows `i..`, `v` below row `i`) to `NC` columns.
+    #[inline(always)]
+    unsafe fn reflect<const NC: usize>(
+        t: f64,
+        v: *const f64,
+        len: usize,
+        i: usize,
+        cols: [*mut f64; NC],
+    ) {
+        // SAFETY: every column has rows i..i+1+len; v has len entries.
+        unsafe {
+            let tails: [*const f64; NC] =
+                core::array::from_fn(|c| cols[c].add(i + 1) as *const f64);
+            let d = dots::<NC>(v, tails, len);
+            let mut w = [0.0; NC];
+            for c in 0..NC {
+                let head = cols[c].add(i);
+                w[c] = t * (*head + d[c]);
+                *head -= w[c];
+                w[c] = -w[c];
+            }
+            let tails: [*mut f64; NC] = core::array::from_fn(|c| cols[c].add(i + 1));
+            axpys::<NC>(w, v, tails, len);
+        }
+    }
+
+    /// Householder QR in place (see `super::householder_qr`), the reflector applied to four
+    /// trailing columns per pass. Safety: AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn householder_qr(
+        mut a: faer::MatMut<'_, f64>,
+        tau: &mut [f64],
+        tol: f64,
+    ) -> Result<(), usize> {
+        let (n, m) = (a.nrows(), a.ncols());
+        assert!(a.row_stride() == 1 && m <= n && tau.len() >= m);
+        let lda = a.col_stride() as usize;
+        let p = a.as_mut().as_ptr_mut();
+        for i in 0..m {
+            // SAFETY: column i has n rows; i < m ≤ n.
+            unsafe {
+                let ci = p.add(i * lda);
+                let len = n - i - 1;
+                let alpha = *ci.add(i);
+                let tail2 = dot_raw(ci.add(i + 1), ci.add(i + 1), len);
+                let norm = (alpha * alpha + tail2).sqrt();
+                // Also rejects NaN.
+                if norm.is_nan() || norm <= tol {
+                    return Err(i);
+                }
+                let beta = if alpha > 0.0 { -norm } else { norm };
+                let t = (beta - alpha) / beta;
+                tau[i] = t;
+                let inv = 1.0 / (alpha - beta);
+                *ci.add(i) = beta;
+                for r in 0..len {
+                    *ci.add(i + 1 + r) *= inv;
+                }
+                let v = ci.add(i + 1) as *const f64;
+                let mut j = i + 1;
+                while j + 4 <= m {
+                    let cols = core::array::from_fn(|c| p.add((j + c) * lda));
+                    reflect::<4>(t, v, len, i, cols);
+                    j += 4;
+                }
+                match m - j {
+                    3 => reflect::<3>(t, v, len, i, core::array::from_fn(|c| p.add((j + c) * lda))),
+                    2 => reflect::<2>(t, v, len, i, core::array::from_fn(|c| p.add((j + c) * lda))),
+                    1 => reflect::<1>(t, v, len, i, [p.add(j * lda)]),
+                    _ => {}
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The WY triangle (see `super::wy_triangle`), the products `V[:, ..i]ᵀ v_i` four columns
+    /// per pass. Safety: AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn wy_triangle(
+        v: MatRef<'_, f64>,
+        tau: &[f64],
+        mut t: faer::MatMut<'_, f64>,
+        y: &mut [f64],
+    ) {
+        let (n, m) = (v.nrows(), v.ncols());
+        assert!(v.row_stride() == 1 && t.row_stride() == 1);
+        assert!(t.nrows() >= m && t.ncols() >= m && y.len() >= m && tau.len() >= m);
+        let (ldv, ldt) = (v.col_stride() as usize, t.col_stride() as usize);
+        let pv = v.as_ptr();
+        let pt = t.as_mut().as_ptr_mut();
+        for i in 0..m {
+            // SAFETY: columns of V have n rows (from row i: n − i); T is at least m × m.
+            unsafe {
+                let vi = pv.add(i * ldv + i);
+                let len = n - i;
+                let mut k = 0;
+                while k + 4 <= i {
+                    let cols = core::array::from_fn(|c| pv.add((k + c) * ldv + i));
+                    let d = dots::<4>(vi, cols, len);
+                    y[k..k + 4].copy_from_slice(&d);
+                    k += 4;
+                }
+                while k < i {
+                    y[k] = dot_raw(pv.add(k * ldv + i), vi, len);
+                    k += 1;
+                }
+                // T[..i, i] = −τ_i T[..i, ..i] y, by columns of the triangle.
+                let ti = pt.add(i * ldt);
+                for r in 0..i {
+                    *ti.add(r) = 0.0;
+                }
+                for (k, &yk) in y.iter().enumerate().take(i) {
+                    axpys::<1>([-tau[i] * yk], pt.add(k * ldt), [ti], k + 1);
+                }
+                *ti.add(i) = tau[i];
+            }
+        }
+    }
+
+    /// `ct[:, i] = Σ_k A[i, k] bt[:, k]` (`(A B)ᵀ` with `bt = Bᵀ`) over the non-zeros of `A`
+    /// (NaN counts as non-zero), gathered column by column into `sp`. Safety: AVX2 and FMA;
+    /// `ct` is `bt.nrows() × A.nrows()`, `bt` has `A.ncols()` columns, all with unit row stride,
+    /// `sp` sized for `A`.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn sparse_rows_times(
+        mut ct: faer::MatMut<'_, f64>,
+        a: MatRef<'_, f64>,
+        bt: MatRef<'_, f64>,
+        sp: &mut super::SparseRows,
+    ) {
+        let (rows, k) = (a.nrows(), a.ncols());
+        let len = bt.nrows();
+        assert!(a.row_stride() == 1 && bt.row_stride() == 1 && ct.row_stride() == 1);
+        assert!(bt.ncols() == k && ct.nrows() == len && ct.ncols() == rows);
+        let groups = rows.div_ceil(4);
+        assert!(sp.cnt.len() >= rows && sp.off.len() >= rows * k && sp.val.len() >= rows * k);
+        assert!(sp.aoff.len() >= rows * k && sp.bits.len() >= groups * k);
+        let (lda, ldb, ldc) = (
+            a.col_stride() as usize,
+            bt.col_stride() as usize,
+            ct.col_stride() as usize,
+        );
+        let (pa, pb, pc) = (a.as_ptr(), bt.as_ptr(), ct.as_mut().as_ptr_mut());
+        let zero = _mm256_setzero_pd();
+        // The pattern of A (exact zeros; NaN counts as non-zero), compared with the one the
+        // row lists were built for: a robot's T keeps its structure from tick to tick, so the
+        // lists are usually only refreshed with the new values.
+        let key = Some((rows, k, lda, ldb));
+        let mut same = sp.key == key;
+        let full = rows / 4;
+        // SAFETY: a lane mask (no memory access).
+        let tail = unsafe { lanes(rows % 4) };
+        for kk in 0..k {
+            let (ck, bk) = (
+                pa.wrapping_add(kk * lda),
+                &mut sp.bits[kk * groups..(kk + 1) * groups],
+            );
+            for (g, slot) in bk.iter_mut().enumerate() {
+                // SAFETY: rows 4g..4g+4 ≤ rows for g < full; the tail group is masked.
+                let b = unsafe {
+                    let nz = if g < full {
+                        _mm256_cmp_pd::<_CMP_NEQ_UQ>(_mm256_loadu_pd(ck.add(4 * g)), zero)
+                    } else {
+                        let x = _mm256_maskload_pd(ck.add(4 * g), tail);
+                        _mm256_and_pd(
+                            _mm256_cmp_pd::<_CMP_NEQ_UQ>(x, zero),
+                            _mm256_castsi256_pd(tail),
+                        )
+                    };
+                    _mm256_movemask_pd(nz) as u8
+                };
+                same &= *slot == b;
+                *slot = b;
+            }
+        }
+        let cnt = &mut sp.cnt[..rows];
+        let (off, val, aoff) = (
+            sp.off.as_mut_ptr(),
+            sp.val.as_mut_ptr(),
+            sp.aoff.as_mut_ptr(),
+        );
+        if same {
+            for (i, &nnz) in cnt.iter().enumerate() {
+                for e in i * k..i * k + nnz {
+                    // SAFETY: the listed offsets are entries of A (same shape and strides).
+                    unsafe { *val.add(e) = *pa.add(*aoff.add(e)) };
+                }
+            }
+        } else {
+            // Row lists: for row i, entries i·k .. i·k + cnt[i] of `off` (offset of bt's
+            // column), `val` (the entry of A) and `aoff` (its offset in A).
+            cnt.fill(0);
+            for kk in 0..k {
+                for g in 0..groups {
+                    let mut bits = sp.bits[kk * groups + g] as u32;
+                    while bits != 0 {
+                        let r = 4 * g + bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        let slot = r * k + cnt[r];
+                        // SAFETY: r < rows and cnt[r] < k, so slot < rows · k.
+                        unsafe {
+                            *off.add(slot) = kk * ldb;
+                            *aoff.add(slot) = kk * lda + r;
+                            *val.add(slot) = *pa.add(kk * lda + r);
+                        }
+                        cnt[r] += 1;
+                    }
+                }
+            }
+            sp.key = key;
+        }
+        for (i, &nnz) in cnt.iter().enumerate() {
+            // SAFETY: the lists hold columns of bt (offsets kk·ldb, kk < k); r + lane < len.
+            unsafe {
+                let out = pc.add(i * ldc);
+                let (oi, vi) = (off.add(i * k) as *const usize, val.add(i * k) as *const f64);
+                let mut r = 0;
+                while r < len {
+                    let w = (len - r).min(32);
+                    let (nv, masked) = (w.div_ceil(4), w % 4 != 0);
+                    let b = pb.add(r);
+                    let o = out.add(r);
+                    let t = lanes(w % 4);
+                    match (nv, masked) {
+                        (8, false) => rows_acc::<8, false>(nnz, oi, vi, b, o, t),
+                        (8, true) => rows_acc::<8, true>(nnz, oi, vi, b, o, t),
+                        (7, false) => rows_acc::<7, false>(nnz, oi, vi, b, o, t),
+                        (7, true) => rows_acc::<7, true>(nnz, oi, vi, b, o, t),
+                        (6, false) => rows_acc::<6, false>(nnz, oi, vi, b, o, t),
+                        (6, true) => rows_acc::<6, true>(nnz, oi, vi, b, o, t),
+                        (5, false) => rows_acc::<5, false>(nnz, oi, vi, b, o, t),
+                        (5, true) => rows_acc::<5, true>(nnz, oi, vi, b, o, t),
+                        (4, false) => rows_acc::<4, false>(nnz, oi, vi, b, o, t),
+                        (4, true) => rows_acc::<4, true>(nnz, oi, vi, b, o, t),
+                        (3, false) => rows_acc::<3, false>(nnz, oi, vi, b, o, t),
+                        (3, true) => rows_acc::<3, true>(nnz, oi, vi, b, o, t),
+                        (2, false) => rows_acc::<2, false>(nnz, oi, vi, b, o, t),
+                        (2, true) => rows_acc::<2, true>(nnz, oi, vi, b, o, t),
+                        (1, false) => rows_acc::<1, false>(nnz, oi, vi, b, o, t),
+                        _ => rows_acc::<1, true>(nnz, oi, vi, b, o, t),
+                    }
+                    r += 32;
+                }
+            }
+        }
+    }
+
+    /// `out[..4·NV] = Σ_e val[e] b[off[e] ..]` over `nnz` list entries, the last vector masked
+    /// by `tail` when `MASKED`. Safety: every `b + off[e]` and `out` hold the `4·NV` (masked)
+    /// entries.
+    #[inline(always)]
+    unsafe fn rows_acc<const NV: usize, const MASKED: bool>(
+        nnz: usize,
+        off: *const usize,
+        val: *const f64,
+        b: *const f64,
+        out: *mut f64,
+        tail: __m256i,
+    ) {
+        let mut acc = [_mm256_setzero_pd(); NV];
+        // SAFETY: see the function contract.
+        unsafe {
+            for e in 0..nnz {
+                let s = _mm256_broadcast_sd(&*val.add(e));
+                let be = b.add(*off.add(e));
+                for (v, accv) in acc.iter_mut().enumerate() {
+                    let x = if MASKED && v == NV - 1 {
+                        _mm256_maskload_pd(be.add(4 * v), tail)
+                    } else {
+                        _mm256_loadu_pd(be.add(4 * v))
+                    };
+                    *accv = _mm256_fmadd_pd(s, x, *accv);
+                }
+            }
+            for (v, &accv) in acc.iter().enumerate() {
+                if MASKED && v == NV - 1 {
+                    _mm256_maskstore_pd(out.add(4 * v), tail, accv);
+                } else {
+                    _mm256_storeu_pd(out.add(4 * v), accv);
+                }
+            }
+        }
+    }
+
+    /// `out[i] += Σ_j M[i, j]²`. Safety: AVX2 and FMA; `out` has `M.nrows()` entries.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
+        let (rows, cols) = (m.nrows(), m.ncols());
+        assert!(m.row_stride() == 1 && out.len() >= rows);
+        let ld = m.col_stride() as usize;
+        let (pm, po) = (m.as_ptr(), out.as_mut_ptr());
+        // Blocks of 16 rows accumulated in registers across all columns.
+        let mut r = 0;
+        while r < rows {
+            let w = (rows - r).min(16);
+            let mk: [__m256i; 4] =
+                core::array::from_fn(|v| unsafe { lanes(w.saturating_sub(4 * v)) });
+            // SAFETY: masked lanes stay below `rows`; j < cols.
+            unsafe {
+                let mut acc: [__m256d; 4] =
+                    core::array::from_fn(|v| _mm256_maskload_pd(po.wrapping_add(r + 4 * v), mk[v]));
+                for j in 0..cols {
+                    let c = pm.add(j * ld + r);
+                    for v in 0..4 {
+                        let x = _mm256_maskload_pd(c.wrapping_add(4 * v), mk[v]);
+                        acc[v] = _mm256_fmadd_pd(x, x, acc[v]);
+                    }
+                }
+                for v in 0..4 {
+                    _mm256_maskstore_pd(po.wrapping_add(r + 4 * v), mk[v], acc[v]);
+                }
+            }
+            r += 16;
+        }
+    }
+
+    /// `x ← L⁻¹ x` (column-oriented forward substitution). Safety: AVX2 and FMA; `L` has at
+    /// least `x.len()` rows and columns, unit row stride.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn trsv_lower(l: MatRef<'_, f64>, x: &mut [f64]) {
+        let n = x.len();
+        let (ld, pl, px) = (l.col_stride() as usize, l.as_ptr(), x.as_mut_ptr());
+        for k in 0..n {
+            // SAFETY: column k has rows k..n; x has n entries.
+            unsafe {
+                let ck = pl.add(k * ld + k);
+                let xk = *px.add(k) / *ck;
+                *px.add(k) = xk;
+                axpys::<1>([-xk], ck.add(1), [px.add(k + 1)], n - k - 1);
+            }
+        }
+    }
+
+    /// `x ← L⁻ᵀ x` (dot-oriented back substitution). Safety: as [`trsv_lower`].
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn trsv_lower_t(l: MatRef<'_, f64>, x: &mut [f64]) {
+        let n = x.len();
+        let (ld, pl, px) = (l.col_stride() as usize, l.as_ptr(), x.as_mut_ptr());
+        for k in (0..n).rev() {
+            // SAFETY: column k has rows k..n; x has n entries.
+            unsafe {
+                let ck = pl.add(k * ld + k);
+                let s = *px.add(k) - dot_raw(ck.add(1), px.add(k + 1), n - k - 1);
+                *px.add(k) = s / *ck;
+            }
+        }
+    }
+
+    /// The first column of `M` holding a non-finite entry. Safety: AVX2.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn first_non_finite_col(m: MatRef<'_, f64>) -> Option<usize> {
+        let (rows, cols) = (m.nrows(), m.ncols());
+        if rows == 0 {
+            return None;
+        }
+        assert!(m.row_stride() == 1);
+        let ld = m.col_stride() as usize;
+        let pm = m.as_ptr();
+        let zero = _mm256_setzero_pd();
+        let tail = unsafe { lanes(rows % 4) };
+        for j in 0..cols {
+            // SAFETY: column j holds `rows` entries; the tail is masked.
+            unsafe {
+                let c = pm.add(j * ld);
+                // x · 0 is NaN exactly for ±∞ and NaN; summing keeps the NaN.
+                let mut acc = [zero; 4];
+                let mut r = 0;
+                while r + 16 <= rows {
+                    for (v, a) in acc.iter_mut().enumerate() {
+                        *a = _mm256_fmadd_pd(_mm256_loadu_pd(c.add(r + 4 * v)), zero, *a);
+                    }
+                    r += 16;
+                }
+                let mut acc =
+                    _mm256_add_pd(_mm256_add_pd(acc[0], acc[1]), _mm256_add_pd(acc[2], acc[3]));
+                while r + 4 <= rows {
+                    acc = _mm256_fmadd_pd(_mm256_loadu_pd(c.add(r)), zero, acc);
+                    r += 4;
+                }
+                if r < rows {
+                    acc = _mm256_fmadd_pd(_mm256_maskload_pd(c.add(r), tail), zero, acc);
+                }
+                if hsum(acc) != 0.0 {
+                    return Some(j);
+                }
+            }
+        }
+        None
     }
 }
 
@@ -848,6 +1581,47 @@ mod tests {
     }
 
     #[test]
+    fn transposed_views_sparse_rows_and_row_squares_match_naive() {
+        // gemm with a transposed (unit column stride) right operand, overwriting.
+        for (m, k, n) in [(13, 7, 9), (32, 18, 32), (5, 3, 1), (50, 18, 6)] {
+            let a = Mat::from_fn(m, k, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+            let bt = Mat::from_fn(n, k, |i, j| ((i * 5 + j * 13) % 7) as f64 * 0.5 - 1.5);
+            let mut c = Mat::from_fn(m, n, |i, j| (i * j) as f64);
+            gemm_over(c.as_mut(), a.as_ref(), bt.as_ref().transpose(), 2.0);
+            let want = &a * bt.transpose() * faer::Scale(2.0);
+            assert!((&c - &want).norm_max() < 1e-12, "{m}x{k}x{n}");
+            let mut t = Mat::<f64>::zeros(n, m);
+            transpose(c.as_ref(), t.as_mut());
+            assert!((t.transpose() - &c).norm_max() == 0.0);
+        }
+        // Sparse rows: the pattern changes between calls (lists rebuilt), then only values.
+        let (r, k, len) = (11, 9, 37);
+        let bt = Mat::from_fn(len, k, |i, j| ((i * 3 + j * 7) % 13) as f64 - 6.0);
+        let mut sp = SparseRows::new(r, k);
+        for round in 0..4 {
+            let a = Mat::from_fn(r, k, |i, j| {
+                let keep = (i + j + round / 2) % 3 != 0;
+                if keep {
+                    (i as f64 - j as f64) * 0.25 + round as f64
+                } else {
+                    0.0
+                }
+            });
+            let mut ct = Mat::<f64>::zeros(len, r);
+            sparse_rows_times(ct.as_mut(), a.as_ref(), bt.as_ref(), &mut sp);
+            let want = (&a * bt.transpose()).transpose().to_owned();
+            assert!((&ct - &want).norm_max() < 1e-12, "round {round}");
+        }
+        let m = Mat::from_fn(21, 5, |i, j| (i as f64 - 2.0 * j as f64) * 0.5);
+        let mut out = vec![1.0; 21];
+        add_row_squares(m.as_ref(), &mut out);
+        for (i, &o) in out.iter().enumerate() {
+            let e = 1.0 + (0..5).map(|j| m[(i, j)] * m[(i, j)]).sum::<f64>();
+            assert!((o - e).abs() < 1e-12);
+        }
+    }
+
+    #[test]
     fn kernels_match_naive() {
         let n = 13;
         let m = Mat::<f64>::from_fn(n, 6, |i, j| ((i * 31 + j * 17) % 11) as f64 - 5.0);
@@ -864,7 +1638,13 @@ mod tests {
             let e: f64 = (0..n).map(|i| m[(i, j)] * y[i]).sum();
             assert!((z[j] - e).abs() < 1e-9);
         }
-        assert!(all_finite(&y) && !all_finite(&[1.0, f64::NAN]) && !all_finite(&[f64::INFINITY]));
+        let bad = Mat::<f64>::from_fn(7, 5, |i, j| match (i, j) {
+            (6, 3) => f64::NAN,
+            (2, 4) => f64::INFINITY,
+            _ => 1.0,
+        });
+        assert_eq!(first_non_finite_col(bad.as_ref()), Some(3));
+        assert_eq!(first_non_finite_col(m.as_ref()), None);
         // Bordered Cholesky: T = [H; B] with H = MᵀM + I (M 30 × 23), B with 11 rows.
         let k = 23;
         let big = Mat::<f64>::from_fn(30, k, |i, j| (((i * 37 + j * 11) % 17) as f64 - 8.0) / 8.0);
