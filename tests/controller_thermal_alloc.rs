@@ -144,13 +144,7 @@ fn every_term_at_once() {
         2
     );
     let model = &p.model;
-    let mut q = Robot::Talos.standing(model);
-    for (j, x) in [("3", -1.12), ("4", 2.3), ("5", -1.18)] {
-        for side in ["left", "right"] {
-            let k = model.joint_index(&format!("leg_{side}_{j}_joint")).unwrap();
-            q[model.joint_q_index(k)] = x;
-        }
-    }
+    let q = common::talos_squat(model);
     let mut v = vec![0.0; model.nv()];
     let knee = model.joint_v_index(model.joint_index("leg_left_4_joint").unwrap());
     let mut c = Controller::new(&p).unwrap();

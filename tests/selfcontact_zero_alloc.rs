@@ -7,7 +7,6 @@ mod common;
 
 use common::alloc::{allocations, trace_next};
 use wbc_compiler::compile::compile_file;
-use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::Controller;
 use wbc_runtime::program::Backend;
 use wbc_spec::SourceMap;
@@ -25,13 +24,7 @@ fn ticks_with_self_contacts_allocate_nothing() {
             compile_file(&path, &mut sources).unwrap_or_else(|d| panic!("{}", d.render(&sources)));
         p.solver.backend = backend;
         let model = &p.model;
-        let mut q = Robot::Talos.standing(model);
-        for (j, x) in [("3", -1.12), ("4", 2.3), ("5", -1.18)] {
-            for side in ["left", "right"] {
-                let k = model.joint_index(&format!("leg_{side}_{j}_joint")).unwrap();
-                q[model.joint_q_index(k)] = x;
-            }
-        }
+        let q = common::talos_squat(model);
         let mut v = vec![0.0; model.nv()];
         let mut c = Controller::new(&p).unwrap();
         let pads = [

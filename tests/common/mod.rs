@@ -137,3 +137,16 @@ pub fn standing_program(
 pub fn limits(model: &Model) -> LimitsProgram {
     wbc_sim::programs::urdf_limits(model)
 }
+
+/// TALOS's half-sitting with the legs in the deep squat of `examples/talos_squat_pads.toml`
+/// (hip pitch −1.12, knee 2.3, ankle pitch −1.18 rad).
+pub fn talos_squat(model: &Model) -> Vec<f64> {
+    let mut q = Robot::Talos.standing(model);
+    for (j, x) in [("3", -1.12), ("4", 2.3), ("5", -1.18)] {
+        for side in ["left", "right"] {
+            let k = model.joint_index(&format!("leg_{side}_{j}_joint")).unwrap();
+            q[model.joint_q_index(k)] = x;
+        }
+    }
+    q
+}

@@ -390,7 +390,7 @@ impl Condensed {
         // Epigraph rows ±T_j Z/τmct,j − Z_t (eq. 2): rows of T Z scaled, minus the row of t.
         if let (Some(r0), Some(tc)) = (rows.load, loads.t_col) {
             let zt_row = ns.z_row(tc);
-            for (i, (&j, &inv)) in loads.joints.iter().zip(&loads.inv_mct).enumerate() {
+            for (i, j, inv) in loads.scaled() {
                 let tzj = col(&self.tzt, j);
                 for (jj, (&a, &e)) in tzj.iter().zip(zt_row).enumerate() {
                     self.cz[(r0 + 2 * i, jj)] = inv * a - e;

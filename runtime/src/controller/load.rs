@@ -91,6 +91,15 @@ impl Loads {
         }
     }
 
+    /// `(i, joint, 1/τmct)` of every load joint (`i` its index among them).
+    pub fn scaled(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        self.joints
+            .iter()
+            .zip(&self.inv_mct)
+            .enumerate()
+            .map(|(i, (&j, &inv))| (i, j, inv))
+    }
+
     /// Whether level `k` enforces the epigraph rows.
     pub fn enforced(&self, k: usize) -> bool {
         k >= self.minimax_level

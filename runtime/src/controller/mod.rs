@@ -761,13 +761,7 @@ impl Controller {
             }
             // Epigraph rows ±T_j x / τmct,j − t ≤ ∓n_a,j / τmct,j (eq. 2, first term).
             if let (Some(r0), Some(tc)) = (rows.load, self.loads.t_col) {
-                for (i, (&j, &inv)) in self
-                    .loads
-                    .joints
-                    .iter()
-                    .zip(&self.loads.inv_mct)
-                    .enumerate()
-                {
+                for (i, j, inv) in self.loads.scaled() {
                     for col in 0..self.nw_end {
                         let a = inv * self.tmat[col * nj + j];
                         cm[(r0 + 2 * i, col)] = a;
@@ -802,13 +796,7 @@ impl Controller {
                 }
             }
             if let Some(r0) = rows.load {
-                for (i, (&j, &inv)) in self
-                    .loads
-                    .joints
-                    .iter()
-                    .zip(&self.loads.inv_mct)
-                    .enumerate()
-                {
+                for (i, j, inv) in self.loads.scaled() {
                     let na = inv * data.nonlinear[bnv + j];
                     l[r0 + 2 * i] = f64::NEG_INFINITY;
                     u[r0 + 2 * i] = -na;
