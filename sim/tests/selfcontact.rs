@@ -54,6 +54,32 @@ fn thighs_resting_on_calves_unload_the_knees() {
     assert!(with.max_ratio.0 < 0.5 * without.max_ratio.0);
 }
 
+/// The same on G1 (knee 2.5 rad, pads 0.12 m from the knee): the knee torques drop by more
+/// than 40 % (measured 60 %), the hip pitch then limits the load ratio (41 % lower).
+#[test]
+fn g1_thighs_resting_on_calves_unload_the_knees() {
+    let (without, mw) = go("g1_squat");
+    let (with, mp) = go("g1_squat_pads");
+    for (l, m) in [(&without, &mw), (&with, &mp)] {
+        assert!(!l.fell && !m.fell, "fell: {:?}", m.fall);
+        assert_eq!(m.failures, 0);
+    }
+    for (name, measured, planned) in &with.pads {
+        assert!(*measured > 50.0, "{name}: {measured} N");
+        assert!(
+            (measured - planned).abs() < 0.25 * planned,
+            "{name}: {measured} vs {planned} N"
+        );
+    }
+    for ((j, tw), (_, tp)) in without.torque.iter().zip(&with.torque) {
+        assert!(
+            *tp < 0.6 * tw,
+            "{j}: {tp} N m with the pads, {tw} N m without"
+        );
+    }
+    assert!(with.max_ratio.0 < 0.8 * without.max_ratio.0);
+}
+
 #[test]
 fn bad_pad_settings_are_errors() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
