@@ -34,15 +34,7 @@ fn a_thousand_nullspace_ticks_allocate_nothing() {
         let mut ok = 0;
         let before = allocations();
         for i in 0..1_000 {
-            let w = std::f64::consts::PI;
-            let t = i as f64 * dt;
-            let (s, co) = (w * t).sin_cos();
-            c.set_reference(
-                com,
-                &[c0[0], c0[1] + 0.04 * s, c0[2]],
-                &[0.0, 0.04 * w * co, 0.0],
-                &[0.0, -0.04 * w * w * s, 0.0],
-            );
+            common::sway_com(&mut c, com, c0, 0.04, i as f64 * dt);
             match i {
                 400 => c.set_contact_active(right, false),
                 430 => c.set_contact_active(right, true),

@@ -11,7 +11,6 @@ mod common;
 use common::alloc::{allocations, trace_next};
 use wbc_compiler::compile::compile_file;
 use wbc_compiler::robots::Robot;
-use wbc_runtime::configuration::integrate;
 use wbc_runtime::controller::Controller;
 use wbc_spec::SourceMap;
 
@@ -44,15 +43,7 @@ fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
     let dt = p.dt;
     let before = allocations();
     for i in 0..10_000 {
-        let t = i as f64 * dt;
-        let w = std::f64::consts::PI;
-        let y = 0.03 * (w * t).sin();
-        c.set_reference(
-            com,
-            &[c0[0], c0[1] + y, c0[2]],
-            &[0.0, 0.03 * w * (w * t).cos(), 0.0],
-            &[0.0, -0.03 * w * w * (w * t).sin(), 0.0],
-        );
+        common::sway_com(&mut c, com, c0, 0.03, i as f64 * dt);
         match i {
             3000 => {
                 // A hot knee: the margin-dependent weights take over.
@@ -78,13 +69,7 @@ fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
                 failed += 1
             }
         }
-        if !cmd.safe {
-            for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
-                *vi += ai * dt;
-            }
-        }
-        integrate(&p.model, &q, &v, dt, &mut qn);
-        q.copy_from_slice(&qn);
+        common::euler_plant(&p.model, &cmd, dt, &mut q, &mut v, &mut qn);
         if i % 1000 == 999 {
             q.copy_from_slice(&q0);
             v.fill(0.0);

@@ -9,7 +9,6 @@ mod common;
 use common::alloc::{allocations, trace_next};
 use common::{standing_program, Feet};
 use wbc_compiler::robots::Robot;
-use wbc_runtime::configuration::integrate;
 use wbc_runtime::controller::Controller;
 use wbc_runtime::program::{Backend, Cone};
 
@@ -36,17 +35,7 @@ fn ten_thousand_ticks_allocate_nothing() {
         let dt = p.dt;
         let before = allocations();
         for i in 0..10_000 {
-            let t = i as f64 * dt;
-            let w = std::f64::consts::PI; // 0.5 Hz
-            let y = 0.04 * (w * t).sin();
-            let vy = 0.04 * w * (w * t).cos();
-            let ay = -0.04 * w * w * (w * t).sin();
-            c.set_reference(
-                com,
-                &[c0[0], c0[1] + y, c0[2]],
-                &[0.0, vy, 0.0],
-                &[0.0, ay, 0.0],
-            );
+            common::sway_com(&mut c, com, c0, 0.04, i as f64 * dt);
             match i {
                 4000 => c.set_contact_active(right, false),
                 4030 => c.set_contact_active(right, true),
@@ -69,14 +58,7 @@ fn ten_thousand_ticks_allocate_nothing() {
                 Ok(_) => ok += 1,
                 Err(_) => failed += 1,
             }
-            // The controller's own model as the plant: v += v̇ dt, q ← q ⊕ v dt.
-            if !cmd.safe {
-                for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
-                    *vi += ai * dt;
-                }
-            }
-            integrate(&p.model, &q, &v, dt, &mut qn);
-            q.copy_from_slice(&qn);
+            common::euler_plant(&p.model, &cmd, dt, &mut q, &mut v, &mut qn);
             // The Euler-integrated plant drifts off its contacts slowly: restart it now and then.
             if i % 1000 == 999 {
                 q.copy_from_slice(&q0);

@@ -150,3 +150,41 @@ pub fn talos_squat(model: &Model) -> Vec<f64> {
     }
     q
 }
+
+/// Sets a sideways CoM sway `y = amp · sin(π t)` (0.5 Hz) around `c0`, with its velocity and
+/// acceleration as feedforward.
+pub fn sway_com(
+    c: &mut wbc_runtime::controller::Controller,
+    com: wbc_runtime::controller::TaskHandle,
+    c0: [f64; 3],
+    amp: f64,
+    t: f64,
+) {
+    let w = std::f64::consts::PI;
+    let (s, co) = (w * t).sin_cos();
+    c.set_reference(
+        com,
+        &[c0[0], c0[1] + amp * s, c0[2]],
+        &[0.0, amp * w * co, 0.0],
+        &[0.0, -amp * w * w * s, 0.0],
+    );
+}
+
+/// The controller's own model as the plant: `v += v̇ dt` (unless the command is the safe one),
+/// `q ← q ⊕ v dt`; `qn` is scratch.
+pub fn euler_plant(
+    model: &Model,
+    cmd: &wbc_runtime::controller::Command,
+    dt: f64,
+    q: &mut [f64],
+    v: &mut [f64],
+    qn: &mut [f64],
+) {
+    if !cmd.safe {
+        for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+            *vi += ai * dt;
+        }
+    }
+    wbc_runtime::configuration::integrate(model, q, v, dt, qn);
+    q.copy_from_slice(qn);
+}
