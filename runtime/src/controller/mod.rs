@@ -930,15 +930,11 @@ impl Controller {
     fn write_command(&self, x: &[f64], cmd: &mut Command) -> Result<(), StepError> {
         let model = &self.program.model;
         let (nj, nv, bnv) = (model.nj(), model.nv(), model.base_nv());
-        for j in 0..nj {
-            let mut t = self.data.nonlinear[bnv + j];
-            for col in 0..self.n {
-                t += self.tmat[col * nj + j] * x[col];
-            }
-            if !t.is_finite() {
-                return Err(StepError::NonFiniteOutput { joint: j });
-            }
-            cmd.tau[j] = t;
+        cmd.tau.copy_from_slice(&self.data.nonlinear[bnv..bnv + nj]);
+        let t = faer::MatRef::from_column_major_slice(&self.tmat, nj, self.n);
+        crate::qp::kernels::gemv_n(&mut cmd.tau, t, x, 1.0);
+        if let Some(j) = cmd.tau.iter().position(|t| !t.is_finite()) {
+            return Err(StepError::NonFiniteOutput { joint: j });
         }
         cmd.vdot.copy_from_slice(&x[..nv]);
         cmd.forces.copy_from_slice(&x[nv..self.nw_end]);
