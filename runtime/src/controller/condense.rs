@@ -156,17 +156,6 @@ impl NullSpace {
         &self.xp
     }
 
-    /// `out += Σ_c coeff(c) Z[c, :]` over the columns `cols` of a sparse row (`out` has `n − m`).
-    #[inline]
-    pub fn add_row_times_z(&self, cols: &[usize], coeff: impl Fn(usize) -> f64, out: &mut [f64]) {
-        for &c in cols {
-            let a = coeff(c);
-            if a != 0.0 {
-                axpy(a, self.z_row(c), out);
-            }
-        }
-    }
-
     /// `x = x_p + Z z`.
     pub fn expand(&self, z: &[f64], x: &mut [f64]) {
         x.copy_from_slice(&self.xp);
@@ -247,19 +236,37 @@ pub(super) struct Condensed {
     sparse: SparseRows,
 }
 
-/// `out = s · a Z` for the objective row `a` (a torque row is a row of `T Z`, already formed).
-fn row_times_z(ns: &NullSpace, tzt: &Mat<f64>, row: &RowView<'_>, s: f64, out: &mut [f64]) {
-    match row.torque_joint() {
+/// `out = s · a Z` for the objective row `a` (a torque row is a row of `T Z`, already formed),
+/// and in the same pass over the row's support `(a · x, ‖a‖²)`.
+fn row_times_z(
+    ns: &NullSpace,
+    tzt: &Mat<f64>,
+    row: &RowView<'_>,
+    s: f64,
+    x: &[f64],
+    out: &mut [f64],
+) -> (f64, f64) {
+    let (mut ax, mut a2) = (0.0, 0.0);
+    let torque = row.torque_joint();
+    match torque {
         Some(j) => {
             for (o, &v) in out.iter_mut().zip(col(tzt, j)) {
                 *o = s * v;
             }
         }
-        None => {
-            out.fill(0.0);
-            ns.add_row_times_z(row.support, |c| s * row.a(c), out);
+        None => out.fill(0.0),
+    }
+    for &c in row.support {
+        let a = row.a(c);
+        if a != 0.0 {
+            if torque.is_none() {
+                axpy(s * a, ns.z_row(c), out);
+            }
+            ax += a * x[c];
+            a2 += a * a;
         }
     }
+    (ax, a2)
 }
 
 impl Condensed {
@@ -424,13 +431,8 @@ impl Controller {
         for (src, w) in level_rows(&self.program, &self.loads, k) {
             let row = view(src);
             let s = w.max(0.0).sqrt();
-            row_times_z(&c.ns, &c.tzt, &row, s, col_mut(&mut c.yt, p));
-            // a x_p − b; for a torque row that is T_j x_p + n_a,j, already formed.
-            let ax = match row.torque_joint() {
-                Some(j) => c.txp[j],
-                None => row.dot(xp) - row.b(),
-            };
-            c.yr[p] = s * ax;
+            let (ax, _) = row_times_z(&c.ns, &c.tzt, &row, s, xp, col_mut(&mut c.yt, p));
+            c.yr[p] = s * (ax - row.b());
             p += 1;
         }
         let qp = &mut level.qp;
@@ -450,8 +452,7 @@ impl Controller {
             let prev = &before[k - 1].x;
             for (i, &src) in level.inherited.iter().enumerate() {
                 let row = view(src);
-                row_times_z(&c.ns, &c.tzt, &row, 1.0, &mut c.jz);
-                let full: f64 = row.support.iter().map(|&cc| row.a(cc).powi(2)).sum();
+                let (axp, full) = row_times_z(&c.ns, &c.tzt, &row, 1.0, xp, &mut c.jz);
                 // A row the hard equalities already fix (a pose task on a foot in contact)
                 // leaves only rounding noise: keep it out of the active set.
                 let fixed = eliminated(&mut c.jz, full);
@@ -459,11 +460,7 @@ impl Controller {
                 for (j, &v) in c.jz.iter().enumerate() {
                     a[(i, j)] = v;
                 }
-                let b: f64 = row
-                    .support
-                    .iter()
-                    .map(|&cc| row.a(cc) * (prev[cc] - xp[cc]))
-                    .sum();
+                let b = row.dot(prev) - axp;
                 qp.b_mut()[i] = if fixed { 0.0 } else { b };
             }
         }
