@@ -8,14 +8,14 @@ use crate::codes;
 use crate::layout::{self, LayoutInput, LoadRows};
 use crate::resolve::Resolver;
 use crate::sole;
-use wbc_runtime::model::{Frame, Model, Root};
-use wbc_runtime::program::{
+use wbc_program::model::{Frame, Model, Root};
+use wbc_program::motor::MotorThermal;
+use wbc_program::program::{
     self as prog, Backend, ContactModel, ContactProgram, JointMotor, LevelProgram, LimitsProgram,
     LoadTermProgram, MarginProgram, Program, SolverSettings, TaskKind, TaskProgram, ThermalProgram,
     PROGRAM_VERSION,
 };
-use wbc_runtime::spatial::{Se3, M3, V3};
-use wbc_runtime::thermal::MotorThermal;
+use wbc_program::spatial::{Se3, M3, V3};
 use wbc_spec::{
     Contact, Diagnostic, Diagnostics, LoadTerm, Orientation, Posture, Sole, SourceMap, Span, Spec,
     Task,

@@ -3,7 +3,7 @@
 use crate::layout::{self, run_len};
 use std::fmt::Write as _;
 use std::ops::Range;
-use wbc_runtime::program::{ContactModel, Program, RowBlock, RowKind};
+use wbc_program::program::{ContactModel, Program, RowBlock, RowKind};
 
 fn kind(k: RowKind) -> &'static str {
     match k {

@@ -1,7 +1,7 @@
 //! The QP layout: variable blocks, hard-constraint row blocks and per-level objective blocks,
 //! each with its exact structural sparsity from the kinematic tree, and the DoF budget.
 //!
-//! Structure used (base velocities in the base frame, as in [`wbc_runtime::model`]):
+//! Structure used (base velocities in the base frame, as in [`wbc_program::model`]):
 //! * a frame Jacobian's non-zero columns are the DoFs on the path from the root to its body;
 //!   the base's linear columns and prismatic joints have no angular part;
 //! * `M[i][j] ≠ 0` iff the bodies of `i` and `j` are on one branch (one is an ancestor of the
@@ -12,8 +12,8 @@
 //!   linear velocity.
 
 use std::ops::Range;
-use wbc_runtime::model::{JointKind, Model, Root};
-use wbc_runtime::program::{
+use wbc_program::model::{JointKind, Model, Root};
+use wbc_program::program::{
     Cone, ContactModel, ContactProgram, Layout, LevelProgram, RowBlock, RowKind, TaskKind,
     TaskProgram, VarBlock,
 };

@@ -6,7 +6,6 @@ pub mod codes;
 pub mod compile;
 pub mod explain;
 pub mod layout;
-pub mod program_io;
 pub mod resolve;
 pub mod robots;
 pub mod sole;

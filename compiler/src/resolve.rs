@@ -2,7 +2,7 @@
 //! joint patterns (a pattern matching no joint is an error).
 
 use crate::codes;
-use wbc_runtime::model::Model;
+use wbc_program::model::Model;
 use wbc_spec::{did_you_mean, Diagnostic, Diagnostics, Glob, Spanned};
 
 /// Resolves names of one spec against one model, collecting diagnostics.

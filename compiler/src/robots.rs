@@ -6,9 +6,8 @@
 
 use std::path::PathBuf;
 
-use wbc_runtime::dynamics::{forward_placements, frame_placement, Data};
-use wbc_runtime::model::Model;
-use wbc_runtime::spatial::V3;
+use wbc_program::model::Model;
+use wbc_program::spatial::V3;
 
 /// A robot model shipped by example-robot-data.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -101,12 +100,11 @@ impl Robot {
             }
         }
         // Put the lowest sole on the ground.
-        let mut data = Data::new(model);
-        forward_placements(model, &mut data, &q);
+        let bodies = model.body_placements(&q);
         let [l, r, ..] = self.end_effectors();
         let sole_z = |name: &str| {
-            let f = model.frame_index(name).expect("foot frame");
-            let x = frame_placement(model, &data, f);
+            let f = &model.frames[model.frame_index(name).expect("foot frame")];
+            let x = bodies[f.body].compose(&f.placement);
             (x.rot * V3::new(0.0, 0.0, self.sole_offset()) + x.trans).z
         };
         let z = sole_z(l).min(sole_z(r));

@@ -9,8 +9,8 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use nalgebra::{Matrix3, Rotation3, Unit};
-use wbc_runtime::model::{Body, Frame, Joint, JointKind, JointLimits, Model, Root};
-use wbc_runtime::spatial::{BodyInertia, Se3, M3, V3};
+use wbc_program::model::{Body, Frame, Joint, JointKind, JointLimits, Model, Root};
+use wbc_program::spatial::{BodyInertia, Se3, M3, V3};
 
 /// Why a URDF cannot become a model.
 #[derive(Debug, thiserror::Error, PartialEq)]

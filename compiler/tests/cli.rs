@@ -2,7 +2,8 @@
 //! writes a program that reads back equal to the compiled one.
 
 use std::process::Command;
-use wbc_compiler::{compile_file, program_io};
+use wbc_compiler::compile_file;
+use wbc_program::json;
 use wbc_spec::SourceMap;
 
 fn run(args: &[&str]) -> (i32, String, String) {
@@ -70,7 +71,7 @@ fn output_round_trips() {
     let f = file.to_str().unwrap();
     assert_eq!(run(&["../examples/talos_hand_support.toml", "-o", f]).0, 0);
     let text = std::fs::read_to_string(&file).unwrap();
-    let read = program_io::from_json(&text).unwrap();
+    let read = json::from_str(&text).unwrap();
     let mut sources = SourceMap::new();
     let (p, _) = compile_file("../examples/talos_hand_support.toml", &mut sources).unwrap();
     assert_eq!(read, p);

@@ -6,8 +6,9 @@
 use std::fs;
 use std::ops::Range;
 use std::path::PathBuf;
-use wbc_compiler::{compile_file, explain::explain, layout, program_io};
-use wbc_runtime::program::{Program, RowBlock, RowKind};
+use wbc_compiler::{compile_file, explain::explain, layout};
+use wbc_program::json;
+use wbc_program::program::{Program, RowBlock, RowKind};
 use wbc_spec::SourceMap;
 
 fn examples() -> Vec<PathBuf> {
@@ -54,13 +55,8 @@ fn every_example_compiles_and_round_trips() {
             path.display(),
             warnings.render(&sources)
         );
-        let json = program_io::to_json(&p).unwrap();
-        assert_eq!(
-            program_io::from_json(&json).unwrap(),
-            p,
-            "{}",
-            path.display()
-        );
+        let json = json::to_string(&p).unwrap();
+        assert_eq!(json::from_str(&json).unwrap(), p, "{}", path.display());
         // Layout invariants: variables tile 0..n, blocks stay inside, nnz ≤ rows × cols.
         let l = &p.layout;
         let mut next = 0;
@@ -221,4 +217,28 @@ fn thermal_program() {
     assert_eq!(rows, legs.len());
     // Without [thermal] there is no thermal program.
     assert!(compile("talos_balance").thermal.is_none());
+}
+
+/// The program file refuses another format version, and a file without one, with a message
+/// that says what to do.
+#[test]
+fn program_file_checks_its_version() {
+    let p = compile("talos_balance");
+    let text = json::to_string(&p).unwrap();
+    assert!(
+        text.contains("\"inf\""),
+        "infinite bounds are written as \"inf\""
+    );
+    let old = text.replacen(
+        &format!("\"version\": {}", wbc_program::PROGRAM_VERSION),
+        "\"version\": 2",
+        1,
+    );
+    let err = json::from_str(&old).unwrap_err().to_string();
+    assert!(
+        err.contains("version 2") && err.contains("recompile"),
+        "{err}"
+    );
+    let err = json::from_str("{\"dt\": 0.001}").unwrap_err().to_string();
+    assert!(err.contains("no `version`"), "{err}");
 }

@@ -10,8 +10,9 @@
 pub mod configuration;
 pub mod controller;
 pub mod dynamics;
-pub mod model;
-pub mod program;
 pub mod qp;
-pub mod spatial;
 pub mod thermal;
+
+// The program contract, re-exported so that `wbc_runtime::{model, program, spatial}` name the
+// same types as `wbc_program`.
+pub use wbc_program::{json, model, program, spatial};

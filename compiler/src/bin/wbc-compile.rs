@@ -5,7 +5,8 @@
 use clap::{Parser, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use wbc_compiler::{compile_file, explain::explain, program_io};
+use wbc_compiler::{compile_file, explain::explain};
+use wbc_program::json;
 use wbc_spec::SourceMap;
 
 /// Diagnostic output format.
@@ -51,7 +52,7 @@ fn main() -> ExitCode {
     };
     let mut write_error = None;
     if let (Some(p), Some(out)) = (&program, &args.output) {
-        let written = program_io::to_json(p)
+        let written = json::to_string(p)
             .map_err(|e| e.to_string())
             .and_then(|s| std::fs::write(out, s + "\n").map_err(|e| e.to_string()));
         if let Err(e) = written {

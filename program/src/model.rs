@@ -16,7 +16,8 @@
 //! * `nq = 7 + nj`, `nv = 6 + nj` (free flyer) or `nq = nv = nj` (fixed). Continuous joints are
 //!   revolute joints without position limits (one coordinate, the angle).
 
-use crate::spatial::{BodyInertia, Se3, V3};
+use crate::spatial::{BodyInertia, Se3, M3, V3};
+use nalgebra::{Quaternion, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
 /// How the root body is attached to the world.
@@ -41,10 +42,13 @@ pub enum JointKind {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct JointLimits {
     /// Lower position bound (rad or m).
+    #[serde(with = "crate::bound")]
     pub lower: f64,
     /// Upper position bound (rad or m).
+    #[serde(with = "crate::bound")]
     pub upper: f64,
     /// Velocity bound (rad/s or m/s).
+    #[serde(with = "crate::bound")]
     pub velocity: f64,
     /// Effort bound (N m or N); `None` when the URDF gives none.
     pub effort: Option<f64>,
@@ -197,5 +201,41 @@ impl Model {
             q[self.joint_q_index(k)] = 0.0_f64.clamp(l.lower, l.upper);
         }
         q
+    }
+    /// World placements of every body at configuration `q` (length [`Self::nq`]): a plain
+    /// forward pass for offline use (compiler, set-up, tests). It allocates its result; the
+    /// control loop uses the runtime's workspace-based kinematics instead.
+    pub fn body_placements(&self, q: &[f64]) -> Vec<Se3> {
+        let root = match self.root {
+            Root::FreeFlyer => {
+                let quat = Quaternion::new(q[6], q[3], q[4], q[5]);
+                let rot = *UnitQuaternion::from_quaternion(quat)
+                    .to_rotation_matrix()
+                    .matrix();
+                Se3::new(rot, V3::new(q[0], q[1], q[2]))
+            }
+            Root::Fixed => self.root_placement,
+        };
+        let mut out = Vec::with_capacity(self.bodies.len());
+        out.push(root);
+        for (i, body) in self.bodies.iter().enumerate().skip(1) {
+            let qk = q[self.joint_q_index(i - 1)];
+            let motion = match self.joint(i - 1).kind {
+                JointKind::Revolute => Se3::new(
+                    *nalgebra::Rotation3::from_axis_angle(&V3::z_axis(), qk).matrix(),
+                    V3::zeros(),
+                ),
+                JointKind::Prismatic => Se3::new(M3::identity(), V3::new(0.0, 0.0, qk)),
+            };
+            let parent = out[body.parent.unwrap_or(0)];
+            out.push(parent.compose(&body.tree).compose(&motion));
+        }
+        out
+    }
+
+    /// World placement of frame `frame` at configuration `q` (see [`Self::body_placements`]).
+    pub fn frame_placement_at(&self, q: &[f64], frame: usize) -> Se3 {
+        let f = &self.frames[frame];
+        self.body_placements(q)[f.body].compose(&f.placement)
     }
 }

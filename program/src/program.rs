@@ -1,5 +1,5 @@
 //! The compiled program: everything the runtime needs, with every name already resolved to an
-//! index. Written by `wbc-compile` (serde, versioned), read by [`crate::controller`] without
+//! index. Written by `wbc-compile` (serde, versioned), read by the runtime's controller without
 //! further parsing. The runtime never looks at TOML or URDF.
 //!
 //! # QP variables (inverse-dynamics formulation, METHOD.md §5)
@@ -11,13 +11,13 @@
 //! torque-limit rows are the only place they appear).
 
 use crate::model::Model;
+use crate::motor::MotorThermal;
 use crate::spatial::V3;
-use crate::thermal::MotorThermal;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
 /// Version of the program format; the runtime refuses other versions.
-pub const PROGRAM_VERSION: u32 = 2;
+pub const PROGRAM_VERSION: u32 = 3;
 
 /// How tasks become joint torques.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -95,6 +95,7 @@ pub struct ContactProgram {
     /// Minimum normal force (N) while active.
     pub fmin: f64,
     /// Maximum normal force (N); infinite when unbounded.
+    #[serde(with = "crate::bound")]
     pub fmax: f64,
     /// Active at start.
     pub active: bool,
@@ -196,8 +197,10 @@ pub struct LevelProgram {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LimitsProgram {
     /// Torque lower bound per joint (N m); `−∞` when unbounded.
+    #[serde(with = "crate::bound::vec")]
     pub torque_lower: Vec<f64>,
     /// Torque upper bound per joint (N m); `+∞` when unbounded.
+    #[serde(with = "crate::bound::vec")]
     pub torque_upper: Vec<f64>,
     /// Joint position bounds turned into acceleration bounds over `horizon`.
     pub position: bool,
@@ -206,10 +209,13 @@ pub struct LimitsProgram {
     /// Horizon (s) of the acceleration bounds.
     pub horizon: f64,
     /// Joint position lower bound per joint (rad or m).
+    #[serde(with = "crate::bound::vec")]
     pub q_lower: Vec<f64>,
     /// Joint position upper bound per joint.
+    #[serde(with = "crate::bound::vec")]
     pub q_upper: Vec<f64>,
     /// Joint velocity bound per joint.
+    #[serde(with = "crate::bound::vec")]
     pub v_max: Vec<f64>,
     /// Regularisation weight on `v̇`.
     pub reg_acceleration: f64,
@@ -368,7 +374,7 @@ impl MarginProgram {
 ///   `W_τ,i = base_weight · scale(margin_i) / τmct,i²`.
 ///
 /// With [`Self::margin`] absent every scale is 1. The margins come from a
-/// [`crate::thermal::ThermalModel`] stepped by the caller with the applied torques.
+/// thermal model the runtime steps with the applied torques.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ThermalProgram {
     /// Motor data per joint (length `nj`, joint order); `None` for a joint without any. Locked
