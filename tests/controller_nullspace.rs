@@ -1,4 +1,4 @@
-//! The `nullspace` formulation (METHOD.md §3) on TALOS: one 6D foot contact as in the lecture,
+//! The `nullspace` formulation (docs/method.md §3) on TALOS: one 6D foot contact as in the lecture,
 //! then both feet stacked. Every identity is checked against the dynamics data directly (not the
 //! controller's own task rows): the CoM and torso tasks are met, the contact does not accelerate,
 //! the full floating-base dynamics hold with the returned torques and wrench, and the posture

@@ -1,4 +1,4 @@
-//! The joint-load terms in the QP (METHOD.md §6, eqs. 2 and 17) on TALOS with the motor data of
+//! The joint-load terms in the QP (docs/method.md §6, eqs. 2 and 17) on TALOS with the motor data of
 //! `examples/talos_thermal.toml`: the epigraph variable is the true maximum load ratio at the
 //! optimum, the terms lower the load, both backends and both QP forms agree, and a hot motor is
 //! unloaded by the margin-dependent weights, and a hand support takes load off the legs.

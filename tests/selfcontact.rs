@@ -1,4 +1,4 @@
-//! Self-collision (`between`) contacts on TALOS (METHOD.md §6, self-collision support): the
+//! Self-collision (`between`) contacts on TALOS (docs/method.md §6, self-collision support): the
 //! relative Jacobian and drift against finite differences, the generalized force of a
 //! self-contact wrench, and the controller's use of it (condensed dense and clarabel paths).
 

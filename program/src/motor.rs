@@ -1,4 +1,4 @@
-//! Motor thermal model, the data of a compiled program and the math on it (METHOD.md §6, eqs. 14–16): the two-resistor model of a motor's core
+//! Motor thermal model, the data of a compiled program and the math on it (docs/method.md §6, eqs. 14–16): the two-resistor model of a motor's core
 //! (winding, `T1`) and housing (`T2`),
 //!
 //! ```text

@@ -2,7 +2,7 @@
 //! index. Written by `wbc-compile` (serde, versioned), read by the runtime's controller without
 //! further parsing. The runtime never looks at TOML or URDF.
 //!
-//! # QP variables (inverse-dynamics formulation, METHOD.md §5)
+//! # QP variables (inverse-dynamics formulation, docs/method.md §5)
 //!
 //! `x = [v̇ (nv) ; w_0 ; w_1 ; …]` where `w_i` is contact `i`'s force vector: 6 components
 //! `(f, n)` in the contact frame for a wrench cone, `3 k` components (one 3D force per corner, in
@@ -22,9 +22,9 @@ pub const PROGRAM_VERSION: u32 = 3;
 /// How tasks become joint torques.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Formulation {
-    /// Whole-body inverse-dynamics QP with strict priority levels (METHOD.md §5).
+    /// Whole-body inverse-dynamics QP with strict priority levels (docs/method.md §5).
     InverseDynamics,
-    /// Pseudoinverse + null-space projection baseline (METHOD.md §3).
+    /// Pseudoinverse + null-space projection baseline (docs/method.md §3).
     Nullspace,
 }
 
@@ -51,7 +51,7 @@ pub struct SolverSettings {
 /// Force model of a contact.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum ContactModel {
-    /// One 6D wrench with the contact wrench cone of a rectangular sole (METHOD.md §4).
+    /// One 6D wrench with the contact wrench cone of a rectangular sole (docs/method.md §4).
     WrenchCone {
         /// Sole half-sizes `(dx, dy)` (m).
         half_size: [f64; 2],
@@ -300,7 +300,7 @@ pub struct Program {
     pub limits: LimitsProgram,
     /// The QP layout.
     pub layout: Layout,
-    /// Motor thermal data and joint-load terms (METHOD.md §6); `None` without `[thermal]`.
+    /// Motor thermal data and joint-load terms (docs/method.md §6); `None` without `[thermal]`.
     pub thermal: Option<ThermalProgram>,
 }
 
@@ -355,7 +355,7 @@ impl MarginProgram {
     }
 }
 
-/// Motor thermal data and joint-load terms (METHOD.md §6, eqs. 2, 14–17).
+/// Motor thermal data and joint-load terms (docs/method.md §6, eqs. 2, 14–17).
 ///
 /// # How the QP side uses it
 ///

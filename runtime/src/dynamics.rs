@@ -4,7 +4,7 @@
 //! (Featherstone's "ground" coordinates). Then the velocity of a child is the parent's plus the
 //! joint's `S q̇`, body forces accumulate up the tree by plain addition, and composite inertias are
 //! sums: each algorithm is one forward and/or one backward sweep without per-body transforms of
-//! spatial vectors. The floating-base dynamics (METHOD.md §1) read
+//! spatial vectors. The floating-base dynamics (docs/method.md §1) read
 //! `M(q) v̇ + n(q, v) = Sᵀ τ + Σ Jᵢᵀ wᵢ` with `n = C(q, v) v + g(q)`.
 //!
 //! No function here allocates: all storage lives in [`Data`], sized once by [`Data::new`].
@@ -702,7 +702,7 @@ fn add_point_jacobian(
     }
 }
 
-/// Relative Jacobian of a self-contact (METHOD.md §6, self-collision support):
+/// Relative Jacobian of a self-contact (docs/method.md §6, self-collision support):
 /// `J_rel = J_a(p) − J_b(p)` into `out` (`6 × nv`, column-major), `a` the body of `frame`, `p` the
 /// frame's current placement and `J_b(p)` the [`point_jacobian`] of body `other` at `p` (the point
 /// of `b` coincident with the contact point now). `J_rel v` is the velocity of `a`'s contact point

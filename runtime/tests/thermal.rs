@@ -1,4 +1,4 @@
-//! The two-resistor motor thermal model (METHOD.md §6): steady state against the closed-form
+//! The two-resistor motor thermal model (docs/method.md §6): steady state against the closed-form
 //! `τmct`, the exact discretisation against the analytic two-pole step response and a fine RK4,
 //! time-to-`Tmax` against simulation, the heat balance, and bad input.
 

@@ -1,4 +1,4 @@
-//! How long a posture can be held before a motor overheats (METHOD.md §6, the paper's second
+//! How long a posture can be held before a motor overheats (docs/method.md §6, the paper's second
 //! experiment): from the simulator's own thermal copy ([`crate::run::ThermalRecord`], integrated
 //! every MuJoCo step from the applied actuator forces), the first time a motor core reaches its
 //! `t_max`; if none does within the run, the closed-form prediction

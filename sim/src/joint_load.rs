@@ -1,4 +1,4 @@
-//! Joint-load metrics of a hold (issue #7, scenario 2; METHOD.md §6): the torques MuJoCo applied
+//! Joint-load metrics of a hold (issue #7, scenario 2; docs/method.md §6): the torques MuJoCo applied
 //! over the last seconds of a run, their load ratio `|τ_i| / τmct,i` with the program's motor
 //! data, and the force the self-collision pads carried.
 

@@ -1,4 +1,4 @@
-//! Self-collision pads: the MuJoCo side of a program's `between` contacts (METHOD.md §6,
+//! Self-collision pads: the MuJoCo side of a program's `between` contacts (docs/method.md §6,
 //! self-collision support).
 //!
 //! MuJoCo never collides a body with its parent, and our scene lets robot geoms touch the floor

@@ -13,7 +13,7 @@
 //! feet = "wrench_cone"
 //! cone = "pyramid"
 //! backend = "dense"
-//! # formulation = "nullspace"             # the METHOD.md §3 baseline instead of the QP
+//! # formulation = "nullspace"             # the docs/method.md §3 baseline instead of the QP
 //!
 //! [[reference]]
 //! task = "com"
@@ -148,7 +148,7 @@ pub struct ProgramChoice {
     /// Gains and weights.
     #[serde(default)]
     pub tuning: Tuning,
-    /// `inverse_dynamics` (the QP, default) or `nullspace` (the METHOD.md §3 baseline).
+    /// `inverse_dynamics` (the QP, default) or `nullspace` (the docs/method.md §3 baseline).
     #[serde(default)]
     pub formulation: Option<FormulationChoice>,
 }
@@ -191,9 +191,9 @@ pub struct Overrides {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FormulationChoice {
-    /// The whole-body inverse-dynamics QP (METHOD.md §5).
+    /// The whole-body inverse-dynamics QP (docs/method.md §5).
     InverseDynamics,
-    /// Pseudoinverse + null-space projection, no inequalities (METHOD.md §3).
+    /// Pseudoinverse + null-space projection, no inequalities (docs/method.md §3).
     Nullspace,
 }
 

@@ -1,4 +1,4 @@
-//! Issue #5 e): the `nullspace` baseline (METHOD.md §3) on scenario a), TALOS, shortened (CI).
+//! Issue #5 e): the `nullspace` baseline (docs/method.md §3) on scenario a), TALOS, shortened (CI).
 //! The program, references and simulator are those of `talos_stand_sway`; only the formulation
 //! differs. What holds, and is asserted:
 //!

@@ -50,9 +50,9 @@ macro_rules! keyword_enum {
 keyword_enum! {
     /// How the controller turns tasks into joint commands (`controller.formulation`).
     Formulation {
-        /// Whole-body inverse-dynamics QP (METHOD.md §5).
+        /// Whole-body inverse-dynamics QP (docs/method.md §5).
         InverseDynamics = "inverse_dynamics",
-        /// Pseudoinverse with null-space projection (METHOD.md §3 baseline).
+        /// Pseudoinverse with null-space projection (docs/method.md §3 baseline).
         Nullspace = "nullspace",
     }
 }
@@ -72,7 +72,7 @@ keyword_enum! {
 keyword_enum! {
     /// How a contact's wrench is parameterised (`contact.model`).
     ContactModel {
-        /// One 6-D wrench with the contact wrench cone (METHOD.md §4).
+        /// One 6-D wrench with the contact wrench cone (docs/method.md §4).
         WrenchCone = "wrench_cone",
         /// One 3-D force per sole corner.
         FourForces = "four_forces",
@@ -528,7 +528,7 @@ impl MarginWeight {
     }
 }
 
-/// `[thermal]`: motor thermal data and joint-load terms (METHOD.md §6).
+/// `[thermal]`: motor thermal data and joint-load terms (docs/method.md §6).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Thermal {
     /// `[[thermal.motor]]`, in file order.

@@ -1,4 +1,4 @@
-//! Null-space condensation of the hard equalities (METHOD.md §5, dynamics and contact rows).
+//! Null-space condensation of the hard equalities (docs/method.md §5, dynamics and contact rows).
 //!
 //! The floating-base rows of the dynamics and the contact rows `E x = e` hold in every level, so
 //! they are eliminated once per tick instead of being handed to the solver: with the Householder

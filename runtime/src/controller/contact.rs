@@ -1,10 +1,10 @@
-//! Contacts: force maps, contact-kinematics rows and friction-cone rows (METHOD.md §4).
+//! Contacts: force maps, contact-kinematics rows and friction-cone rows (docs/method.md §4).
 //!
 //! Forces `w` are expressed in the contact's *normal frame*: the contact frame rotated so that
 //! `z` is the contact normal. The wrench they exert on the robot, in the contact frame at its
 //! origin, is `G w` with a constant `G` (6 × d); the generalized force is `J_cᵀ G w` with `J_c`
 //! the frame's local Jacobian, or for a self-contact the relative one `J_a(p) − J_b(p)`
-//! (METHOD.md §6, self-collision as support).
+//! (docs/method.md §6, self-collision as support).
 
 use crate::model::Model;
 use crate::program::{Cone, ContactModel, ContactProgram};

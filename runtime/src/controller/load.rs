@@ -1,4 +1,4 @@
-//! Joint-load terms (METHOD.md §6, eqs. 2 and 17) and the objective rows a level is made of.
+//! Joint-load terms (docs/method.md §6, eqs. 2 and 17) and the objective rows a level is made of.
 //!
 //! A level's objective is a weighted sum of squared rows `a x − b`. Besides the task rows there
 //! are two kinds of joint-load rows, both functions of the torques `τ_j = T_j x + n_a,j`:

@@ -1,4 +1,4 @@
-//! The whole-body inverse-dynamics controller (METHOD.md §5) executing a [`Program`].
+//! The whole-body inverse-dynamics controller (docs/method.md §5) executing a [`Program`].
 //!
 //! [`Controller::new`] allocates everything once; [`Controller::step`] allocates nothing. Each
 //! tick: the dynamics update, then one QP per strict priority level over
@@ -8,7 +8,7 @@
 //! min  Σ_tasks w ‖J v̇ − (a* − J̇ v)‖² + ε_q ‖v̇‖² + ε_w ‖w‖² + ε_τ ‖τ‖²
 //! s.t. M_b v̇ + n_b = Σ J_bᵀ G w            floating-base rows of the dynamics
 //!      J_c v̇ = −J̇_c v                      active contacts do not move
-//!      C_cone w ≤ 0, fmin ≤ f_n ≤ fmax       contact wrench cones (METHOD.md §4)
+//!      C_cone w ≤ 0, fmin ≤ f_n ≤ fmax       contact wrench cones (docs/method.md §4)
 //!      τmin ≤ M_a v̇ + n_a − Σ J_aᵀ G w ≤ τmax
 //!      joint position/velocity limits as bounds on v̇
 //!      A_j v̇ = A_j v̇*_{k−1}                 every higher level j keeps its optimum
@@ -17,7 +17,7 @@
 //! An inactive contact keeps its rows: its kinematic rows become `w = 0` and its normal-force
 //! bound `[0, 0]`, so switching never reallocates or rebuilds solver structures.
 //!
-//! A self-contact (`between`, METHOD.md §6 "self-collision as support") uses the relative Jacobian
+//! A self-contact (`between`, docs/method.md §6 "self-collision as support") uses the relative Jacobian
 //! `J_c = J_a(p) − J_b(p)` of its two links at the contact point: its wrench acts on `a` and the
 //! opposite on `b`, is internal (zero in the floating-base rows), and enters the torque map like
 //! any contact. Between links joined by fewer joints than it has motion rows (thigh and calf) its
@@ -178,7 +178,7 @@ pub struct Controller {
     /// Scratch of the hard-constraint check: `A x`, `C x`, `K x + d`.
     check: (Vec<f64>, Vec<f64>, Vec<f64>),
     initialized: bool,
-    /// State of the `nullspace` formulation (METHOD.md §3); `None` runs the QP.
+    /// State of the `nullspace` formulation (docs/method.md §3); `None` runs the QP.
     nullspace: Option<nullspace::Nullspace>,
 }
 
@@ -621,7 +621,7 @@ impl Controller {
             let jac = &mut self.cjac[ci];
             match c.other {
                 // Self-contact: J_rel = J_a(p) − J_b(p), so J_relᵀ G w is G w on a and its
-                // opposite on b at the same point (METHOD.md §6, self-collision support).
+                // opposite on b at the same point (docs/method.md §6, self-collision support).
                 Some(b) => {
                     dynamics::relative_jacobian(model, data, frame, b, Reference::Local, jac)
                 }

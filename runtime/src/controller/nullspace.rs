@@ -1,4 +1,4 @@
-//! The `nullspace` formulation (METHOD.md §3): pseudoinverse + recursive null-space projection,
+//! The `nullspace` formulation (docs/method.md §3): pseudoinverse + recursive null-space projection,
 //! the lecture's baseline beside the QP.
 //!
 //! Per tick, with `q̈ = v̇` and the task rows of [`TaskRows`] (`J q̈ = rhs`, `rhs = a* + PD − J̇ q̇`):

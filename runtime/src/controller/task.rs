@@ -1,4 +1,4 @@
-//! Task rows: `J v̇ = a_ref + kp (p_ref − p) + kd (v_ref − v) − J̇ v` (METHOD.md §2).
+//! Task rows: `J v̇ = a_ref + kp (p_ref − p) + kd (v_ref − v) − J̇ v` (docs/method.md §2).
 
 use crate::dynamics::{self, Data, Reference};
 use crate::model::Model;
