@@ -22,6 +22,8 @@ pub const PARTIAL_REFERENCE: &str = "E107";
 pub const SOLE_NOT_PLANAR: &str = "E108";
 /// Thermal load terms, but no controlled joint has motor data.
 pub const NO_THERMAL_JOINT: &str = "E109";
+/// A `[[frame]]` whose name the URDF already has.
+pub const FRAME_EXISTS: &str = "E120";
 
 /// A priority level asks more rows than it has DoF left.
 pub const DOF_BUDGET: &str = "W101";
@@ -42,6 +44,7 @@ pub const ALL: &[&str] = &[
     PARTIAL_REFERENCE,
     SOLE_NOT_PLANAR,
     NO_THERMAL_JOINT,
+    FRAME_EXISTS,
     DOF_BUDGET,
     LOCKED_ONLY,
     IMMOBILE_FRAME,

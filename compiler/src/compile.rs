@@ -126,6 +126,9 @@ pub fn compile_cached(
             return Err(d);
         }
     };
+    if let Err(d) = add_frames(&mut model, spec) {
+        return Err(d);
+    }
     let mut c = Compiler {
         r: Resolver::new(&model),
         spec,
@@ -203,8 +206,87 @@ pub fn compile_cached(
         limits: built.limits,
         layout,
         thermal: built.thermal,
+        walking: walking(spec),
     };
     Ok((program, diags))
+}
+
+/// Adds the spec's `[[frame]]`s to the model, in file order (a frame may hang from an earlier
+/// one). Unknown parents and names that the URDF already has are errors.
+fn add_frames(model: &mut Model, spec: &Spec) -> Result<(), Diagnostics> {
+    let mut diags = Diagnostics::new();
+    for f in &spec.frames {
+        if model.frame_index(&f.name.value).is_some() {
+            diags.push(
+                Diagnostic::error(
+                    codes::FRAME_EXISTS,
+                    f.name.span,
+                    format!(
+                        "[[frame]] `{}` is already a frame of the URDF",
+                        f.name.value
+                    ),
+                )
+                .with_label("name taken")
+                .with_hint("give the new frame another name, or use the URDF's link directly"),
+            );
+            continue;
+        }
+        let Some(parent) = model.frame_index(&f.parent.value) else {
+            let names: Vec<String> = model.frames.iter().map(|x| x.name.clone()).collect();
+            let hint = match wbc_spec::did_you_mean(&f.parent.value, &names) {
+                Some(s) => format!("did you mean `{s}`?"),
+                None => "`parent` is a URDF link or an earlier [[frame]]".to_string(),
+            };
+            diags.push(
+                Diagnostic::error(
+                    codes::UNKNOWN_FRAME,
+                    f.parent.span,
+                    format!(
+                        "[[frame]] `{}`: `{}` is not a link of the URDF",
+                        f.name.value, f.parent.value
+                    ),
+                )
+                .with_label("unknown frame")
+                .with_hint(hint),
+            );
+            continue;
+        };
+        let p = &model.frames[parent];
+        let offset = Se3::from_rpy_xyz(f.rpy.value, f.position.value);
+        let frame = Frame {
+            name: f.name.value.clone(),
+            body: p.body,
+            placement: p.placement.compose(&offset),
+        };
+        model.frames.push(frame);
+    }
+    if diags.has_errors() {
+        Err(diags)
+    } else {
+        Ok(())
+    }
+}
+
+/// `[walking]` as indices (the spec layer has checked every name and role).
+fn walking(spec: &Spec) -> Option<prog::WalkingProgram> {
+    let w = spec.walking.as_ref()?;
+    let task = |n: &wbc_spec::Spanned<String>| spec.task_index(&n.value);
+    let contact =
+        |n: &wbc_spec::Spanned<String>| spec.contacts.iter().position(|c| c.name.value == n.value);
+    let foot = |f: &wbc_spec::WalkingFoot| {
+        Some(prog::WalkingFoot {
+            contact: contact(&f.contact)?,
+            task: task(&f.task)?,
+        })
+    };
+    Some(prog::WalkingProgram {
+        com: task(&w.com)?,
+        torso: match &w.torso {
+            Some(t) => Some(task(t)?),
+            None => None,
+        },
+        feet: [foot(&w.left)?, foot(&w.right)?],
+    })
 }
 
 struct Built {

@@ -302,6 +302,29 @@ pub struct Program {
     pub layout: Layout,
     /// Motor thermal data and joint-load terms (docs/method.md §6); `None` without `[thermal]`.
     pub thermal: Option<ThermalProgram>,
+    /// The tasks and contacts a walking pattern generator drives; `None` without `[walking]`.
+    #[serde(default)]
+    pub walking: Option<WalkingProgram>,
+}
+
+/// One foot of [`WalkingProgram`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WalkingFoot {
+    /// Index into [`Program::contacts`]: the sole contact released for the swing.
+    pub contact: usize,
+    /// Index into [`Program::tasks`]: the frame task on the contact's frame that moves the foot.
+    pub task: usize,
+}
+
+/// The roles of a walking program (`[walking]` of the task file), resolved to indices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WalkingProgram {
+    /// Index into [`Program::tasks`] of the CoM task.
+    pub com: usize,
+    /// Index into [`Program::tasks`] of the orientation task turned with the feet, if any.
+    pub torso: Option<usize>,
+    /// `[left, right]`.
+    pub feet: [WalkingFoot; 2],
 }
 
 /// The thermal data of one joint's motor.

@@ -312,6 +312,7 @@ pub fn program(
         },
         model,
         thermal: None,
+        walking: None,
     }
 }
 

@@ -62,6 +62,10 @@ pub const THERMAL_TEMPERATURES: &str = "E026";
 pub const THERMAL_NO_MOTORS: &str = "E027";
 /// The same joint pattern given twice.
 pub const DUPLICATE_PATTERN: &str = "E028";
+/// `[walking]` names a task or contact that does not exist or cannot play its role.
+pub const BAD_WALKING: &str = "E029";
+/// Two `[[frame]]` tables define the same frame name.
+pub const DUPLICATE_FRAME: &str = "E030";
 
 /// A task whose weight is zero has no effect.
 pub const ZERO_WEIGHT: &str = "W001";
@@ -111,6 +115,8 @@ pub const ALL: &[&str] = &[
     THERMAL_TEMPERATURES,
     THERMAL_NO_MOTORS,
     DUPLICATE_PATTERN,
+    BAD_WALKING,
+    DUPLICATE_FRAME,
     ZERO_WEIGHT,
     UNUSED_TASK,
     NO_SOURCE,

@@ -13,6 +13,8 @@ pub const TOP: &[&str] = &[
     "task",
     "limits",
     "thermal",
+    "frame",
+    "walking",
 ];
 /// Keys of `[robot]`.
 pub const ROBOT: &[&str] = &["urdf", "floating_base", "controlled_joints"];
@@ -78,6 +80,13 @@ pub const LOAD_TERM: &[&str] = &["weight", "priority"];
 /// Keys of `[thermal.margin]`.
 pub const MARGIN: &[&str] = &["threshold", "max_scale"];
 
+/// Keys of each `[[frame]]`.
+pub const FRAME: &[&str] = &["name", "parent", "position", "rpy"];
+/// Keys of `[walking]`.
+pub const WALKING: &[&str] = &["com", "torso", "left", "right"];
+/// Keys of `[walking.left]` and `[walking.right]`.
+pub const WALKING_FOOT: &[&str] = &["contact", "task"];
+
 /// Every table of the data model with its keys.
 pub const TABLES: &[(&str, &[&str])] = &[
     ("", TOP),
@@ -94,6 +103,10 @@ pub const TABLES: &[(&str, &[&str])] = &[
     ("thermal.minimax", LOAD_TERM),
     ("thermal.weighted", LOAD_TERM),
     ("thermal.margin", MARGIN),
+    ("frame", FRAME),
+    ("walking", WALKING),
+    ("walking.left", WALKING_FOOT),
+    ("walking.right", WALKING_FOOT),
 ];
 
 /// Every key of the data model as a dotted path (`"contact.mu"`, `"stack"`).

@@ -173,6 +173,10 @@ pub struct Spec {
     pub limits: Limits,
     /// `[thermal]`, if given.
     pub thermal: Option<Thermal>,
+    /// `[[frame]]`: frames the spec adds to the URDF's, in file order.
+    pub frames: Vec<FrameDef>,
+    /// `[walking]`, if given: which tasks and contacts a walking pattern generator drives.
+    pub walking: Option<Walking>,
 }
 
 impl Spec {
@@ -444,6 +448,50 @@ pub struct Regularization {
     pub torque: Spanned<f64>,
     /// `wrench`: weight of `‖w‖²` over all contact wrenches or corner forces.
     pub wrench: Spanned<f64>,
+}
+
+/// `[[frame]]`: a named frame rigidly attached to a URDF link (or to an earlier `[[frame]]`),
+/// for contacts and tasks that act at a point the URDF has no link for (a sole centre, a tool
+/// tip).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrameDef {
+    /// The new frame's name (must not be a URDF link name).
+    pub name: Spanned<String>,
+    /// The link or earlier `[[frame]]` it is attached to.
+    pub parent: Spanned<String>,
+    /// Origin in the parent frame (m).
+    pub position: Spanned<[f64; 3]>,
+    /// Orientation in the parent frame: roll, pitch, yaw (rad, fixed axes X then Y then Z).
+    pub rpy: Spanned<[f64; 3]>,
+    /// The whole table.
+    pub span: Span,
+}
+
+/// One foot of `[walking]`: the contact the gait releases and re-activates and the frame task
+/// that moves the foot while it swings (both on the same frame).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WalkingFoot {
+    /// Contact name.
+    pub contact: Spanned<String>,
+    /// Frame task name.
+    pub task: Spanned<String>,
+}
+
+/// `[walking]`: the roles a walking pattern generator drives. The gait's timing and footsteps
+/// are the schedule's business (a scenario's `[walk]`, or the robot's own planner); the task
+/// file says which of its tasks and contacts take the gait's references.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Walking {
+    /// The `com` task that follows the pattern's CoM.
+    pub com: Spanned<String>,
+    /// An `orientation` task turned with the feet's mean heading, if any.
+    pub torso: Option<Spanned<String>>,
+    /// The left foot.
+    pub left: WalkingFoot,
+    /// The right foot.
+    pub right: WalkingFoot,
+    /// The whole table.
+    pub span: Span,
 }
 
 /// `[limits]`: torque, joint and regularisation settings.

@@ -130,6 +130,7 @@ pub fn standing_program(
         },
         model,
         thermal: None,
+        walking: None,
     }
 }
 

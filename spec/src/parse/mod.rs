@@ -354,7 +354,7 @@ pub(crate) fn string_content_start(src: &str, span: Span, value: &str) -> Option
 pub(crate) fn table_display(path: &str) -> String {
     match path {
         "" => "the top level".to_string(),
-        "contact" | "task" | "thermal.motor" => format!("[[{path}]]"),
+        "contact" | "task" | "thermal.motor" | "frame" => format!("[[{path}]]"),
         p => format!("[{p}]"),
     }
 }

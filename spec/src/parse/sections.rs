@@ -123,7 +123,23 @@ pub(super) fn spec(cx: &mut Cx<'_>, top: &Tab<'_, '_>, path: &Path) -> Spec {
         .collect();
     let limits = limits(cx, top);
     let thermal = thermal(cx, top);
+    let frames: Vec<FrameDef> = top
+        .tables(cx, "frame", "frame")
+        .iter()
+        .map(|t| frame_def(cx, t))
+        .collect();
+    let walking = walking(cx, top);
     top.finish(cx);
+
+    duplicates(
+        cx,
+        frames.iter().map(|f| &f.name),
+        codes::DUPLICATE_FRAME,
+        "frame",
+    );
+    if let Some(w) = &walking {
+        check_walking(cx, w, &tasks, &contacts);
+    }
 
     duplicates(
         cx,
@@ -185,6 +201,219 @@ pub(super) fn spec(cx: &mut Cx<'_>, top: &Tab<'_, '_>, path: &Path) -> Spec {
         levels,
         limits,
         thermal,
+        frames,
+        walking,
+    }
+}
+
+/// `[[frame]]`.
+fn frame_def(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> FrameDef {
+    let name = match t.get("name") {
+        Some(v) => frame_name(cx, v, "frame.name"),
+        None => {
+            t.missing(
+                cx,
+                "name",
+                "add `name = \"left_sole\"`, the new frame's name",
+            );
+            None
+        }
+    };
+    let parent = match t.get("parent") {
+        Some(v) => frame_name(cx, v, "frame.parent"),
+        None => {
+            t.missing(
+                cx,
+                "parent",
+                "add `parent = \"left_ankle_roll_link\"`, the link the frame is fixed to",
+            );
+            None
+        }
+    };
+    let triple = |cx: &mut Cx<'_>, key: &str, path: &str| match t.get(key) {
+        Some(v) => numbers::<3>(cx, v, path, Check::Finite)
+            .map(|x| Spanned::new(x, cx.vspan(v)))
+            .unwrap_or(Spanned::new([0.0; 3], t.span)),
+        None => Spanned::new([0.0; 3], t.span),
+    };
+    let position = triple(cx, "position", "frame.position");
+    let rpy = triple(cx, "rpy", "frame.rpy");
+    t.finish(cx);
+    FrameDef {
+        name: name.unwrap_or_else(|| placeholder(t.span)),
+        parent: parent.unwrap_or_else(|| placeholder(t.span)),
+        position,
+        rpy,
+        span: t.span,
+    }
+}
+
+/// `[walking]`, if present.
+fn walking(cx: &mut Cx<'_>, top: &Tab<'_, '_>) -> Option<Walking> {
+    top.get("walking")?;
+    let t = top.table(cx, "walking", "walking")?;
+    let name = |cx: &mut Cx<'_>, t: &Tab<'_, '_>, key: &str, hint: &str| match t.get(key) {
+        Some(v) => string(cx, v, &t.key_path(key)),
+        None => {
+            t.missing(cx, key, hint);
+            None
+        }
+    };
+    let com = name(
+        cx,
+        &t,
+        "com",
+        "add `com = \"com\"`, the CoM task the gait drives",
+    );
+    let torso = t.get("torso").and_then(|v| string(cx, v, "walking.torso"));
+    let foot = |cx: &mut Cx<'_>, side: &str, path: &'static str| {
+        let hint =
+            format!("add `{side} = {{ contact = \"{side}_foot\", task = \"{side}_foot_pose\" }}`");
+        let Some(f) = t.table(cx, side, path) else {
+            if t.get(side).is_none() {
+                t.missing(cx, side, hint);
+            }
+            return None;
+        };
+        let contact = name(
+            cx,
+            &f,
+            "contact",
+            "add `contact = \"...\"`, the foot's contact",
+        );
+        let task = name(
+            cx,
+            &f,
+            "task",
+            "add `task = \"...\"`, the foot's frame task",
+        );
+        f.finish(cx);
+        Some(WalkingFoot {
+            contact: contact?,
+            task: task?,
+        })
+    };
+    let left = foot(cx, "left", "walking.left");
+    let right = foot(cx, "right", "walking.right");
+    t.finish(cx);
+    Some(Walking {
+        com: com?,
+        torso,
+        left: left?,
+        right: right?,
+        span: t.span,
+    })
+}
+
+/// `[walking]` names tasks and contacts of this spec that can play their roles: a `com` task,
+/// an `orientation` torso, and per foot a sole contact and a `frame` task on the same frame.
+fn check_walking(cx: &mut Cx<'_>, w: &Walking, tasks: &[Task], contacts: &[Contact]) {
+    let bad = |cx: &mut Cx<'_>, at: &Spanned<String>, msg: String, hint: String| {
+        cx.emit(
+            Diagnostic::error(codes::BAD_WALKING, at.span, msg)
+                .with_label("cannot play this role")
+                .with_hint(hint),
+        );
+    };
+    let task_of = |name: &Spanned<String>| tasks.iter().find(|t| t.name.value == name.value);
+    let names = |kind: Option<TaskKind>| {
+        let v: Vec<String> = tasks
+            .iter()
+            .filter(|t| kind.is_none_or(|k| t.kind.value == k))
+            .map(|t| format!("`{}`", t.name.value))
+            .collect();
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
+    let role = |cx: &mut Cx<'_>, at: &Spanned<String>, kind: TaskKind, what: &str| match task_of(at)
+    {
+        None => bad(
+            cx,
+            at,
+            format!("[walking] {what}: no task is named \"{}\"", at.value),
+            format!("{} tasks of this spec: {}", art(kind), names(Some(kind))),
+        ),
+        Some(t) if t.kind.value != kind => bad(
+            cx,
+            at,
+            format!(
+                "[walking] {what}: task \"{}\" is {}, the role needs {}",
+                at.value,
+                art(t.kind.value),
+                art(kind)
+            ),
+            format!("{} tasks of this spec: {}", art(kind), names(Some(kind))),
+        ),
+        Some(_) => {}
+    };
+    role(cx, &w.com, TaskKind::Com, "`com`");
+    if let Some(torso) = &w.torso {
+        role(cx, torso, TaskKind::Orientation, "`torso`");
+    }
+    for (side, f) in [("left", &w.left), ("right", &w.right)] {
+        role(cx, &f.task, TaskKind::Frame, &format!("`{side}.task`"));
+        let Some(c) = contacts.iter().find(|c| c.name.value == f.contact.value) else {
+            let all: Vec<String> = contacts
+                .iter()
+                .map(|c| format!("`{}`", c.name.value))
+                .collect();
+            bad(
+                cx,
+                &f.contact,
+                format!(
+                    "[walking] `{side}.contact`: no contact is named \"{}\"",
+                    f.contact.value
+                ),
+                format!(
+                    "contacts of this spec: {}",
+                    if all.is_empty() {
+                        "none".into()
+                    } else {
+                        all.join(", ")
+                    }
+                ),
+            );
+            continue;
+        };
+        if c.between.is_some() || c.model.value == ContactModel::Point {
+            bad(
+                cx,
+                &f.contact,
+                format!(
+                    "[walking] `{side}.contact`: contact \"{}\" is not a sole (a {} contact)",
+                    c.name.value,
+                    if c.between.is_some() { "self" } else { "point" }
+                ),
+                "a walking foot is a `wrench_cone` or `four_forces` contact on the foot's sole"
+                    .into(),
+            );
+            continue;
+        }
+        if let Some(t) = task_of(&f.task).filter(|t| t.kind.value == TaskKind::Frame) {
+            let tf = t.frame.as_ref().map(|x| x.value.as_str()).unwrap_or("");
+            if tf != c.frame.value {
+                bad(
+                    cx,
+                    &f.task,
+                    format!(
+                        "[walking] `{side}`: task \"{}\" moves frame `{tf}` but contact \"{}\" acts at `{}`",
+                        t.name.value, c.name.value, c.frame.value
+                    ),
+                    "the swing task must move the frame its contact acts at".into(),
+                );
+            }
+        }
+    }
+    if w.left.contact.value == w.right.contact.value {
+        bad(
+            cx,
+            &w.right.contact,
+            "[walking]: `left` and `right` name the same contact".into(),
+            "each foot needs its own contact".into(),
+        );
     }
 }
 
