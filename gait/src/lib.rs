@@ -6,9 +6,12 @@
 //! the swing feet follow quintic trajectories with a clearance height and zero velocity and
 //! acceleration at lift-off and touch-down ([`swing`]). [`pattern`] joins them into one
 //! time-indexed walking pattern that a controller samples every tick. Plane geometry (convex
-//! hulls, signed distances, sole rectangles) is in [`polygon`].
+//! hulls, signed distances, sole rectangles) is in [`polygon`]. [`walker`] drives a
+//! [`wbc_runtime::controller::Controller`] along a pattern through the roles its task file's
+//! `[walking]` names: CoM, torso heading, swing feet, contact switches.
 //!
-//! Only nalgebra; no simulator, no robot model.
+//! No simulator: the walker takes the feet's measured state each tick, from a simulator or a
+//! robot.
 
 #![warn(missing_docs)]
 
@@ -17,6 +20,7 @@ pub mod pattern;
 pub mod polygon;
 pub mod preview;
 pub mod swing;
+pub mod walker;
 pub mod zmp;
 
 pub use footsteps::{Footstep, FootstepPlan, Pose2, Side, StepParams};
@@ -37,6 +41,9 @@ pub enum GaitError {
     /// The Riccati iteration of the preview controller did not converge.
     #[error("preview controller: the Riccati iteration did not converge ({0})")]
     Riccati(String),
+    /// The program or controller cannot be walked (no `[walking]` roles, a missing task).
+    #[error("{0}")]
+    Program(String),
 }
 
 /// Shorthand for an [`GaitError::Invalid`].

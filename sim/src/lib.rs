@@ -8,13 +8,13 @@
 //!   body placements, Jacobians and their time derivatives).
 //! * [`scene`]: the MuJoCo model of a closed-loop run (sole geometry, friction, time step);
 //!   [`pads`]: the self-collision pads of `between` contacts and their contact pairs.
-//! * [`programs`]: controller programs built in code for the scenarios.
-//! * [`scenario`]: scenario files (TOML): program, references, pushes, contact schedule,
-//!   criteria.
+//! * [`scenario`]: scenario files (TOML): the task file they compile, references, pushes,
+//!   contact schedule, walk, handover, criteria.
 //! * [`run`]: the closed loop and its recording; [`metrics`]: metrics and pass criteria;
 //!   [`report`]: CSV and SVG plots; [`push`]: push-recovery search.
 //! * [`joint_load`]: applied torques, load ratios `|τ|/τmct` and pad forces of a hold.
-//! * [`walk`]: the `[walk]` section (a [`wbc_gait`] pattern) and the walker that follows it.
+//! * walking: the `[walk]` section is a [`wbc_gait::walker::WalkSpec`], driven by
+//!   [`wbc_gait::walker::Walker`].
 //! * [`table`]: the `[table]` section (a table top, hand pads) and its contact metrics;
 //!   [`endurance`]: time until a motor reaches `t_max` (simulated, else predicted).
 //!
@@ -29,13 +29,11 @@ pub mod load;
 pub mod metrics;
 pub mod pads;
 pub mod probe;
-pub mod programs;
 pub mod push;
 pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod scene;
 pub mod table;
-pub mod walk;
 
 pub use mujoco_rs;

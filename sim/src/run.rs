@@ -22,7 +22,7 @@ use wbc_gait::pattern::PhaseKind;
 use crate::convention::Convention;
 use crate::scenario::{Push, Reference, Scenario, ScenarioError};
 use crate::scene::{build_scene_with, polygon_margin, Scene};
-use crate::walk::{FootMeasure, Landing, WalkTick, Walker};
+use wbc_gait::walker::{FootMeasure, Landing, WalkTick, Walker};
 
 /// Measured normal force below which a foot's CoP and friction use are not evaluated (N).
 pub const FORCE_FLOOR: f64 = 10.0;
@@ -543,7 +543,8 @@ pub fn run_with_pushes(
     let mut plans = plans(&scenario.reference, program, &controller, &data0)?;
     let mut walker = match &scenario.walk {
         Some(w) => {
-            let walker = Walker::new(w, program, &controller, &data0)?;
+            let walker = Walker::new(w, program, &controller, &data0)
+                .map_err(crate::scenario::walk_error)?;
             if scenario.duration + 1e-9 < walker.end() {
                 return Err(ScenarioError::Invalid(format!(
                     "`duration` = {} s ends before the walk does ({:.3} s: [walk] start {} s + \
@@ -817,8 +818,14 @@ pub fn run_with_pushes(
             }
         }
         if let Some(w) = &mut walker {
+            // The simulator's feet are the program's contacts, in order.
+            let walk_feet = program
+                .walking
+                .expect("a walker has [walking]")
+                .feet
+                .map(|f| f.contact);
             let meas: [FootMeasure; 2] = match rec.samples.last() {
-                Some(last) => [0, 1].map(|k| {
+                Some(last) => walk_feet.map(|k| {
                     let f = &last.feet[k];
                     FootMeasure {
                         touching: f.touching,
@@ -827,7 +834,7 @@ pub fn run_with_pushes(
                         yaw: f.yaw,
                     }
                 }),
-                None => [0, 1].map(|k| {
+                None => walk_feet.map(|k| {
                     let (r, o) = &sole_start[k];
                     FootMeasure {
                         touching: true,

@@ -1,19 +1,13 @@
-//! Scenario files (TOML): which program, how long, references, pushes, contact schedule and pass
-//! criteria. `scenarios/*.toml` at the repository root holds the validation set; every key is
-//! documented on the field it fills.
+//! Scenario files (TOML): the task file a run compiles, the world, the schedule (references,
+//! pushes, contact events, a walk, a handover) and the pass criteria. `scenarios/*.toml` at the
+//! repository root holds the validation set; every key is documented on the field it fills.
+//! The controller always comes from the task file, compiled as `wbc-compile` would: a scenario
+//! cannot change the program.
 //!
 //! ```toml
 //! name = "talos_stand_sway"
-//! spec = "../examples/talos_balance.toml"   # the spec the program stands for (relative here)
+//! spec = "../examples/talos_balance.toml"   # the task file (relative to this file)
 //! duration = 10.0
-//!
-//! [program]                                 # code-built program (see wbc_sim::programs)
-//! robot = "talos"
-//! behaviour = "balance"
-//! feet = "wrench_cone"
-//! cone = "pyramid"
-//! backend = "dense"
-//! # formulation = "nullspace"             # the docs/method.md §3 baseline instead of the QP
 //!
 //! [[reference]]
 //! task = "com"
@@ -29,12 +23,11 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use wbc_compiler::robots::Robot;
-use wbc_runtime::program::{Backend, Cone, Formulation, Program};
+use wbc_gait::walker::WalkSpec;
+use wbc_runtime::program::Program;
 
-use crate::programs::{self, Behaviour, Feet, Tuning};
 use crate::scene::SimOptions;
 use crate::table::TableSpec;
-use crate::walk::WalkSpec;
 
 /// A closed-loop scenario.
 #[derive(Clone, Debug, Deserialize)]
@@ -45,10 +38,8 @@ pub struct Scenario {
     /// One sentence for reports.
     #[serde(default)]
     pub description: String,
-    /// The spec file (relative to the scenario file): compiled into the program unless
-    /// `[program]` builds one in code (the spec is then only named in reports).
-    #[serde(default)]
-    pub spec: Option<PathBuf>,
+    /// The task file (relative to the scenario file), compiled into the program.
+    pub spec: PathBuf,
     /// Simulated time (s).
     pub duration: f64,
     /// Contact settling at start (s): the robot starts exactly touching the floor and sinks into
@@ -59,12 +50,6 @@ pub struct Scenario {
     /// What `--short` changes.
     #[serde(default)]
     pub short: Short,
-    /// A code-built program (see [`crate::programs`]) instead of the compiled spec.
-    #[serde(default)]
-    pub program: Option<ProgramChoice>,
-    /// Changes applied to the compiled spec's program.
-    #[serde(default)]
-    pub overrides: Overrides,
     /// MuJoCo settings.
     #[serde(default)]
     pub sim: SimOptions,
@@ -80,7 +65,8 @@ pub struct Scenario {
     /// Push-recovery search (bisection of the push force per direction).
     #[serde(default)]
     pub push_search: Option<PushSearch>,
-    /// A walk (see [`crate::walk`]): footsteps, ZMP preview, swing feet, contact switches.
+    /// A walk (see [`wbc_gait::walker`]): footsteps, ZMP preview, swing feet, contact switches;
+    /// the task file's `[walking]` names the tasks and contacts it drives.
     #[serde(default)]
     pub walk: Option<WalkSpec>,
     /// Pass criteria.
@@ -129,32 +115,8 @@ impl Default for Short {
     }
 }
 
-/// Which program to build.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ProgramChoice {
-    /// `talos` or `g1`.
-    pub robot: String,
-    /// `balance`, `single_support` or `walk`.
-    pub behaviour: Behaviour,
-    /// `wrench_cone` or `four_forces`.
-    pub feet: Feet,
-    /// `pyramid` or `exact`.
-    #[serde(default = "default_cone")]
-    pub cone: ConeChoice,
-    /// `dense` or `clarabel` (exact cones need clarabel).
-    #[serde(default = "default_backend")]
-    pub backend: BackendChoice,
-    /// Gains and weights.
-    #[serde(default)]
-    pub tuning: Tuning,
-    /// `inverse_dynamics` (the QP, default) or `nullspace` (the docs/method.md §3 baseline).
-    #[serde(default)]
-    pub formulation: Option<FormulationChoice>,
-}
-
 /// `[handover]`: at scenario time `t` the running controller is replaced by a second one,
-/// compiled from `spec` (relative to the scenario file) with `overrides`. Every task reference of
+/// compiled from `spec` (relative to the scenario file). Every task reference of
 /// the second program is cleared, so its controller captures them from the state at its first
 /// tick (the switch); `[[handover.reference]]` then moves them (times are scenario times, bases
 /// the values at the switch). Its contacts take over the simulator's feet of the same name (the
@@ -165,77 +127,11 @@ pub struct ProgramChoice {
 pub struct Handover {
     /// Scenario time of the switch (s).
     pub t: f64,
-    /// Spec of the second program (relative to the scenario file).
+    /// Task file of the second program (relative to the scenario file).
     pub spec: PathBuf,
-    /// Changes to the second program.
-    #[serde(default)]
-    pub overrides: Overrides,
     /// References of the second program's tasks, from the switch on.
     #[serde(default)]
     pub reference: Vec<Reference>,
-}
-
-/// Changes to a compiled program (every contact).
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Overrides {
-    /// Friction cone of every contact.
-    pub cone: Option<ConeChoice>,
-    /// QP backend.
-    pub backend: Option<BackendChoice>,
-    /// Formulation: `inverse_dynamics` or `nullspace` (the baseline; it ignores the backend).
-    pub formulation: Option<FormulationChoice>,
-}
-
-/// How the controller turns tasks into torques.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FormulationChoice {
-    /// The whole-body inverse-dynamics QP (docs/method.md §5).
-    InverseDynamics,
-    /// Pseudoinverse + null-space projection, no inequalities (docs/method.md §3).
-    Nullspace,
-}
-
-fn formulation(f: FormulationChoice) -> Formulation {
-    match f {
-        FormulationChoice::InverseDynamics => Formulation::InverseDynamics,
-        FormulationChoice::Nullspace => Formulation::Nullspace,
-    }
-}
-
-/// Friction cone of the program.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ConeChoice {
-    /// Linear inner pyramid.
-    Pyramid,
-    /// Second-order cone.
-    Exact,
-}
-
-/// QP backend of the program.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BackendChoice {
-    /// Dense active set.
-    Dense,
-    /// clarabel interior point.
-    Clarabel,
-}
-
-fn cone(c: ConeChoice) -> Cone {
-    match c {
-        ConeChoice::Pyramid => Cone::Pyramid,
-        ConeChoice::Exact => Cone::Exact,
-    }
-}
-
-fn backend(b: BackendChoice) -> Backend {
-    match b {
-        BackendChoice::Dense => Backend::Dense,
-        BackendChoice::Clarabel => Backend::Clarabel,
-    }
 }
 
 fn default_settle() -> f64 {
@@ -244,13 +140,6 @@ fn default_settle() -> f64 {
 
 fn default_record_every() -> usize {
     1
-}
-
-fn default_cone() -> ConeChoice {
-    ConeChoice::Pyramid
-}
-fn default_backend() -> BackendChoice {
-    BackendChoice::Dense
 }
 
 /// A task reference.
@@ -520,21 +409,9 @@ impl Scenario {
     /// events beside it.
     fn check_walk(&self) -> Result<(), ScenarioError> {
         let Some(w) = &self.walk else {
-            if self.program.as_ref().map(|p| p.behaviour) == Some(Behaviour::Walk) {
-                return Err(ScenarioError::Invalid(
-                    "behaviour \"walk\" needs a `[walk]` section".into(),
-                ));
-            }
             return Ok(());
         };
-        w.validate()?;
-        if self.program.as_ref().map(|p| p.behaviour) != Some(Behaviour::Walk) {
-            return Err(ScenarioError::Invalid(
-                "[walk] needs `[program] behaviour = \"walk\"` (both feet in contact, a pose task \
-                 per foot)"
-                    .into(),
-            ));
-        }
+        w.validate().map_err(walk_error)?;
         if !self.contact_event.is_empty() {
             return Err(ScenarioError::Invalid(
                 "[walk] switches the foot contacts itself: remove the `[[contact_event]]`s".into(),
@@ -550,20 +427,9 @@ impl Scenario {
         Ok(())
     }
 
-    /// The robot: `[program].robot`, else the robot whose URDF the spec names.
+    /// The robot whose URDF the task file names.
     pub fn robot(&self) -> Result<Robot, ScenarioError> {
-        if let Some(p) = &self.program {
-            return match p.robot.as_str() {
-                "talos" => Ok(Robot::Talos),
-                "g1" => Ok(Robot::G1),
-                other => Err(ScenarioError::Invalid(format!(
-                    "unknown robot `{other}` (talos or g1)"
-                ))),
-            };
-        }
-        let spec = self.spec_path().ok_or_else(|| {
-            ScenarioError::Invalid("a scenario needs `spec` or `[program]`".into())
-        })?;
+        let spec = self.spec_path();
         let text =
             std::fs::read_to_string(&spec).map_err(|e| ScenarioError::Read(spec.clone(), e))?;
         Robot::ALL
@@ -580,35 +446,21 @@ impl Scenario {
             })
     }
 
-    /// The spec path, resolved against the scenario folder.
-    pub fn spec_path(&self) -> Option<PathBuf> {
-        self.spec.as_ref().map(|p| self.dir.join(p))
+    /// The task file's path, resolved against the scenario folder.
+    pub fn spec_path(&self) -> PathBuf {
+        self.dir.join(&self.spec)
     }
 
-    /// Builds the program: code-built from `[program]`, else compiled from `spec` (with the
-    /// warnings of the compiler), then `[overrides]`.
+    /// Compiles the task file into the program (compiler warnings dropped); a walk needs the
+    /// task file's `[walking]` section.
     pub fn build_program(&self) -> Result<Program, ScenarioError> {
-        let mut program = match &self.program {
-            Some(p) => programs::program(
-                self.robot()?,
-                p.behaviour,
-                p.feet,
-                cone(p.cone),
-                backend(p.backend),
-                &p.tuning,
-            ),
-            None => {
-                let spec = self.spec_path().ok_or_else(|| {
-                    ScenarioError::Invalid("a scenario needs `spec` or `[program]`".into())
-                })?;
-                compile_spec(&spec)?
-            }
-        };
-        let formulation = self
-            .overrides
-            .formulation
-            .or(self.program.as_ref().and_then(|p| p.formulation));
-        apply_overrides(&mut program, &self.overrides, formulation)?;
+        let program = compile_spec(&self.spec_path())?;
+        if self.walk.is_some() && program.walking.is_none() {
+            return Err(ScenarioError::Invalid(format!(
+                "[walk] drives the roles of the task file's [walking] section, and {} has none",
+                self.spec_path().display()
+            )));
+        }
         Ok(program)
     }
 
@@ -625,7 +477,6 @@ impl Scenario {
         let spec = self.dir.join(&h.spec);
         let mut p = compile_spec(&spec)
             .map_err(|e| ScenarioError::Invalid(format!("[handover] spec: {e}")))?;
-        apply_overrides(&mut p, &h.overrides, h.overrides.formulation)?;
         let (a, b) = (&first.model, &p.model);
         let same = a.nq() == b.nq()
             && a.nv() == b.nv()
@@ -743,47 +594,20 @@ fn check_reference(r: &Reference, program: &Program) -> Result<(), ScenarioError
     Ok(())
 }
 
-/// Applies `[overrides]` (and a formulation) to a program.
-fn apply_overrides(
-    program: &mut Program,
-    o: &Overrides,
-    formulation_choice: Option<FormulationChoice>,
-) -> Result<(), ScenarioError> {
-    {
-        if let Some(c) = o.cone {
-            for contact in &mut program.contacts {
-                contact.cone = cone(c);
-            }
+/// A `[walk]` error as a scenario error naming the key.
+pub(crate) fn walk_error(e: wbc_gait::GaitError) -> ScenarioError {
+    match e {
+        wbc_gait::GaitError::Invalid { key, why } => {
+            ScenarioError::Invalid(format!("[walk] `{key}`: {why}"))
         }
-        if let Some(b) = o.backend {
-            program.solver.backend = backend(b);
-        }
-        if let Some(f) = formulation_choice {
-            program.formulation = formulation(f);
-        }
-        if program.contacts.iter().any(|c| c.cone == Cone::Exact)
-            && program.solver.backend == Backend::Dense
-        {
-            return Err(ScenarioError::Invalid(
-                "exact cones need the clarabel backend".into(),
-            ));
-        }
+        other => ScenarioError::Invalid(format!("[walk]: {other}")),
     }
-    Ok(())
 }
 
 impl Scenario {
     /// Where the program comes from, for reports.
     pub fn program_source(&self) -> String {
-        match (&self.program, self.spec_path()) {
-            (Some(_), Some(s)) => format!(
-                "built in code (wbc_sim::programs), standing for {}",
-                s.display()
-            ),
-            (Some(_), None) => "built in code (wbc_sim::programs)".into(),
-            (None, Some(s)) => format!("compiled from {}", s.display()),
-            (None, None) => "-".into(),
-        }
+        format!("compiled from {}", self.spec_path().display())
     }
 
     /// The `--short` version: shorter, every event time scaled.

@@ -125,9 +125,10 @@ fn bad_handover_input_is_an_error() {
     let e = s.build_handover_program(&p).expect_err("unknown task");
     assert!(e.to_string().contains("unknown task `nope`"), "{e}");
     let spec = base.replace(
-        "spec = \"../examples/talos_single_support.toml\"\noverrides",
-        "spec = \"../examples/none.toml\"\noverrides",
+        "spec = \"../examples/talos_single_support_nullspace.toml\"",
+        "spec = \"../examples/none.toml\"",
     );
+    assert_ne!(spec, base);
     let s = Scenario::from_str(&spec, d).expect("parses");
     assert!(s.build_handover_program(&p).is_err());
 }

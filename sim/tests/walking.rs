@@ -100,10 +100,7 @@ fn g1_turn_30_degrees() {
 const PROGRAM: &str = r#"
 name = "bad_walk"
 duration = 8.0
-[program]
-robot = "talos"
-behaviour = "walk"
-feet = "wrench_cone"
+spec = "../examples/talos_walk.toml"
 "#;
 
 fn refused(walk: &str, expect: &[&str]) {
@@ -170,19 +167,18 @@ width = 0.01
         "[walk]\nsteps = 10\nlength = 0.1\n",
         &["`duration`", "ends before the walk"],
     );
-    // The walking program and the [walk] section go together.
-    let e = Scenario::from_str(
-        &PROGRAM
-            .replace("[program]", "[walk]\nsteps = 2\n[program]")
-            .replace("\"walk\"", "\"balance\""),
+    // A [walk] drives the roles of the task file's [walking] section: a task file without one
+    // is refused, naming the section.
+    let s = Scenario::from_str(
+        &format!(
+            "{}[walk]\nsteps = 2\n",
+            PROGRAM.replace("talos_walk.toml", "talos_balance.toml")
+        ),
         Path::new("."),
-    );
-    assert!(e.unwrap_err().to_string().contains("behaviour = \"walk\""));
-    let e = Scenario::from_str(PROGRAM, Path::new("."));
-    assert!(e
-        .unwrap_err()
-        .to_string()
-        .contains("needs a `[walk]` section"));
+    )
+    .expect("parses");
+    let e = s.build_program().expect_err("no [walking]");
+    assert!(e.to_string().contains("[walking]"), "{e}");
 }
 
 #[test]

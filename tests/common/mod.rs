@@ -136,7 +136,25 @@ pub fn standing_program(
 
 /// Limits from the URDF, with default regularisation.
 pub fn limits(model: &Model) -> LimitsProgram {
-    wbc_sim::programs::urdf_limits(model)
+    let nj = model.nj();
+    let j = |k: usize| model.joint(k).limits;
+    LimitsProgram {
+        torque_lower: (0..nj)
+            .map(|k| -j(k).effort.unwrap_or(f64::INFINITY))
+            .collect(),
+        torque_upper: (0..nj)
+            .map(|k| j(k).effort.unwrap_or(f64::INFINITY))
+            .collect(),
+        position: true,
+        velocity: true,
+        horizon: 0.05,
+        q_lower: (0..nj).map(|k| j(k).lower).collect(),
+        q_upper: (0..nj).map(|k| j(k).upper).collect(),
+        v_max: (0..nj).map(|k| j(k).velocity).collect(),
+        reg_acceleration: 1e-6,
+        reg_torque: 1e-8,
+        reg_wrench: 1e-8,
+    }
 }
 
 /// TALOS's half-sitting with the legs in the deep squat of `examples/talos_squat_pads.toml`

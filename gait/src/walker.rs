@@ -1,9 +1,12 @@
-//! Walking in the closed loop: the `[walk]` section of a scenario becomes a [`wbc_gait`] pattern
-//! (footsteps → ZMP reference → CoM by preview control → swing trajectories), and a [`Walker`]
-//! drives the controller along it every tick:
+//! The walking driver: a [`WalkSpec`] (footsteps, timing, switch ramps — a scenario's `[walk]`
+//! section, or a robot's own configuration) becomes a walking pattern (footsteps → ZMP
+//! reference → CoM by preview control → swing trajectories), and a [`Walker`] drives a
+//! [`Controller`] along it every tick, through the roles the task file's `[walking]` names
+//! ([`WalkingProgram`]):
 //!
 //! * the CoM task follows the pattern's CoM (position, velocity and acceleration feedforward);
-//! * the torso orientation turns with the mean yaw of the feet references;
+//! * the torso orientation task (if `[walking]` names one) turns with the mean yaw of the feet
+//!   references;
 //! * each foot's pose task follows its swing trajectory, from the sole placement measured at
 //!   lift-off to the planned footstep (the pose task of a foot in contact changes nothing: its
 //!   rows repeat the contact's);
@@ -14,6 +17,11 @@
 //!   reference keeps descending) the contact is activated with its maximum normal force ramping
 //!   up from `fmin`. The bands `fmin … fmin + margin · weight · ramp` of both feet always
 //!   leave room for the weight, so the wrenches move smoothly between the feet.
+//!
+//! The walker needs no simulator: each tick it takes the feet's measured state
+//! ([`FootMeasure`]: touching, normal force, sole position and yaw — from a simulator or from the
+//! robot's force sensors and kinematics) and sets the controller's references and contact
+//! states.
 //!
 //! ```toml
 //! [walk]
@@ -28,23 +36,21 @@
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
-use wbc_gait::footsteps::{Footstep, FootstepPlan, Pose2, Side, StepParams};
-use wbc_gait::pattern::{PatternParams, PhaseKind, Timing, WalkPattern};
-use wbc_gait::swing::{swing, FootPose};
-use wbc_gait::{wrap_angle, GaitError};
 use wbc_runtime::controller::{ContactHandle, Controller, TaskHandle};
 use wbc_runtime::dynamics::{frame_placement, Data};
-use wbc_runtime::program::{Program, TaskKind};
+use wbc_runtime::program::{Program, TaskKind, WalkingProgram};
 
-use crate::programs::names;
-use crate::scenario::ScenarioError;
+use crate::footsteps::{Footstep, FootstepPlan, Pose2, Side, StepParams};
+use crate::pattern::{PatternParams, PhaseKind, Timing, WalkPattern};
+use crate::swing::{swing, FootPose};
+use crate::{wrap_angle, GaitError};
 
-/// The `[walk]` section of a scenario: a regular footstep plan (`steps`, `length`, `width`,
+/// What to walk: a regular footstep plan (`steps`, `length`, `width`,
 /// `yaw_deg`) or explicit `[[walk.footstep]]`s, the phase durations and the switch ramps.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkSpec {
-    /// Scenario time at which the pattern starts (s).
+    /// Time at which the pattern starts (s, on the clock passed to [`Walker::update`]).
     pub start: f64,
     /// Footsteps of a regular plan (the closing step not included).
     pub steps: Option<usize>,
@@ -141,11 +147,11 @@ pub struct FootstepSpec {
     pub yaw_deg: f64,
 }
 
-fn bad(key: &str, why: impl std::fmt::Display) -> ScenarioError {
-    ScenarioError::Invalid(format!("[walk] `{key}`: {why}"))
+fn bad(key: &str, why: impl std::fmt::Display) -> GaitError {
+    crate::invalid(key, why.to_string())
 }
 
-fn side(key: &str, s: &str) -> Result<Side, ScenarioError> {
+fn side(key: &str, s: &str) -> Result<Side, GaitError> {
     match s {
         "left" => Ok(Side::Left),
         "right" => Ok(Side::Right),
@@ -153,8 +159,8 @@ fn side(key: &str, s: &str) -> Result<Side, ScenarioError> {
     }
 }
 
-/// A gait error as a scenario error naming the `[walk]` key.
-fn gait(e: GaitError) -> ScenarioError {
+/// A pattern error with the key renamed to this struct's field.
+fn gait(e: GaitError) -> GaitError {
     match e {
         GaitError::Invalid { key, why } => {
             let key = match key.as_str() {
@@ -165,13 +171,13 @@ fn gait(e: GaitError) -> ScenarioError {
             };
             bad(&key, why)
         }
-        other => ScenarioError::Invalid(format!("[walk]: {other}")),
+        other => other,
     }
 }
 
 impl WalkSpec {
     /// Checks the values that do not need the robot; every error names its key.
-    pub fn validate(&self) -> Result<(), ScenarioError> {
+    pub fn validate(&self) -> Result<(), GaitError> {
         let fin = |key: &str, x: f64| {
             if x.is_finite() {
                 Ok(())
@@ -265,7 +271,7 @@ impl WalkSpec {
     }
 
     /// The footstep plan from the initial sole placements `[left, right]`.
-    pub fn plan(&self, start: [Pose2; 2]) -> Result<FootstepPlan, ScenarioError> {
+    pub fn plan(&self, start: [Pose2; 2]) -> Result<FootstepPlan, GaitError> {
         self.validate()?;
         if let Some(n) = self.steps {
             let p = StepParams {
@@ -306,7 +312,7 @@ impl WalkSpec {
         start: [Pose2; 2],
         com0: [f64; 3],
         ground: f64,
-    ) -> Result<WalkPattern, ScenarioError> {
+    ) -> Result<WalkPattern, GaitError> {
         let plan = self.plan(start)?;
         WalkPattern::new(plan, self.params(), com0, ground).map_err(gait)
     }
@@ -379,14 +385,14 @@ enum FootState {
 pub struct Walker {
     /// The pattern (times relative to [`Walker::start`]).
     pub pattern: WalkPattern,
-    /// Scenario time at which the pattern starts (s).
+    /// Time at which the pattern starts (s).
     pub start: f64,
     /// Landings so far.
     pub landings: Vec<Landing>,
     spec: WalkSpec,
     com: TaskHandle,
-    torso: TaskHandle,
-    torso0: Matrix3<f64>,
+    /// The torso task with its initial orientation.
+    torso: Option<(TaskHandle, Matrix3<f64>)>,
     yaw0: f64,
     feet: [TaskHandle; 2],
     contacts: [ContactHandle; 2],
@@ -407,53 +413,58 @@ fn mean_yaw(a: f64, b: f64) -> f64 {
 }
 
 impl Walker {
-    /// A walker for `program` (a `walk` program: contacts `left_foot`/`right_foot`, tasks `com`,
-    /// `torso`, `left_foot_pose`, `right_foot_pose`) from the initial dynamics `data0`.
+    /// A walker for `program`, whose `[walking]` section names the roles, starting from the
+    /// dynamics `data0` of the initial state (sole placements, CoM).
     pub fn new(
         spec: &WalkSpec,
         program: &Program,
         controller: &Controller,
         data0: &Data,
-    ) -> Result<Walker, ScenarioError> {
-        let need = |what: &str| {
-            ScenarioError::Invalid(format!(
-                "[walk] needs a walking program (`[program] behaviour = \"walk\"`): no {what}"
-            ))
-        };
+    ) -> Result<Walker, GaitError> {
+        let roles: &WalkingProgram = program.walking.as_ref().ok_or_else(|| {
+            GaitError::Program(
+                "the task file has no [walking] section naming the CoM task and each foot's \
+                 contact and frame task"
+                    .into(),
+            )
+        })?;
         let model = &program.model;
-        let cnames = [names::LEFT_FOOT, names::RIGHT_FOOT];
+        let task = |i: usize| {
+            let name = &program.tasks[i].name;
+            controller.task(name).ok_or_else(|| {
+                GaitError::Program(format!("the controller has no task `{name}`"))
+            })
+        };
+        let contact = |i: usize| {
+            let name = &program.contacts[i].name;
+            controller.contact(name).ok_or_else(|| {
+                GaitError::Program(format!("the controller has no contact `{name}`"))
+            })
+        };
         let mut sole = [(Matrix3::identity(), Vector3::zeros()); 2];
         let mut fmin = [0.0; 2];
         let mut fmax = [0.0; 2];
-        for (k, n) in cnames.iter().enumerate() {
-            let c = program
-                .contacts
-                .iter()
-                .position(|c| c.name == *n)
-                .ok_or_else(|| need(&format!("contact `{n}`")))?;
-            if c != k {
-                return Err(need(&format!("contact `{n}` at position {k}")));
-            }
-            let cp = &program.contacts[c];
+        for (k, foot) in roles.feet.iter().enumerate() {
+            let cp = &program.contacts[foot.contact];
             let x = frame_placement(model, data0, cp.frame);
             sole[k] = (x.rot, x.trans);
             fmin[k] = cp.fmin;
             fmax[k] = cp.fmax;
         }
-        let task = |n: &str| {
-            controller
-                .task(n)
-                .ok_or_else(|| need(&format!("task `{n}`")))
+        let torso = match roles.torso {
+            Some(i) => match program.tasks[i].kind {
+                TaskKind::Orientation { frame } => {
+                    Some((task(i)?, frame_placement(model, data0, frame).rot))
+                }
+                _ => {
+                    return Err(GaitError::Program(format!(
+                        "[walking] torso `{}` is not an orientation task",
+                        program.tasks[i].name
+                    )))
+                }
+            },
+            None => None,
         };
-        let torso_frame = program
-            .tasks
-            .iter()
-            .find(|t| t.name == names::TORSO)
-            .and_then(|t| match t.kind {
-                TaskKind::Orientation { frame } => Some(frame),
-                _ => None,
-            })
-            .ok_or_else(|| need("orientation task `torso`"))?;
         let start = [0, 1].map(|k| {
             let (r, p) = &sole[k];
             Pose2::new(p.x, p.y, yaw_of(r))
@@ -465,15 +476,11 @@ impl Walker {
             start: spec.start,
             landings: Vec::new(),
             spec: spec.clone(),
-            com: task(names::COM)?,
-            torso: task(names::TORSO)?,
-            torso0: frame_placement(model, data0, torso_frame).rot,
+            com: task(roles.com)?,
+            torso,
             yaw0: mean_yaw(start[0].yaw, start[1].yaw),
-            feet: [task(names::LEFT_SWING)?, task(names::SWING)?],
-            contacts: [
-                controller.contact(names::LEFT_FOOT).expect("checked"),
-                controller.contact(names::RIGHT_FOOT).expect("checked"),
-            ],
+            feet: [task(roles.feet[0].task)?, task(roles.feet[1].task)?],
+            contacts: [contact(roles.feet[0].contact)?, contact(roles.feet[1].contact)?],
             fmin,
             fmax,
             weight: model.mass() * model.gravity.norm(),
@@ -483,13 +490,13 @@ impl Walker {
         })
     }
 
-    /// Scenario time at which the pattern ends (s).
+    /// Time at which the pattern ends (s).
     pub fn end(&self) -> f64 {
         self.start + self.pattern.duration()
     }
 
-    /// Sets the references and contact states of the tick at scenario time `t` from the
-    /// measurements `meas` (`[left, right]`) of the last tick.
+    /// Sets the references and contact states of the tick at time `t` from the measurements
+    /// `meas` (`[left, right]`) of the last tick.
     pub fn update(&mut self, t: f64, c: &mut Controller, meas: &[FootMeasure; 2]) -> WalkTick {
         let tau = t - self.start;
         let s = self.pattern.sample(tau);
@@ -618,17 +625,19 @@ impl Walker {
         }
 
         // Torso: the initial orientation turned by the mean yaw change of the feet.
-        let dyaw = wrap_angle(mean_yaw(yaw[0], yaw[1]) - self.yaw0);
-        let r = Rotation3::from_axis_angle(&Vector3::z_axis(), dyaw).matrix() * self.torso0;
-        let q = UnitQuaternion::from_matrix(&r);
-        let wz = 0.5 * (yaw_rate[0] + yaw_rate[1]);
-        let az = 0.5 * (yaw_acc[0] + yaw_acc[1]);
-        c.set_reference(
-            self.torso,
-            &[q.w, q.i, q.j, q.k],
-            &[0.0, 0.0, wz],
-            &[0.0, 0.0, az],
-        );
+        if let Some((torso, torso0)) = self.torso {
+            let dyaw = wrap_angle(mean_yaw(yaw[0], yaw[1]) - self.yaw0);
+            let r = Rotation3::from_axis_angle(&Vector3::z_axis(), dyaw).matrix() * torso0;
+            let q = UnitQuaternion::from_matrix(&r);
+            let wz = 0.5 * (yaw_rate[0] + yaw_rate[1]);
+            let az = 0.5 * (yaw_acc[0] + yaw_acc[1]);
+            c.set_reference(
+                torso,
+                &[q.w, q.i, q.j, q.k],
+                &[0.0, 0.0, wz],
+                &[0.0, 0.0, az],
+            );
+        }
         out
     }
 
