@@ -242,3 +242,68 @@ fn program_file_checks_its_version() {
     let err = json::from_str("{\"dt\": 0.001}").unwrap_err().to_string();
     assert!(err.contains("no `version`"), "{err}");
 }
+
+/// `[walking]` resolves to the program's task and contact indices, and `[[frame]]`s hang where
+/// the task file puts them (G1's sole centre in the ankle-roll link).
+#[test]
+fn walking_roles_and_user_frames_resolve() {
+    let p = compile("g1_walk");
+    let w = p.walking.expect("[walking]");
+    let task = |i: usize| p.tasks[i].name.as_str();
+    let contact = |i: usize| p.contacts[i].name.as_str();
+    assert_eq!(task(w.com), "com");
+    assert_eq!(task(w.torso.expect("torso")), "torso");
+    assert_eq!(
+        [contact(w.feet[0].contact), task(w.feet[0].task)],
+        ["left_foot", "left_foot_pose"]
+    );
+    assert_eq!(
+        [contact(w.feet[1].contact), task(w.feet[1].task)],
+        ["right_foot", "right_foot_pose"]
+    );
+    let m = &p.model;
+    let sole = &m.frames[m.frame_index("left_sole").expect("[[frame]] left_sole")];
+    let ankle = &m.frames[m.frame_index("left_ankle_roll_link").unwrap()];
+    assert_eq!(sole.body, ankle.body);
+    let offset = ankle.placement.inverse().compose(&sole.placement);
+    assert!((offset.trans - wbc_program::spatial::V3::new(0.035, 0.0, -0.035)).norm() < 1e-12);
+    assert!((offset.rot - wbc_program::spatial::M3::identity()).norm() < 1e-12);
+    assert_eq!(
+        p.contacts[w.feet[0].contact].frame,
+        m.frame_index("left_sole").unwrap()
+    );
+    assert!(compile("talos_balance").walking.is_none());
+}
+
+/// A `[[frame]]` may not reuse a URDF link's name, and its parent must exist.
+#[test]
+fn user_frames_are_checked_against_the_urdf() {
+    let base = fs::read_to_string("../examples/g1_walk.toml").unwrap();
+    let check = |from: &str, to: &str, code: &str, needle: &str| {
+        let text = base.replacen(from, to, 1);
+        assert_ne!(text, base);
+        let mut sources = SourceMap::new();
+        let mut cache = wbc_compiler::compile::UrdfCache::new();
+        let d = wbc_compiler::compile::compile_source(
+            &text,
+            "../examples/g1_walk_bad.toml",
+            &mut sources,
+            &mut cache,
+        )
+        .expect_err("refused");
+        let out = d.render(&sources);
+        assert!(d.has_code(code) && out.contains(needle), "{out}");
+    };
+    check(
+        "name = \"left_sole\"",
+        "name = \"pelvis\"",
+        "E120",
+        "already a frame of the URDF",
+    );
+    check(
+        "parent = \"left_ankle_roll_link\"",
+        "parent = \"left_ankle_rol_link\"",
+        "E101",
+        "did you mean `left_ankle_roll_link`?",
+    );
+}

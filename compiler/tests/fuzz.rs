@@ -12,11 +12,12 @@ const SEEDS: &[&str] = &[
     include_str!("../../examples/talos_balance.toml"),
     include_str!("../../examples/talos_four_forces.toml"),
     include_str!("../../examples/talos_exact_cone.toml"),
-    include_str!("../../examples/talos_walking.toml"),
+    include_str!("../../examples/talos_walk.toml"),
     include_str!("../../examples/talos_hand_support.toml"),
     include_str!("../../examples/talos_thermal.toml"),
     include_str!("../../examples/g1_balance.toml"),
     include_str!("../../examples/g1_four_forces.toml"),
+    include_str!("../../examples/g1_walk.toml"),
 ];
 
 /// Replacement values aimed at the names the compiler resolves and the sizes it lays out.

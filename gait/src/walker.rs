@@ -431,9 +431,9 @@ impl Walker {
         let model = &program.model;
         let task = |i: usize| {
             let name = &program.tasks[i].name;
-            controller.task(name).ok_or_else(|| {
-                GaitError::Program(format!("the controller has no task `{name}`"))
-            })
+            controller
+                .task(name)
+                .ok_or_else(|| GaitError::Program(format!("the controller has no task `{name}`")))
         };
         let contact = |i: usize| {
             let name = &program.contacts[i].name;
@@ -480,7 +480,10 @@ impl Walker {
             torso,
             yaw0: mean_yaw(start[0].yaw, start[1].yaw),
             feet: [task(roles.feet[0].task)?, task(roles.feet[1].task)?],
-            contacts: [contact(roles.feet[0].contact)?, contact(roles.feet[1].contact)?],
+            contacts: [
+                contact(roles.feet[0].contact)?,
+                contact(roles.feet[1].contact)?,
+            ],
             fmin,
             fmax,
             weight: model.mass() * model.gravity.norm(),

@@ -330,12 +330,19 @@ fn check_walking(cx: &mut Cx<'_>, w: &Walking, tasks: &[Task], contacts: &[Conta
     };
     let role = |cx: &mut Cx<'_>, at: &Spanned<String>, kind: TaskKind, what: &str| match task_of(at)
     {
-        None => bad(
-            cx,
-            at,
-            format!("[walking] {what}: no task is named \"{}\"", at.value),
-            format!("{} tasks of this spec: {}", art(kind), names(Some(kind))),
-        ),
+        None => {
+            let all: Vec<String> = tasks.iter().map(|t| t.name.value.clone()).collect();
+            let hint = match did_you_mean(&at.value, &all) {
+                Some(s) => format!("did you mean `{s}`?"),
+                None => format!("`{kind}` tasks of this spec: {}", names(Some(kind))),
+            };
+            bad(
+                cx,
+                at,
+                format!("[walking] {what}: no task is named \"{}\"", at.value),
+                hint,
+            )
+        }
         Some(t) if t.kind.value != kind => bad(
             cx,
             at,
@@ -345,7 +352,7 @@ fn check_walking(cx: &mut Cx<'_>, w: &Walking, tasks: &[Task], contacts: &[Conta
                 art(t.kind.value),
                 art(kind)
             ),
-            format!("{} tasks of this spec: {}", art(kind), names(Some(kind))),
+            format!("`{kind}` tasks of this spec: {}", names(Some(kind))),
         ),
         Some(_) => {}
     };
