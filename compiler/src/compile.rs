@@ -126,9 +126,7 @@ pub fn compile_cached(
             return Err(d);
         }
     };
-    if let Err(d) = add_frames(&mut model, spec) {
-        return Err(d);
-    }
+    add_frames(&mut model, spec)?;
     let mut c = Compiler {
         r: Resolver::new(&model),
         spec,
