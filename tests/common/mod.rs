@@ -133,6 +133,22 @@ pub fn standing_program(
     }
 }
 
+/// The program compiled from `examples/<name>.toml`; panics with the rendered diagnostics when
+/// the task file does not compile.
+pub fn compile_example(name: &str) -> Program {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(format!("{name}.toml"));
+    let mut sources = wbc_spec::SourceMap::new();
+    match wbc_compiler::compile_file(&path, &mut sources) {
+        Ok((program, _warnings)) => program,
+        Err(diagnostics) => panic!(
+            "examples/{name}.toml does not compile:\n{}",
+            diagnostics.render(&sources)
+        ),
+    }
+}
+
 /// Limits from the URDF, with default regularisation.
 pub fn limits(model: &Model) -> LimitsProgram {
     wbc_sim::programs::urdf_limits(model)
