@@ -1,23 +1,23 @@
 //! Criterion benchmark of a full control tick (dynamics + assembly + solve, dense backend) for
-//! TALOS and G1 standing: two wrench-cone feet, CoM, torso orientation, posture.
+//! TALOS and G1 standing: two wrench-cone feet (`examples/<robot>_tick.toml`) or four corner forces
+//! per foot (`examples/<robot>_tick_four_forces.toml`), CoM, torso orientation, posture.
 
 #![allow(clippy::needless_range_loop)]
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{standing_program, Feet};
+use common::compile_example;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::Controller;
-use wbc_runtime::program::{Backend, Cone};
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("tick");
     for robot in Robot::ALL {
-        for (name, feet) in [("wrench", Feet::Wrench), ("four_forces", Feet::FourForces)] {
-            let p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, false);
+        for (name, suffix) in [("wrench", ""), ("four_forces", "_four_forces")] {
+            let p = compile_example(&format!("{}_tick{suffix}", robot.name()));
             let q = robot.standing(&p.model);
             let v = vec![0.0; p.model.nv()];
             let mut ctl = Controller::new(&p).unwrap();

@@ -1,6 +1,7 @@
-//! Times 20,000 control ticks of TALOS and G1 standing (dense backend, two wrench-cone feet,
-//! CoM, torso orientation, posture) with a CoM moving sideways; prints median and p99 of the
-//! tick and its split into dynamics, assembly and solve, plus the QP iterations.
+//! Times 20,000 control ticks of TALOS and G1 standing (`examples/talos_tick.toml`,
+//! `examples/g1_tick.toml`: dense backend, two wrench-cone feet, CoM, torso orientation, posture)
+//! with a CoM moving sideways; prints median and p99 of the tick and its split into dynamics,
+//! assembly and solve, plus the QP iterations.
 //!
 //! `cargo run --release --example tick_profile`
 
@@ -9,11 +10,10 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{standing_program, Feet};
+use common::compile_example;
 use std::time::Instant;
 use wbc::compiler::robots::Robot;
 use wbc::runtime::controller::Controller;
-use wbc::runtime::program::{Backend, Cone};
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -26,7 +26,7 @@ fn main() {
         if only.as_deref().is_some_and(|o| o != robot.name()) {
             continue;
         }
-        let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+        let p = compile_example(&format!("{}_tick", robot.name()));
         let q = robot.standing(&p.model);
         let v = vec![0.0; p.model.nv()];
         let mut c = Controller::new(&p).unwrap();

@@ -8,32 +8,25 @@
 
 mod common;
 
-use common::{standing_program, Feet};
+use common::compile_example;
 use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::{Command, Controller, StepError};
 use wbc_runtime::dynamics::{frame_drift, frame_jacobian, frame_velocity, Reference};
-use wbc_runtime::program::{Backend, Cone, Formulation, LevelProgram, Program};
+use wbc_runtime::program::{Formulation, Program};
 
-/// TALOS nullspace program, levels `com / torso / posture`, on the left foot only (`single`)
-/// or on both feet.
+/// TALOS nullspace program, levels `com / torso / posture`, on the left foot only (`single`,
+/// `examples/talos_nullspace_left_foot.toml`) or on both feet (`examples/talos_nullspace.toml`).
+/// Without `with_posture` the posture level is dropped: the comparison with and without it is
+/// what `posture_lives_in_the_null_space_of_the_levels_above` tests.
 fn program(single: bool, with_posture: bool) -> Program {
-    let mut p = standing_program(
-        Robot::Talos,
-        Feet::Wrench,
-        Cone::Pyramid,
-        Backend::Dense,
-        true,
-    );
-    p.formulation = Formulation::Nullspace;
-    if single {
-        p.contacts.truncate(1);
-    }
-    let level = |t: usize| LevelProgram {
-        tasks: vec![(t, 1.0)],
-    };
-    p.levels = vec![level(0), level(1)];
-    if with_posture {
-        p.levels.push(level(2));
+    let mut p = compile_example(if single {
+        "talos_nullspace_left_foot"
+    } else {
+        "talos_nullspace"
+    });
+    assert_eq!(p.levels.len(), 3);
+    if !with_posture {
+        p.levels.truncate(2);
     }
     p
 }

@@ -5,21 +5,19 @@
 mod common;
 
 use common::alloc::allocations;
-use common::{standing_program, Feet};
+use common::compile_example;
 use wbc_compiler::robots::Robot;
 use wbc_runtime::configuration::integrate;
 use wbc_runtime::controller::Controller;
-use wbc_runtime::program::{Backend, Cone, Formulation};
 
 #[global_allocator]
 static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 
 #[test]
 fn a_thousand_nullspace_ticks_allocate_nothing() {
-    for feet in [Feet::Wrench, Feet::FourForces] {
+    for file in ["talos_tick_nullspace", "talos_tick_nullspace_four_forces"] {
         let robot = Robot::Talos;
-        let mut p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, true);
-        p.formulation = Formulation::Nullspace;
+        let p = compile_example(file);
         let q0 = robot.standing(&p.model);
         let mut q = q0.clone();
         let mut v = vec![0.0; p.model.nv()];
@@ -51,7 +49,7 @@ fn a_thousand_nullspace_ticks_allocate_nothing() {
             q.copy_from_slice(&qn);
         }
         let allocs = allocations() - before;
-        println!("{feet:?}: {ok} nullspace ticks, {allocs} allocations");
+        println!("{file}: {ok} nullspace ticks, {allocs} allocations");
         assert_eq!(ok, 1_000);
         assert_eq!(allocs, 0, "allocations in 1,000 nullspace ticks");
         let _ = q0;

@@ -8,13 +8,12 @@
 
 mod common;
 
-use common::{standing_program, Feet};
+use common::compile_example;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use wbc_compiler::robots::Robot;
 use wbc_runtime::configuration::integrate;
 use wbc_runtime::controller::{Controller, StepError};
-use wbc_runtime::program::{Backend, Cone};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum Fault {
@@ -34,7 +33,7 @@ fn fault_soak() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(100_000);
     let robot = Robot::Talos;
-    let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+    let p = compile_example("talos_tick");
     let nj = p.model.nj();
     let q0 = robot.standing(&p.model);
     let (mut q, mut v) = (q0.clone(), vec![0.0; p.model.nv()]);

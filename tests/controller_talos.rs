@@ -5,13 +5,16 @@
 
 mod common;
 
-use common::{standing_program, Feet};
+use common::compile_example;
 use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::Controller;
-use wbc_runtime::program::{Backend, Cone};
+use wbc_runtime::program::Backend;
 
-fn standing_tick(robot: Robot, feet: Feet, cone: Cone, backend: Backend) {
-    let p = standing_program(robot, feet, cone, backend, false);
+/// One tick at the standing pose with `examples/<file>.toml` solved by `backend` (the backend is
+/// what this test varies: each must balance the same compiled program).
+fn standing_tick(robot: Robot, file: &str, backend: Backend) {
+    let mut p = compile_example(file);
+    p.solver.backend = backend;
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
@@ -25,7 +28,7 @@ fn standing_tick(robot: Robot, feet: Feet, cone: Cone, backend: Backend) {
         .map(|n| c.contact_wrench(c.contact(n).unwrap(), &cmd)[2])
         .sum();
     let weight = p.model.mass() * 9.81;
-    println!("{} {feet:?} {cone:?} {backend:?}: Σfz = {fz:.3} N, weight {weight:.3} N, {} iterations, worst violation {:.1e}", robot.name(), info.iterations, info.worst_violation);
+    println!("{file} {backend:?}: Σfz = {fz:.3} N, weight {weight:.3} N, {} iterations, worst violation {:.1e}", info.iterations, info.worst_violation);
     assert!(
         (fz - weight).abs() < 0.05 * weight,
         "Σfz {fz} vs weight {weight}"
@@ -36,26 +39,24 @@ fn standing_tick(robot: Robot, feet: Feet, cone: Cone, backend: Backend) {
 #[test]
 fn standing_tick_balances_gravity() {
     for robot in Robot::ALL {
-        for feet in [Feet::Wrench, Feet::FourForces] {
+        let name = robot.name();
+        for file in [format!("{name}_tick"), format!("{name}_tick_four_forces")] {
             for backend in [Backend::Dense, Backend::Clarabel] {
-                standing_tick(robot, feet, Cone::Pyramid, backend);
+                standing_tick(robot, &file, backend);
             }
         }
-        standing_tick(robot, Feet::Wrench, Cone::Exact, Backend::Clarabel);
+        // Second-order friction cones: clarabel only.
+        standing_tick(robot, &format!("{name}_tick_exact_cone"), Backend::Clarabel);
     }
 }
 
-/// One tick with the CoM target moved by `shift` (far enough, the CoP rows become active).
-fn shifted_tick(feet: Feet, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec<f64>, f64, usize) {
+/// One tick of `examples/<file>.toml` (its regularisation and tolerance chosen for the
+/// interior-point oracle) with the CoM target moved by `shift` (far enough, the CoP rows become
+/// active), solved by `backend`: the backend is what the comparison varies.
+fn shifted_tick(file: &str, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec<f64>, f64, usize) {
     let robot = Robot::Talos;
-    let mut p = standing_program(robot, feet, Cone::Pyramid, backend, false);
-    // Better-conditioned regularisation than the defaults (1e-6, 1e-8), under which the
-    // internal-force directions are nearly flat for an interior-point method.
-    p.limits.reg_acceleration = 1e-3;
-    p.limits.reg_wrench = 1e-4;
-    // The interior-point oracle run to 1e-13 (gap and feasibility): at its default 1e-8 it stops
-    // ~1e-3 rad/s² away along the weakly weighted gripper accelerations.
-    p.solver.tolerance = 1e-13;
+    let mut p = compile_example(file);
+    p.solver.backend = backend;
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
@@ -80,21 +81,21 @@ fn shifted_tick(feet: Feet, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec
 
 #[test]
 fn dense_backend_matches_clarabel_with_and_without_active_inequalities() {
-    for feet in [Feet::Wrench, Feet::FourForces] {
+    for file in ["talos_backends", "talos_backends_four_forces"] {
         for (case, shift) in [
             ("nominal", [0.0, 0.0, 0.0]),
             ("CoM far out", [0.0, 0.6, -0.1]),
         ] {
-            let (ad, fd, od, active) = shifted_tick(feet, Backend::Dense, shift);
-            let (ac, fc, oc, _) = shifted_tick(feet, Backend::Clarabel, shift);
+            let (ad, fd, od, active) = shifted_tick(file, Backend::Dense, shift);
+            let (ac, fc, oc, _) = shifted_tick(file, Backend::Clarabel, shift);
             let (dw, da) = (max_diff(&fd, &fc), max_diff(&ad, &ac));
             let scale = fd.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
             println!(
-                "TALOS {feet:?} {case}: {active} active inequalities; max |Δw| = {dw:.2e} N (scale {scale:.0} N), max |Δv̇| = {da:.2e}, objective dense {od:.12e} clarabel {oc:.12e}"
+                "{file} {case}: {active} active inequalities; max |Δw| = {dw:.2e} N (scale {scale:.0} N), max |Δv̇| = {da:.2e}, objective dense {od:.12e} clarabel {oc:.12e}"
             );
             // The same QP, the same optimum: every primal variable (N, N m, m/s², rad/s²) to 1e-6.
-            assert!(dw <= 1e-6, "{feet:?} {case}: forces differ by {dw}");
-            assert!(da <= 1e-6, "{feet:?} {case}: accelerations differ by {da}");
+            assert!(dw <= 1e-6, "{file} {case}: forces differ by {dw}");
+            assert!(da <= 1e-6, "{file} {case}: accelerations differ by {da}");
             assert!(
                 od <= oc + 1e-12 * oc.abs().max(1.0),
                 "dense objective above clarabel's"
@@ -137,7 +138,10 @@ fn strict_priorities_keep_the_higher_level_optimum() {
     // limits bound it); level 1: torso + posture pulling the other way.
     for backend in [Backend::Dense, Backend::Clarabel] {
         let robot = Robot::Talos;
-        let strict = standing_program(robot, Feet::Wrench, Cone::Pyramid, backend, true);
+        // The same compiled program on each backend (the test runs both).
+        let mut strict = compile_example("talos_tick_strict");
+        strict.solver.backend = backend;
+        // What the test compares: the higher level alone against it with the lower level below.
         let mut alone = strict.clone();
         alone.levels.truncate(1);
         let q = robot.standing(&strict.model);
@@ -193,7 +197,7 @@ fn strict_priorities_keep_the_higher_level_optimum() {
 #[test]
 fn contacts_switch_without_rebuilding() {
     let robot = Robot::Talos;
-    let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+    let p = compile_example("talos_tick");
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
@@ -216,7 +220,7 @@ fn contacts_switch_without_rebuilding() {
 #[test]
 fn failures_name_the_culprit_and_return_the_safe_command() {
     let robot = Robot::Talos;
-    let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+    let p = compile_example("talos_tick");
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
@@ -263,8 +267,12 @@ fn failures_name_the_culprit_and_return_the_safe_command() {
 fn condensed_levels_solve_the_full_qps() {
     use wbc_runtime::qp::{DenseBackend, DenseOptions, QpBackend};
     for robot in Robot::ALL {
-        for feet in [Feet::Wrench, Feet::FourForces] {
-            let p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, true);
+        let name = robot.name();
+        for file in [
+            format!("{name}_tick_strict"),
+            format!("{name}_tick_strict_four_forces"),
+        ] {
+            let p = compile_example(&file);
             let q = robot.standing(&p.model);
             let v = vec![0.0; p.model.nv()];
             let mut c = Controller::new(&p).unwrap();
@@ -297,8 +305,7 @@ fn condensed_levels_solve_the_full_qps() {
                 let d = max_diff(&x, &xf);
                 let scale = xf.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
                 println!(
-                    "{} {feet:?} {case}: {} active, max |x_condensed − x_full| = {d:.2e} (scale {scale:.0})",
-                    robot.name(),
+                    "{file} {case}: {} active, max |x_condensed − x_full| = {d:.2e} (scale {scale:.0})",
                     info.active
                 );
                 assert!(

@@ -7,19 +7,18 @@
 mod common;
 
 use common::alloc::{allocations, trace_next};
-use common::{standing_program, Feet};
+use common::compile_example;
 use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::Controller;
-use wbc_runtime::program::{Backend, Cone};
 
 #[global_allocator]
 static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 
 #[test]
 fn ten_thousand_ticks_allocate_nothing() {
-    for feet in [Feet::Wrench, Feet::FourForces] {
+    for file in ["talos_tick", "talos_tick_four_forces"] {
         let robot = Robot::Talos;
-        let p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, false);
+        let p = compile_example(file);
         let nj = p.model.nj();
         let q0 = robot.standing(&p.model);
         let mut q = q0.clone();
@@ -66,7 +65,7 @@ fn ten_thousand_ticks_allocate_nothing() {
             }
         }
         let allocs = allocations() - before;
-        println!("{feet:?}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations");
+        println!("{file}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations");
         assert!(failed >= 1, "the infeasible tick must fail");
         assert!(ok >= 9_900, "only {ok} ticks solved");
         assert_eq!(allocs, 0, "allocations in 10,000 ticks");
