@@ -65,7 +65,9 @@ fn ten_thousand_ticks_allocate_nothing() {
             }
         }
         let allocs = allocations() - before;
-        println!("{file}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations");
+        println!(
+            "{file}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations"
+        );
         assert!(failed >= 1, "the infeasible tick must fail");
         assert!(ok >= 9_900, "only {ok} ticks solved");
         assert_eq!(allocs, 0, "allocations in 10,000 ticks");
