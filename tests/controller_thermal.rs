@@ -12,12 +12,18 @@ use wbc_runtime::program::{Backend, Program};
 use wbc_runtime::qp::{DenseBackend, DenseOptions, QpBackend};
 use wbc_spec::SourceMap;
 
-fn thermal_program() -> Program {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/talos_thermal.toml");
+/// The program of `examples/<name>.toml`.
+fn compile(name: &str) -> Program {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/{name}.toml"));
     let mut sources = SourceMap::new();
     compile_file(path, &mut sources)
         .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
         .0
+}
+
+fn thermal_program() -> Program {
+    compile("talos_thermal")
 }
 
 /// The same program without the load terms in its stack (motor data kept).
@@ -201,45 +207,15 @@ fn the_estimate_heats_with_the_commanded_torques() {
     assert!(th.core_temperatures()[arm].is_nan());
 }
 
-/// `examples/talos_hand_support.toml` (two feet and the right hand on a support) with the motor
-/// data of `examples/talos_thermal.toml` and the load terms in the last level.
+/// `examples/talos_hand_support_thermal.toml` (two feet and the right hand on a support, the motor
+/// data of `examples/talos_thermal.toml`, the load terms in the last level), or without the load
+/// terms `examples/talos_hand_support_motors.toml`.
 fn hand_support_program(with_terms: bool) -> Program {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let hand = std::fs::read_to_string(dir.join("talos_hand_support.toml")).unwrap();
-    let thermal = std::fs::read_to_string(dir.join("talos_thermal.toml")).unwrap();
-    let stack = if with_terms {
-        "com + 0.5*torso + left_hand / posture / thermal.minimax + 0.01*thermal.weighted"
+    compile(if with_terms {
+        "talos_hand_support_thermal"
     } else {
-        "com + 0.5*torso + left_hand / posture"
-    };
-    let mut text: String = hand
-        .lines()
-        .map(|l| {
-            if l.starts_with("stack =") {
-                format!("stack = \"{stack}\"\n")
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
-    let section = &thermal[thermal.find("[thermal]").unwrap()..];
-    let section = if with_terms {
-        section.to_string()
-    } else {
-        // Motor data only: without the terms in the stack, their sections would place them.
-        section[..section.find("[thermal.minimax]").unwrap()].to_string()
-    };
-    text.push_str(&section);
-    let mut sources = SourceMap::new();
-    let name = dir.join("hand_thermal.toml");
-    wbc_compiler::compile::compile_source(
-        &text,
-        name.to_str().unwrap(),
-        &mut sources,
-        &mut wbc_compiler::compile::UrdfCache::new(),
-    )
-    .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
-    .0
+        "talos_hand_support_motors"
+    })
 }
 
 #[test]

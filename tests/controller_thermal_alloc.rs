@@ -2,7 +2,7 @@
 //! minimax and weighted terms and margin-dependent weights (`examples/talos_thermal.toml`), a
 //! moving CoM, a foot released and re-activated, a hot motor and the temperature estimate; then
 //! 3,000 ticks with everything of issue #7 at once: the load terms, a hand contact and both
-//! thigh-on-calf self-contacts (`examples/talos_squat_pads.toml` plus a hand and `[thermal]`).
+//! thigh-on-calf self-contacts (`examples/talos_squat_pads_every_term.toml`).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -90,37 +90,10 @@ fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
     every_term_at_once();
 }
 
-/// The squat with both self-contacts, a right-hand point contact and the load terms.
+/// The squat with both self-contacts, a right-hand point contact and the load terms
+/// (`examples/talos_squat_pads_every_term.toml`).
 fn every_term_at_once() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let squat = std::fs::read_to_string(dir.join("talos_squat_pads.toml")).unwrap();
-    let thermal = std::fs::read_to_string(dir.join("talos_thermal.toml")).unwrap();
-    assert!(squat.contains("[thermal]"));
-    let mut text: String = squat
-        .lines()
-        .map(|l| {
-            if l.starts_with("stack =") {
-                "stack = \"com + torso / posture / thermal.minimax + 0.01*thermal.weighted\"\n"
-                    .into()
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
-    text.push_str(
-        "\n[[contact]]\nname = \"right_hand\"\nframe = \"gripper_right_base_link\"\nmodel = \"point\"\nmu = 0.5\nfmax = 200.0\n\n",
-    );
-    // The squat spec has the leg motors; the load-term sections come from the thermal example.
-    text.push_str(&thermal[thermal.find("[thermal.minimax]").unwrap()..]);
-    let mut sources = SourceMap::new();
-    let p = wbc_compiler::compile::compile_source(
-        &text,
-        dir.join("every_term.toml").to_str().unwrap(),
-        &mut sources,
-        &mut wbc_compiler::compile::UrdfCache::new(),
-    )
-    .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
-    .0;
+    let p = common::compile_example("talos_squat_pads_every_term");
     assert_eq!(
         p.contacts
             .iter()

@@ -191,6 +191,8 @@ fn generalized_force_is_equal_and_opposite() {
     }
 }
 
+/// `examples/talos_squat_pads.toml` (the pads start released) solved by `backend`: the tests
+/// cover the condensed dense and the clarabel paths with the same program.
 fn squat_program(backend: Backend) -> Program {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/talos_squat_pads.toml");
@@ -198,9 +200,6 @@ fn squat_program(backend: Backend) -> Program {
     let (mut p, _) =
         compile_file(path, &mut sources).unwrap_or_else(|d| panic!("{}", d.render(&sources)));
     p.solver.backend = backend;
-    for c in &mut p.contacts {
-        c.active = true;
-    }
     p
 }
 
@@ -225,6 +224,10 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
         let (nv, nj, bnv) = (model.nv(), model.nj(), model.base_nv());
         let (q, v) = squat_state(model);
         let mut c = Controller::new(&p).unwrap();
+        // Every contact active: the feet from the start, the pads activated as a scenario does.
+        for ct in &p.contacts {
+            c.set_contact_active(c.contact(&ct.name).unwrap(), true);
+        }
         let mut cmd = c.command();
         let info = c
             .step(&q, &v, &mut cmd)
@@ -296,9 +299,11 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
 #[test]
 fn released_self_contacts_carry_nothing_and_nullspace_refuses_them() {
     let mut p = squat_program(Backend::Dense);
-    for c in &mut p.contacts {
-        c.active = c.other_frame.is_none();
-    }
+    // The task file starts with the feet active and the pads released.
+    assert!(p
+        .contacts
+        .iter()
+        .all(|c| c.active == c.other_frame.is_none()));
     let (q, v) = squat_state(&p.model);
     let mut c = Controller::new(&p).unwrap();
     let mut cmd = c.command();
