@@ -1,9 +1,9 @@
 //! The two-resistor motor thermal model (docs/method.md §6): steady state against the closed-form
 //! `τmct`, the exact discretisation against the analytic two-pole step response and a fine RK4,
-//! time-to-`Tmax` against simulation, the heat balance, and bad input.
+//! time-to-`Tmax` against simulation, the heat balance, and bad input. The per-joint model of a
+//! program (`ThermalModel`) is tested on a compiled program in `tests/thermal_model.rs`.
 
-use wbc_runtime::program::{JointMotor, ThermalProgram};
-use wbc_runtime::thermal::{MotorThermal, ThermalError, ThermalModel, ThermalState};
+use wbc_runtime::thermal::{MotorThermal, ThermalError, ThermalState};
 
 /// A knee-class motor (the numbers of `examples/talos_thermal.toml`'s first motor).
 fn knee() -> MotorThermal {
@@ -340,61 +340,4 @@ fn bad_parameters_are_refused() {
     assert!(ThermalState::new(knee(), 0.0).is_err());
     let e = ThermalState::new(knee(), -1.0).unwrap_err();
     assert!(e.to_string().contains("dt"), "{e}");
-}
-
-fn program() -> ThermalProgram {
-    let jm = |m: MotorThermal| {
-        Some(JointMotor {
-            motor: m,
-            tau_mct: m.tau_mct(),
-            source: String::new(),
-        })
-    };
-    ThermalProgram {
-        motors: vec![jm(knee()), None, jm(small())],
-        load_joints: vec![0, 2],
-        minimax: None,
-        weighted: None,
-        margin: None,
-    }
-}
-
-#[test]
-fn thermal_model_steps_every_motor() {
-    let p = program();
-    let dt = 1e-3;
-    let mut model = ThermalModel::new(&p, dt).unwrap();
-    assert_eq!(model.joints(), 3);
-    assert_eq!(model.motor_joints().collect::<Vec<_>>(), vec![0, 2]);
-    assert!(model.core_temperatures()[1].is_nan());
-    assert_eq!(model.margins()[1], f64::INFINITY);
-    assert_eq!(model.margins()[0], 100.0);
-    let tau = [150.0, 1e3, 5.0];
-    let mut a = ThermalState::new(knee(), dt).unwrap();
-    let mut b = ThermalState::new(small(), dt).unwrap();
-    for _ in 0..5000 {
-        model.step(&tau).unwrap();
-        a.step(tau[0], dt);
-        b.step(tau[2], dt);
-    }
-    assert_eq!(model.core_temperatures()[0], a.t1);
-    assert_eq!(model.housing_temperatures()[2], b.t2);
-    assert_eq!(model.margins()[2], b.margin());
-    assert_eq!(model.min_margin(), a.margin().min(b.margin()));
-    assert_eq!(model.state(0).unwrap().t1, a.t1);
-    assert!(model.state(1).is_none());
-    assert_eq!(
-        model.step(&[0.0; 2]),
-        Err(ThermalError::Length {
-            expected: 3,
-            got: 2
-        })
-    );
-    model.set_temperatures(0, 90.0, 60.0).unwrap();
-    assert_eq!(model.margins()[0], 35.0);
-    assert!(model.set_temperatures(7, 0.0, 0.0).is_err());
-    let mut bad = program();
-    bad.motors[0].as_mut().unwrap().motor.re = -1.0;
-    assert!(ThermalModel::new(&bad, dt).is_err());
-    assert!(ThermalModel::new(&program(), f64::NAN).is_err());
 }
