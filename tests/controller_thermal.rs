@@ -26,7 +26,8 @@ fn thermal_program() -> Program {
     compile("talos_thermal")
 }
 
-/// The same program without the load terms in its stack (motor data kept).
+/// The same program without the load terms in its stack (motor data kept): with and without
+/// them is the comparison the tests make, so the compiled program is edited here.
 fn without_terms(p: &Program) -> Program {
     let mut p = p.clone();
     let th = p.thermal.as_mut().unwrap();
@@ -122,11 +123,9 @@ fn solution(cmd: &Command) -> Vec<f64> {
 
 #[test]
 fn backends_and_qp_forms_agree_with_load_terms() {
-    let mut p = thermal_program();
-    // Better-conditioned regularisation for the interior-point oracle (as controller_talos.rs).
-    p.limits.reg_acceleration = 1e-3;
-    p.limits.reg_wrench = 1e-4;
-    p.solver.tolerance = 1e-13;
+    // Better-conditioned regularisation and a tight tolerance for the interior-point oracle (as
+    // controller_talos.rs).
+    let p = compile("talos_thermal_backends");
     for shift in SHIFTS {
         let (c, cmd) = tick(&p, shift);
         let x = solution(&cmd);
@@ -155,8 +154,7 @@ fn backends_and_qp_forms_agree_with_load_terms() {
 #[test]
 fn a_hot_motor_is_unloaded() {
     // The weighted term alone, so each joint's own margin scales its own weight.
-    let mut p = thermal_program();
-    p.thermal.as_mut().unwrap().minimax = None;
+    let p = compile("talos_thermal_weighted");
     let knee = p.model.joint_index("leg_left_4_joint").unwrap();
     let q = Robot::Talos.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
