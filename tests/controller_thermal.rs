@@ -12,15 +12,22 @@ use wbc_runtime::program::{Backend, Program};
 use wbc_runtime::qp::{DenseBackend, DenseOptions, QpBackend};
 use wbc_spec::SourceMap;
 
-fn thermal_program() -> Program {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/talos_thermal.toml");
+/// The program of `examples/<name>.toml`.
+fn compile(name: &str) -> Program {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/{name}.toml"));
     let mut sources = SourceMap::new();
     compile_file(path, &mut sources)
         .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
         .0
 }
 
-/// The same program without the load terms in its stack (motor data kept).
+fn thermal_program() -> Program {
+    compile("talos_thermal")
+}
+
+/// The same program without the load terms in its stack (motor data kept): with and without
+/// them is the comparison the tests make, so the compiled program is edited here.
 fn without_terms(p: &Program) -> Program {
     let mut p = p.clone();
     let th = p.thermal.as_mut().unwrap();
@@ -116,11 +123,9 @@ fn solution(cmd: &Command) -> Vec<f64> {
 
 #[test]
 fn backends_and_qp_forms_agree_with_load_terms() {
-    let mut p = thermal_program();
-    // Better-conditioned regularisation for the interior-point oracle (as controller_talos.rs).
-    p.limits.reg_acceleration = 1e-3;
-    p.limits.reg_wrench = 1e-4;
-    p.solver.tolerance = 1e-13;
+    // Better-conditioned regularisation and a tight tolerance for the interior-point oracle (as
+    // controller_talos.rs).
+    let p = compile("talos_thermal_backends");
     for shift in SHIFTS {
         let (c, cmd) = tick(&p, shift);
         let x = solution(&cmd);
@@ -149,8 +154,7 @@ fn backends_and_qp_forms_agree_with_load_terms() {
 #[test]
 fn a_hot_motor_is_unloaded() {
     // The weighted term alone, so each joint's own margin scales its own weight.
-    let mut p = thermal_program();
-    p.thermal.as_mut().unwrap().minimax = None;
+    let p = compile("talos_thermal_weighted");
     let knee = p.model.joint_index("leg_left_4_joint").unwrap();
     let q = Robot::Talos.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
@@ -201,45 +205,15 @@ fn the_estimate_heats_with_the_commanded_torques() {
     assert!(th.core_temperatures()[arm].is_nan());
 }
 
-/// `examples/talos_hand_support.toml` (two feet and the right hand on a support) with the motor
-/// data of `examples/talos_thermal.toml` and the load terms in the last level.
+/// `examples/talos_hand_support_thermal.toml` (two feet and the right hand on a support, the motor
+/// data of `examples/talos_thermal.toml`, the load terms in the last level), or without the load
+/// terms `examples/talos_hand_support_motors.toml`.
 fn hand_support_program(with_terms: bool) -> Program {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let hand = std::fs::read_to_string(dir.join("talos_hand_support.toml")).unwrap();
-    let thermal = std::fs::read_to_string(dir.join("talos_thermal.toml")).unwrap();
-    let stack = if with_terms {
-        "com + 0.5*torso + left_hand / posture / thermal.minimax + 0.01*thermal.weighted"
+    compile(if with_terms {
+        "talos_hand_support_thermal"
     } else {
-        "com + 0.5*torso + left_hand / posture"
-    };
-    let mut text: String = hand
-        .lines()
-        .map(|l| {
-            if l.starts_with("stack =") {
-                format!("stack = \"{stack}\"\n")
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
-    let section = &thermal[thermal.find("[thermal]").unwrap()..];
-    let section = if with_terms {
-        section.to_string()
-    } else {
-        // Motor data only: without the terms in the stack, their sections would place them.
-        section[..section.find("[thermal.minimax]").unwrap()].to_string()
-    };
-    text.push_str(&section);
-    let mut sources = SourceMap::new();
-    let name = dir.join("hand_thermal.toml");
-    wbc_compiler::compile::compile_source(
-        &text,
-        name.to_str().unwrap(),
-        &mut sources,
-        &mut wbc_compiler::compile::UrdfCache::new(),
-    )
-    .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
-    .0
+        "talos_hand_support_motors"
+    })
 }
 
 #[test]
