@@ -23,7 +23,7 @@ pub const SOLE_NOT_PLANAR: &str = "E108";
 /// Thermal load terms, but no controlled joint has motor data.
 pub const NO_THERMAL_JOINT: &str = "E109";
 /// A `[[frame]]` whose name the URDF already has.
-pub const FRAME_EXISTS: &str = "E120";
+pub const FRAME_EXISTS: &str = "E130";
 
 /// A priority level asks more rows than it has DoF left.
 pub const DOF_BUDGET: &str = "W101";

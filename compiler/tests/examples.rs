@@ -297,7 +297,7 @@ fn user_frames_are_checked_against_the_urdf() {
     check(
         "name = \"left_sole\"",
         "name = \"pelvis\"",
-        "E120",
+        "E130",
         "already a frame of the URDF",
     );
     check(
