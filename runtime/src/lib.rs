@@ -2,6 +2,18 @@
 //!
 //! See [`model`] for the `q`/`v` conventions and the joint order, [`dynamics`] for the
 //! rigid-body algorithms and [`configuration`] for integration on the configuration space.
+//!
+//! # Linear-algebra kernels: `WBC_KERNELS`
+//!
+//! The dense kernels under the QP backend and the condensed levels (products, triangular
+//! solves, Cholesky and Householder QR) have two implementations, chosen once per process on
+//! the first kernel call: AVX2 + FMA when the x86-64 CPU has them, portable scalar code
+//! otherwise (and on every other target, e.g. the ARM computers of many robots). Setting the
+//! environment variable `WBC_KERNELS=portable` forces the portable code on any CPU, without a
+//! rebuild (CI runs the controller tests once that way); any other value, like an unset
+//! variable, keeps the default, and unknown values are ignored without a message. The two
+//! agree up to rounding. [`kernel_path`] reports which one runs (`"avx2+fma"` or
+//! `"portable"`).
 
 // Index loops mirror the equations (rows, columns of the same matrices); iterators would hide them.
 #![allow(clippy::needless_range_loop)]
@@ -15,3 +27,5 @@ pub mod program;
 pub mod qp;
 pub mod spatial;
 pub mod thermal;
+
+pub use qp::kernels::kernel_path;

@@ -7,8 +7,32 @@
 //! buffer on first use (so a solve on a fresh thread would allocate), and its per-call dispatch
 //! dominates at this size (a 62 × 62 triangular solve of one vector took ~2.5 µs, against
 //! ~0.2 µs here). Every kernel here is allocation-free.
+//!
+//! # Two implementations, one decision per process
+//!
+//! Every kernel has an AVX2 + FMA implementation (module `avx`, x86-64 only) and a portable one
+//! (module `portable`, plain scalar code that the compiler may vectorise; the only one on ARM and
+//! other targets). The choice is made once, on the first kernel call of the process (or the first
+//! [`kernel_path`] call), and cached in a static, so a kernel call costs one relaxed load:
+//!
+//! * the AVX2 path when the CPU has AVX2 and FMA (`is_x86_feature_detected!`), unless
+//! * the environment variable `WBC_KERNELS` is exactly `portable`: then the portable path, on
+//!   any CPU, without a rebuild (to run the code an ARM robot computer runs on an x86 machine,
+//!   or to compare the two). Any other value, and an unset variable, select the default;
+//!   unknown values are ignored silently. Changing the variable after the first kernel call has
+//!   no effect on the running process.
+//!
+//! Reading the variable allocates once (the first kernel call of the process, normally during the
+//! first control tick, before any allocation-free steady state). [`kernel_path`] reports the
+//! choice. A kernel whose AVX2 implementation needs unit row strides also falls back to the
+//! portable one, per call, for other views.
+//!
+//! Both implementations compute the same quantity; they differ only in rounding (summation
+//! order, fused or separate multiply-add, blocking). The unit tests in `kernels_tests.rs` call
+//! both directly (whatever the variable says) and check each against a plain reference.
 
 use faer::{MatMut, MatRef};
+use std::sync::atomic::{AtomicU8, Ordering};
 
 /// Multiply-add flavour: fused where the CPU has FMA, plain otherwise.
 trait Arith {
@@ -34,33 +58,70 @@ impl Arith for Plain {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
+/// The environment variable that selects the kernels (`portable` forces the portable path).
+const KERNELS_ENV: &str = "WBC_KERNELS";
+
+/// [`PATH`] before the first decision.
+const UNDECIDED: u8 = 0;
+/// [`PATH`]: the AVX2 + FMA kernels.
+const AVX2: u8 = 1;
+/// [`PATH`]: the portable kernels.
+const PORTABLE: u8 = 2;
+
+/// The cached choice of implementation (one of the three constants above).
+static PATH: AtomicU8 = AtomicU8::new(UNDECIDED);
+
+/// Whether the CPU runs the AVX2 + FMA kernels.
 #[inline]
-fn has_avx2_fma() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+fn cpu_has_avx2_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
-/// Defines a public kernel that runs `$imp::<Fma>` compiled for AVX2 + FMA when available,
-/// `$imp::<Plain>` otherwise.
-macro_rules! kernel {
-    ($(#[$doc:meta])* fn $name:ident => $imp:ident ( $($arg:ident : $ty:ty),* ) $(-> $ret:ty)?) => {
-        $(#[$doc])*
-        #[inline]
-        pub(crate) fn $name($($arg: $ty),*) $(-> $ret)? {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2,fma")]
-                unsafe fn fast($($arg: $ty),*) $(-> $ret)? {
-                    $imp::<Fma>($($arg),*)
-                }
-                if has_avx2_fma() {
-                    // SAFETY: the CPU supports AVX2 and FMA (checked at run time above).
-                    return unsafe { fast($($arg),*) };
-                }
-            }
-            $imp::<Plain>($($arg),*)
-        }
-    };
+/// Whether a value of `WBC_KERNELS` forces the portable kernels (only `portable` does).
+fn forces_portable(value: Option<&std::ffi::OsStr>) -> bool {
+    value.is_some_and(|v| v == "portable")
+}
+
+/// The first call: detects the CPU, reads `WBC_KERNELS` (only when AVX2 + FMA are there to be
+/// refused) and caches the choice. Concurrent first calls decide the same and store the same.
+#[cold]
+#[inline(never)]
+fn decide() -> bool {
+    let avx2 = cpu_has_avx2_fma() && !forces_portable(std::env::var_os(KERNELS_ENV).as_deref());
+    PATH.store(if avx2 { AVX2 } else { PORTABLE }, Ordering::Relaxed);
+    avx2
+}
+
+/// Whether the kernels run their AVX2 + FMA implementation: one relaxed load after the first
+/// call (which decides, see the module docs).
+#[inline(always)]
+fn use_avx2() -> bool {
+    match PATH.load(Ordering::Relaxed) {
+        AVX2 => true,
+        PORTABLE => false,
+        _ => decide(),
+    }
+}
+
+/// Which implementation the runtime's dense linear-algebra kernels (the QP backend's
+/// factorizations, the condensed levels' products) run in this process: `"avx2+fma"` on an
+/// x86-64 CPU with AVX2 and FMA, `"portable"` otherwise or when the environment variable
+/// `WBC_KERNELS` is `portable` (any other value is ignored). Decided once per process, on the
+/// first kernel call or the first call of this function, whichever comes first; later changes
+/// of the variable have no effect.
+pub fn kernel_path() -> &'static str {
+    if use_avx2() {
+        "avx2+fma"
+    } else {
+        "portable"
+    }
 }
 
 /// Column `j` of a column-major view as a slice.
@@ -95,11 +156,11 @@ fn dot_imp<A: Arith>(a: &[f64], b: &[f64]) -> f64 {
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`).
         return unsafe { avx::dot(a, b) };
     }
-    dot_imp::<Plain>(a, b)
+    portable::dot(a, b)
 }
 
 #[inline(always)]
@@ -109,10 +170,16 @@ fn axpy_imp<A: Arith>(alpha: f64, x: &[f64], y: &mut [f64]) {
     }
 }
 
-kernel!(
-    /// `y += alpha · x` over the common length.
-    fn axpy => axpy_imp(alpha: f64, x: &[f64], y: &mut [f64])
-);
+/// `y += alpha · x` over the common length.
+#[inline]
+pub(crate) fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`).
+        return unsafe { avx::axpy(alpha, x, y) };
+    }
+    portable::axpy(alpha, x, y)
+}
 
 #[inline(always)]
 fn gemv_n_imp<A: Arith>(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64) {
@@ -144,10 +211,16 @@ fn gemv_n_imp<A: Arith>(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64
     }
 }
 
-kernel!(
-    /// `y += alpha · M x` for a column-major `M` (`y.len()` rows, `x.len() = M.ncols()`).
-    fn gemv_n => gemv_n_imp(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64)
-);
+/// `y += alpha · M x` for a column-major `M` (`y.len()` rows, `x.len() = M.ncols()`).
+#[inline]
+pub(crate) fn gemv_n(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64) {
+    #[cfg(target_arch = "x86_64")]
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`).
+        return unsafe { avx::gemv_n(y, m, x, alpha) };
+    }
+    portable::gemv_n(y, m, x, alpha)
+}
 
 #[inline(always)]
 fn gemv_t_imp<A: Arith>(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64, add: bool) {
@@ -161,11 +234,11 @@ fn gemv_t_imp<A: Arith>(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64
 #[inline]
 pub(crate) fn gemv_t(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64, add: bool) {
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`).
         return unsafe { avx::gemv_t(y, m, x, alpha, add) };
     }
-    gemv_t_imp::<Plain>(y, m, x, alpha, add)
+    portable::gemv_t(y, m, x, alpha, add)
 }
 
 #[inline(always)]
@@ -177,10 +250,16 @@ fn rot_imp<A: Arith>(c: f64, s: f64, x: &mut [f64], y: &mut [f64]) {
     }
 }
 
-kernel!(
-    /// Plane rotation `(x, y) ← (c x + s y, −s x + c y)`.
-    fn rot => rot_imp(c: f64, s: f64, x: &mut [f64], y: &mut [f64])
-);
+/// Plane rotation `(x, y) ← (c x + s y, −s x + c y)`.
+#[inline]
+pub(crate) fn rot(c: f64, s: f64, x: &mut [f64], y: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`).
+        return unsafe { avx::rot(c, s, x, y) };
+    }
+    portable::rot(c, s, x, y)
+}
 
 #[inline(always)]
 fn trsv_lower_imp<A: Arith>(l: MatRef<'_, f64>, x: &mut [f64]) {
@@ -201,11 +280,11 @@ pub(crate) fn trsv_lower(l: MatRef<'_, f64>, x: &mut [f64]) {
         "trsv dimensions"
     );
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() && l.row_stride() == 1 {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+    if use_avx2() && l.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`); dimensions checked.
         return unsafe { avx::trsv_lower(l, x) };
     }
-    trsv_lower_imp::<Plain>(l, x)
+    portable::trsv_lower(l, x)
 }
 
 #[inline(always)]
@@ -226,11 +305,11 @@ pub(crate) fn trsv_lower_t(l: MatRef<'_, f64>, x: &mut [f64]) {
         "trsv dimensions"
     );
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() && l.row_stride() == 1 {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+    if use_avx2() && l.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`); dimensions checked.
         return unsafe { avx::trsv_lower_t(l, x) };
     }
-    trsv_lower_t_imp::<Plain>(l, x)
+    portable::trsv_lower_t(l, x)
 }
 
 #[inline(always)]
@@ -287,11 +366,11 @@ pub(crate) fn bordered_cholesky(
     lrow: &mut [f64],
 ) -> Result<(), usize> {
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`).
         return unsafe { avx::bordered_cholesky(t, n, reg, lrow) };
     }
-    bordered_cholesky_imp::<Plain>(t, n, reg, lrow)
+    portable::bordered_cholesky(t, n, reg, lrow)
 }
 
 /// Reductions written with AVX2/FMA intrinsics (the auto-vectoriser keeps them 2-wide).
@@ -348,11 +427,11 @@ fn householder_qr_imp<A: Arith>(
 #[inline]
 pub(crate) fn householder_qr(a: MatMut<'_, f64>, tau: &mut [f64], tol: f64) -> Result<(), usize> {
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() && a.row_stride() == 1 {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+    if use_avx2() && a.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`).
         return unsafe { avx::householder_qr(a, tau, tol) };
     }
-    householder_qr_imp::<Plain>(a, tau, tol)
+    portable::householder_qr(a, tau, tol)
 }
 
 #[inline(always)]
@@ -390,34 +469,11 @@ fn wy_triangle_imp<A: Arith>(
 #[inline]
 pub(crate) fn wy_triangle(v: MatRef<'_, f64>, tau: &[f64], t: MatMut<'_, f64>, y: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() && v.row_stride() == 1 && t.row_stride() == 1 {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+    if use_avx2() && v.row_stride() == 1 && t.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`).
         return unsafe { avx::wy_triangle(v, tau, t, y) };
     }
-    wy_triangle_imp::<Plain>(v, tau, t, y)
-}
-
-#[inline(always)]
-fn gemm_imp(
-    mut c: MatMut<'_, f64>,
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    alpha: f64,
-    over: bool,
-) {
-    if over {
-        c.fill(0.0);
-    }
-    for j in 0..b.ncols() {
-        for kk in 0..a.ncols() {
-            let s = alpha * b[(kk, j)];
-            if s != 0.0 {
-                for i in 0..a.nrows() {
-                    c[(i, j)] += s * a[(i, kk)];
-                }
-            }
-        }
-    }
+    portable::wy_triangle(v, tau, t, y)
 }
 
 /// `C += alpha · A B` for `A` (`m × k`), `B` (`k × n`), `C` (`m × n`); `A` and `C` column-major
@@ -456,29 +512,25 @@ fn gemm_dispatch(
         "gemm dimensions"
     );
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() && a.row_stride() == 1 && c.row_stride() == 1 {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+    if use_avx2() && a.row_stride() == 1 && c.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`); dimensions checked.
         return unsafe { avx::gemm(c, a, b, alpha, lower, over) };
     }
-    gemm_imp(c, a, b, alpha, over)
+    portable::gemm(c, a, b, alpha, lower, over)
 }
 
 /// `dst = srcᵀ` (`dst` is `src.ncols() × src.nrows()`).
-pub(crate) fn transpose(src: MatRef<'_, f64>, mut dst: MatMut<'_, f64>) {
+pub(crate) fn transpose(src: MatRef<'_, f64>, dst: MatMut<'_, f64>) {
     assert!(
         dst.nrows() == src.ncols() && dst.ncols() == src.nrows(),
         "transpose dimensions"
     );
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() && src.row_stride() == 1 && dst.row_stride() == 1 {
-        // SAFETY: the CPU supports AVX2 (checked at run time); dimensions checked.
+    if use_avx2() && src.row_stride() == 1 && dst.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 (checked by `use_avx2`); dimensions checked.
         return unsafe { avx::transpose(src, dst) };
     }
-    for j in 0..src.ncols() {
-        for i in 0..src.nrows() {
-            dst[(j, i)] = src[(i, j)];
-        }
-    }
+    portable::transpose(src, dst)
 }
 
 /// `dst = src` for column-major views of the same shape (column slices, no per-entry checks).
@@ -536,7 +588,7 @@ impl SparseRows {
 /// `ct = (A B)ᵀ` given `bt = Bᵀ`: column `i` of `ct` is `Σ_k A[i, k] bt[:, k]`, the exact zeros
 /// of `A` skipped (a sparse `A` costs its non-zeros); `sp` sized for `A`.
 pub(crate) fn sparse_rows_times(
-    mut ct: MatMut<'_, f64>,
+    ct: MatMut<'_, f64>,
     a: MatRef<'_, f64>,
     bt: MatRef<'_, f64>,
     sp: &mut SparseRows,
@@ -546,7 +598,7 @@ pub(crate) fn sparse_rows_times(
         "sparse_rows_times dimensions"
     );
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma()
+    if use_avx2()
         && a.row_stride() == 1
         && bt.row_stride() == 1
         && ct.row_stride() == 1
@@ -555,43 +607,166 @@ pub(crate) fn sparse_rows_times(
         && sp.val.len() >= a.nrows() * a.ncols()
         && sp.bits.len() >= a.nrows().div_ceil(4) * a.ncols()
     {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); dimensions checked.
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`); dimensions checked.
         return unsafe { avx::sparse_rows_times(ct, a, bt, sp) };
     }
-    ct.fill(0.0);
-    for i in 0..a.nrows() {
-        for k in 0..a.ncols() {
-            let s = a[(i, k)];
-            if s != 0.0 || s.is_nan() {
-                for r in 0..bt.nrows() {
-                    ct[(r, i)] += s * bt[(r, k)];
-                }
-            }
-        }
-    }
+    portable::sparse_rows_times(ct, a, bt)
 }
 
 /// The first column of `M` holding a non-finite entry (NaN or ±∞), if any.
 pub(crate) fn first_non_finite_col(m: MatRef<'_, f64>) -> Option<usize> {
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() && m.row_stride() == 1 {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+    if use_avx2() && m.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`).
         return unsafe { avx::first_non_finite_col(m) };
     }
-    (0..m.ncols()).find(|&j| (0..m.nrows()).any(|i| !m[(i, j)].is_finite()))
+    portable::first_non_finite_col(m)
 }
 
 /// `out[i] += Σ_j M[i, j]²` (squared row norms, accumulated).
 pub(crate) fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
     assert!(out.len() >= m.nrows(), "add_row_squares length");
     #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() && m.row_stride() == 1 {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time); length checked.
+    if use_avx2() && m.row_stride() == 1 {
+        // SAFETY: the CPU supports AVX2 and FMA (checked by `use_avx2`); length checked.
         return unsafe { avx::add_row_squares(m, out) };
     }
-    for j in 0..m.ncols() {
-        for (i, o) in out.iter_mut().enumerate().take(m.nrows()) {
-            *o += m[(i, j)] * m[(i, j)];
+    portable::add_row_squares(m, out)
+}
+
+/// The portable implementations (plain scalar code; on x86-64 without AVX2 + FMA, with
+/// `WBC_KERNELS=portable`, for views the AVX2 code does not take, and on every other target).
+/// Same contracts as the dispatching kernels above.
+mod portable {
+    use super::{axpy_imp, rot_imp};
+    use super::{
+        bordered_cholesky_imp, dot_imp, gemv_n_imp, gemv_t_imp, householder_qr_imp, trsv_lower_imp,
+        trsv_lower_t_imp, wy_triangle_imp, Plain,
+    };
+    use faer::{MatMut, MatRef};
+
+    /// See [`super::dot`].
+    pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+        dot_imp::<Plain>(a, b)
+    }
+
+    /// See [`super::axpy`].
+    pub(super) fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+        axpy_imp::<Plain>(alpha, x, y)
+    }
+
+    /// See [`super::gemv_n`].
+    pub(super) fn gemv_n(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64) {
+        gemv_n_imp::<Plain>(y, m, x, alpha)
+    }
+
+    /// See [`super::gemv_t`].
+    pub(super) fn gemv_t(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64, add: bool) {
+        gemv_t_imp::<Plain>(y, m, x, alpha, add)
+    }
+
+    /// See [`super::rot`].
+    pub(super) fn rot(c: f64, s: f64, x: &mut [f64], y: &mut [f64]) {
+        rot_imp::<Plain>(c, s, x, y)
+    }
+
+    /// See [`super::trsv_lower`].
+    pub(super) fn trsv_lower(l: MatRef<'_, f64>, x: &mut [f64]) {
+        trsv_lower_imp::<Plain>(l, x)
+    }
+
+    /// See [`super::trsv_lower_t`].
+    pub(super) fn trsv_lower_t(l: MatRef<'_, f64>, x: &mut [f64]) {
+        trsv_lower_t_imp::<Plain>(l, x)
+    }
+
+    /// See [`super::bordered_cholesky`].
+    pub(super) fn bordered_cholesky(
+        t: MatMut<'_, f64>,
+        n: usize,
+        reg: f64,
+        lrow: &mut [f64],
+    ) -> Result<(), usize> {
+        bordered_cholesky_imp::<Plain>(t, n, reg, lrow)
+    }
+
+    /// See [`super::householder_qr`].
+    pub(super) fn householder_qr(
+        a: MatMut<'_, f64>,
+        tau: &mut [f64],
+        tol: f64,
+    ) -> Result<(), usize> {
+        householder_qr_imp::<Plain>(a, tau, tol)
+    }
+
+    /// See [`super::wy_triangle`].
+    pub(super) fn wy_triangle(v: MatRef<'_, f64>, tau: &[f64], t: MatMut<'_, f64>, y: &mut [f64]) {
+        wy_triangle_imp::<Plain>(v, tau, t, y)
+    }
+
+    /// See [`super::gemm`] (`lower`, `over`: as `gemm_lower`, `gemm_over`).
+    pub(super) fn gemm(
+        mut c: MatMut<'_, f64>,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        alpha: f64,
+        _lower: bool,
+        over: bool,
+    ) {
+        if over {
+            c.fill(0.0);
+        }
+        for j in 0..b.ncols() {
+            for kk in 0..a.ncols() {
+                let s = alpha * b[(kk, j)];
+                if s != 0.0 {
+                    for i in 0..a.nrows() {
+                        c[(i, j)] += s * a[(i, kk)];
+                    }
+                }
+            }
+        }
+    }
+
+    /// See [`super::transpose`].
+    pub(super) fn transpose(src: MatRef<'_, f64>, mut dst: MatMut<'_, f64>) {
+        for j in 0..src.ncols() {
+            for i in 0..src.nrows() {
+                dst[(j, i)] = src[(i, j)];
+            }
+        }
+    }
+
+    /// See [`super::sparse_rows_times`] (no row lists).
+    pub(super) fn sparse_rows_times(
+        mut ct: MatMut<'_, f64>,
+        a: MatRef<'_, f64>,
+        bt: MatRef<'_, f64>,
+    ) {
+        ct.fill(0.0);
+        for i in 0..a.nrows() {
+            for k in 0..a.ncols() {
+                let s = a[(i, k)];
+                if s != 0.0 || s.is_nan() {
+                    for r in 0..bt.nrows() {
+                        ct[(r, i)] += s * bt[(r, k)];
+                    }
+                }
+            }
+        }
+    }
+
+    /// See [`super::first_non_finite_col`].
+    pub(super) fn first_non_finite_col(m: MatRef<'_, f64>) -> Option<usize> {
+        (0..m.ncols()).find(|&j| (0..m.nrows()).any(|i| !m[(i, j)].is_finite()))
+    }
+
+    /// See [`super::add_row_squares`].
+    pub(super) fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
+        for j in 0..m.ncols() {
+            for (i, o) in out.iter_mut().enumerate().take(m.nrows()) {
+                *o += m[(i, j)] * m[(i, j)];
+            }
         }
     }
 }
@@ -601,6 +776,24 @@ mod avx {
     use super::col;
     use core::arch::x86_64::*;
     use faer::MatRef;
+
+    /// See [`super::axpy`]. Safety: AVX2 and FMA available.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+        super::axpy_imp::<super::Fma>(alpha, x, y)
+    }
+
+    /// See [`super::gemv_n`]. Safety: AVX2 and FMA available.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn gemv_n(y: &mut [f64], m: MatRef<'_, f64>, x: &[f64], alpha: f64) {
+        super::gemv_n_imp::<super::Fma>(y, m, x, alpha)
+    }
+
+    /// See [`super::rot`]. Safety: AVX2 and FMA available.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn rot(c: f64, s: f64, x: &mut [f64], y: &mut [f64]) {
+        super::rot_imp::<super::Fma>(c, s, x, y)
+    }
 
     #[inline(always)]
     unsafe fn hsum(v: __m256d) -> f64 {
@@ -1532,6 +1725,10 @@ mod avx {
         None
     }
 }
+
+#[cfg(test)]
+#[path = "kernels_tests.rs"]
+mod props;
 
 #[cfg(test)]
 mod tests {
