@@ -133,6 +133,15 @@ fn col(m: MatRef<'_, f64>, j: usize) -> &[f64] {
         .as_slice()
 }
 
+/// Column `j` of a column-major mutable view as a slice.
+#[inline(always)]
+fn col_mut(m: MatMut<'_, f64>, j: usize) -> &mut [f64] {
+    m.col_mut(j)
+        .try_as_col_major_mut()
+        .expect("column-major storage")
+        .as_slice_mut()
+}
+
 #[inline(always)]
 fn dot_imp<A: Arith>(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
@@ -638,7 +647,7 @@ pub(crate) fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
 /// `WBC_KERNELS=portable`, for views the AVX2 code does not take, and on every other target).
 /// Same contracts as the dispatching kernels above.
 mod portable {
-    use super::{axpy_imp, rot_imp};
+    use super::{axpy_imp, col, col_mut, rot_imp};
     use super::{
         bordered_cholesky_imp, dot_imp, gemv_n_imp, gemv_t_imp, householder_qr_imp, trsv_lower_imp,
         trsv_lower_t_imp, wy_triangle_imp, Plain,
@@ -704,26 +713,66 @@ mod portable {
         wy_triangle_imp::<Plain>(v, tau, t, y)
     }
 
-    /// See [`super::gemm`] (`lower`, `over`: as `gemm_lower`, `gemm_over`).
+    /// See [`super::gemm`] (`lower`, `over`: as `gemm_lower`, `gemm_over`). Column-major `A`
+    /// and `C`: each column of `C` gathers four columns of `A` per pass (contiguous, vectorised
+    /// by the compiler), `lower` skipping the rows above the diagonal; other strides: entry by
+    /// entry. Like the AVX2 tiles, it never skips a zero of `B` (0 · ∞ and 0 · NaN give NaN on
+    /// both paths).
     pub(super) fn gemm(
         mut c: MatMut<'_, f64>,
         a: MatRef<'_, f64>,
         b: MatRef<'_, f64>,
         alpha: f64,
-        _lower: bool,
+        lower: bool,
         over: bool,
     ) {
-        if over {
-            c.fill(0.0);
-        }
-        for j in 0..b.ncols() {
-            for kk in 0..a.ncols() {
-                let s = alpha * b[(kk, j)];
-                if s != 0.0 {
-                    for i in 0..a.nrows() {
-                        c[(i, j)] += s * a[(i, kk)];
+        let (m, k, n) = (a.nrows(), a.ncols(), b.ncols());
+        let first = |j: usize| if lower { j.min(m) } else { 0 };
+        if a.row_stride() != 1 || c.row_stride() != 1 {
+            for j in 0..n {
+                for i in first(j)..m {
+                    let mut s = 0.0;
+                    for l in 0..k {
+                        s += a[(i, l)] * b[(l, j)];
                     }
+                    c[(i, j)] = if over {
+                        alpha * s
+                    } else {
+                        c[(i, j)] + alpha * s
+                    };
                 }
+            }
+            return;
+        }
+        for j in 0..n {
+            let i0 = first(j);
+            let cj = &mut col_mut(c.as_mut(), j)[i0..m];
+            if over {
+                cj.fill(0.0);
+            }
+            let mut l = 0;
+            while l + 4 <= k {
+                let s = [
+                    alpha * b[(l, j)],
+                    alpha * b[(l + 1, j)],
+                    alpha * b[(l + 2, j)],
+                    alpha * b[(l + 3, j)],
+                ];
+                let (a0, a1, a2, a3) = (
+                    &col(a, l)[i0..m],
+                    &col(a, l + 1)[i0..m],
+                    &col(a, l + 2)[i0..m],
+                    &col(a, l + 3)[i0..m],
+                );
+                let cols = a0.iter().zip(a1).zip(a2).zip(a3);
+                for (ci, (((x0, x1), x2), x3)) in cj.iter_mut().zip(cols) {
+                    *ci = s[3] * x3 + (s[2] * x2 + (s[1] * x1 + (s[0] * x0 + *ci)));
+                }
+                l += 4;
+            }
+            while l < k {
+                axpy_imp::<Plain>(alpha * b[(l, j)], &col(a, l)[i0..m], cj);
+                l += 1;
             }
         }
     }
@@ -737,19 +786,34 @@ mod portable {
         }
     }
 
-    /// See [`super::sparse_rows_times`] (no row lists).
+    /// See [`super::sparse_rows_times`] (no row lists: the zeros of a row of `A` are skipped
+    /// as they come). Column-major `ct` and `bt`: one contiguous update per non-zero.
     pub(super) fn sparse_rows_times(
         mut ct: MatMut<'_, f64>,
         a: MatRef<'_, f64>,
         bt: MatRef<'_, f64>,
     ) {
-        ct.fill(0.0);
+        let unit = ct.row_stride() == 1 && bt.row_stride() == 1;
         for i in 0..a.nrows() {
-            for k in 0..a.ncols() {
-                let s = a[(i, k)];
-                if s != 0.0 || s.is_nan() {
-                    for r in 0..bt.nrows() {
-                        ct[(r, i)] += s * bt[(r, k)];
+            if unit {
+                let ci = col_mut(ct.as_mut(), i);
+                ci.fill(0.0);
+                for l in 0..a.ncols() {
+                    let s = a[(i, l)];
+                    if s != 0.0 || s.is_nan() {
+                        axpy_imp::<Plain>(s, col(bt, l), ci);
+                    }
+                }
+            } else {
+                for r in 0..bt.nrows() {
+                    ct[(r, i)] = 0.0;
+                }
+                for l in 0..a.ncols() {
+                    let s = a[(i, l)];
+                    if s != 0.0 || s.is_nan() {
+                        for r in 0..bt.nrows() {
+                            ct[(r, i)] += s * bt[(r, l)];
+                        }
                     }
                 }
             }
@@ -758,14 +822,27 @@ mod portable {
 
     /// See [`super::first_non_finite_col`].
     pub(super) fn first_non_finite_col(m: MatRef<'_, f64>) -> Option<usize> {
+        if m.row_stride() == 1 {
+            // x · 0 is 0 for finite x, NaN for ±∞ and NaN (as in the AVX2 scan): no branch per
+            // entry, so the loop vectorises.
+            let fin = |c: &[f64]| c.iter().fold(0.0, |acc, &x| acc + x * 0.0) == 0.0;
+            return (0..m.ncols()).find(|&j| !fin(col(m, j)));
+        }
         (0..m.ncols()).find(|&j| (0..m.nrows()).any(|i| !m[(i, j)].is_finite()))
     }
 
     /// See [`super::add_row_squares`].
     pub(super) fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
+        let out = &mut out[..m.nrows()];
         for j in 0..m.ncols() {
-            for (i, o) in out.iter_mut().enumerate().take(m.nrows()) {
-                *o += m[(i, j)] * m[(i, j)];
+            if m.row_stride() == 1 {
+                for (o, &x) in out.iter_mut().zip(col(m, j)) {
+                    *o += x * x;
+                }
+            } else {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o += m[(i, j)] * m[(i, j)];
+                }
             }
         }
     }

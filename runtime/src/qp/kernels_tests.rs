@@ -205,7 +205,12 @@ impl Store {
     }
 }
 
+/// `cases` per property, or `PROPTEST_CASES` when set (for a longer run).
 fn config(cases: u32) -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(cases);
     ProptestConfig {
         cases,
         failure_persistence: None,
@@ -245,9 +250,9 @@ proptest! {
             let (mut x, mut y) = (a.clone(), b[..n].to_vec());
             on!(p, rot(c, s, &mut x, &mut y));
             for i in 0..n {
-                let abs = (c * a[i]).abs() + (s * b[i]).abs();
-                prop_assert!(close(x[i], c * a[i] + s * b[i], abs, 2), "{p:?} rot x {i}");
-                prop_assert!(close(y[i], c * b[i] - s * a[i], abs, 2), "{p:?} rot y {i}");
+                let (ax, ay) = ((c * a[i]).abs() + (s * b[i]).abs(), (c * b[i]).abs() + (s * a[i]).abs());
+                prop_assert!(close(x[i], c * a[i] + s * b[i], ax, 2), "{p:?} rot x {i}");
+                prop_assert!(close(y[i], c * b[i] - s * a[i], ay, 2), "{p:?} rot y {i}");
             }
         }
     }
