@@ -5,3 +5,14 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/setup.sh
 cargo test --workspace --all-targets "$@"
+# Once more on the portable linear-algebra kernels (what ARM robot computers run; on x86-64 the
+# AVX2 ones ran above), with the binaries built above: the runtime's own tests (among them
+# `kernel_path_reports_the_dispatch`, which prints the path and fails unless it is the portable
+# one), then the controller tests.
+echo "== again with WBC_KERNELS=portable: runtime and controller tests"
+export WBC_KERNELS=portable
+cargo test -p wbc-runtime --lib --tests "$@"
+cargo test -p wbc \
+    --test controller_talos --test controller_zero_alloc --test controller_nullspace \
+    --test controller_nullspace_alloc --test controller_thermal --test controller_thermal_alloc \
+    --test controller_soak "$@"
