@@ -6,13 +6,13 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/setup.sh
 cargo test --workspace --all-targets "$@"
 # Once more on the portable linear-algebra kernels (what ARM robot computers run; on x86-64 the
-# AVX2 ones ran above), with the binaries built above: the runtime's own tests (among them
+# AVX2 ones ran above), reusing the binaries built above (both packages selected, so the features
+# resolve as for the workspace): the runtime's unit tests (among them
 # `kernel_path_reports_the_dispatch`, which prints the path and fails unless it is the portable
-# one), then the controller tests.
-echo "== again with WBC_KERNELS=portable: runtime and controller tests"
-export WBC_KERNELS=portable
-cargo test -p wbc-runtime --lib --tests "$@"
-cargo test -p wbc \
+# one) and QP tests, then the controller tests.
+echo "== again with WBC_KERNELS=portable: runtime unit and QP tests, controller tests"
+WBC_KERNELS=portable cargo test -p wbc-runtime -p wbc --lib \
+    --test qp_backends --test qp_alloc \
     --test controller_talos --test controller_zero_alloc --test controller_nullspace \
     --test controller_nullspace_alloc --test controller_thermal --test controller_thermal_alloc \
     --test controller_soak "$@"
