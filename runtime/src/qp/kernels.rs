@@ -645,7 +645,17 @@ pub(crate) fn add_row_squares(m: MatRef<'_, f64>, out: &mut [f64]) {
 
 /// The portable implementations (plain scalar code; on x86-64 without AVX2 + FMA, with
 /// `WBC_KERNELS=portable`, for views the AVX2 code does not take, and on every other target).
-/// Same contracts as the dispatching kernels above.
+/// Same contracts as the dispatching kernels above, and the same results up to rounding: the
+/// same exact-zero skipping (`sparse_rows_times` only), the same pivot and rank tests.
+///
+/// Where the AVX2 code is blocked and this is not — the Cholesky (4-column panels there, one
+/// column at a time here), the Householder QR and the WY triangle (four columns per pass
+/// there) — the loops here are still contiguous slices with independent lanes that the compiler
+/// vectorises. Measured on x86-64 (SSE2, no FMA) at the controller's sizes (n ≈ 60, all in
+/// L1) they run within about 2–2.5× of the AVX2 code, what the vector width and the fused
+/// multiply-add account for, and a 4-column-panel portable Cholesky (tried) was no faster than
+/// this one: they stay in the simpler form. `gemm` does follow the AVX2 code where it mattered:
+/// column slices, four columns of `A` per pass, the lower-triangle skip of `gemm_lower`.
 mod portable {
     use super::{axpy_imp, col, col_mut, rot_imp};
     use super::{
