@@ -22,6 +22,12 @@ pub const PARTIAL_REFERENCE: &str = "E107";
 pub const SOLE_NOT_PLANAR: &str = "E108";
 /// Thermal load terms, but no controlled joint has motor data.
 pub const NO_THERMAL_JOINT: &str = "E109";
+/// `robot.controlled_joints` leaves joints locked, which the runtime does not execute.
+pub const LOCKED_JOINTS: &str = "E110";
+/// A joint-load term (`thermal.minimax`, `thermal.weighted`) with `formulation = "nullspace"`.
+pub const NULLSPACE_LOAD_TERM: &str = "E111";
+/// A self-contact (`between`) with `formulation = "nullspace"`.
+pub const NULLSPACE_SELF_CONTACT: &str = "E112";
 
 /// A priority level asks more rows than it has DoF left.
 pub const DOF_BUDGET: &str = "W101";
@@ -42,6 +48,9 @@ pub const ALL: &[&str] = &[
     PARTIAL_REFERENCE,
     SOLE_NOT_PLANAR,
     NO_THERMAL_JOINT,
+    LOCKED_JOINTS,
+    NULLSPACE_LOAD_TERM,
+    NULLSPACE_SELF_CONTACT,
     DOF_BUDGET,
     LOCKED_ONLY,
     IMMOBILE_FRAME,

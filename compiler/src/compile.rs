@@ -264,6 +264,7 @@ impl Compiler<'_, '_> {
         let limits = self.limits(&controlled);
         let thermal = self.thermal(&controlled);
         let solver = self.solver();
+        self.runtime_contract(&controlled);
         let levels = spec
             .levels
             .iter()
@@ -280,6 +281,87 @@ impl Compiler<'_, '_> {
             solver,
             thermal,
         })
+    }
+
+    /// What the runtime's `Controller::new` refuses, refused here first with the key to change.
+    fn runtime_contract(&mut self, controlled: &[usize]) {
+        let spec = self.spec;
+        let nj = self.r.model.nj();
+        if let Some(globs) = &spec.robot.controlled_joints {
+            if controlled.len() < nj && !controlled.is_empty() {
+                let names = self.r.joint_names();
+                let locked: Vec<&str> = (0..nj)
+                    .filter(|k| controlled.binary_search(k).is_err())
+                    .map(|k| names[k])
+                    .collect();
+                let listed: Vec<String> = locked.iter().take(3).map(|n| format!("`{n}`")).collect();
+                let more = if locked.len() > 3 {
+                    format!(" and {} more", locked.len() - 3)
+                } else {
+                    String::new()
+                };
+                let (first, last) = (globs[0].span(), globs[globs.len() - 1].span());
+                self.r.diags.push(
+                    Diagnostic::error(
+                        codes::LOCKED_JOINTS,
+                        Span::new(first.file, first.start..last.end),
+                        format!(
+                            "`controlled_joints` leaves {} of the {nj} joints locked ({}{more}); the runtime executes only programs that control every joint",
+                            locked.len(),
+                            listed.join(", ")
+                        ),
+                    )
+                    .with_label("not every joint")
+                    .with_hint("remove `controlled_joints` (all joints), or list patterns that match every joint"),
+                );
+            }
+        }
+        if spec.controller.formulation.value != wbc_spec::Formulation::Nullspace {
+            return;
+        }
+        let formulation = spec.controller.formulation.span;
+        if let Some(th) = &spec.thermal {
+            let placed: Vec<LoadTerm> = spec
+                .levels
+                .iter()
+                .flat_map(|l| l.loads.iter().map(|&(t, _)| t))
+                .collect();
+            for term in [LoadTerm::Minimax, LoadTerm::Weighted] {
+                let Some(t) = th.load_term(term).filter(|_| placed.contains(&term)) else {
+                    continue;
+                };
+                self.r.diags.push(
+                    Diagnostic::error(
+                        codes::NULLSPACE_LOAD_TERM,
+                        t.span,
+                        format!(
+                            "the joint-load term `{}` is a QP term, which the nullspace formulation does not solve",
+                            term
+                        ),
+                    )
+                    .with_label("needs the QP")
+                    .with_hint("use `formulation = \"inverse_dynamics\"`, or remove the load term (motor data alone is fine)")
+                    .with_note(formulation, "nullspace formulation chosen here"),
+                );
+            }
+        }
+        for c in &spec.contacts {
+            if let Some([a, b]) = &c.between {
+                self.r.diags.push(
+                    Diagnostic::error(
+                        codes::NULLSPACE_SELF_CONTACT,
+                        Span::new(a.span.file, a.span.start..b.span.end),
+                        format!(
+                            "contact \"{}\": a self-contact (`between`), which the nullspace formulation does not support",
+                            c.name.value
+                        ),
+                    )
+                    .with_label("self-contact")
+                    .with_hint("use `formulation = \"inverse_dynamics\"`, or remove `between`")
+                    .with_note(formulation, "nullspace formulation chosen here"),
+                );
+            }
+        }
     }
 
     fn warn_immobile(&mut self, frame: usize, span: Span, what: &str) {

@@ -1,5 +1,5 @@
 //! Every example spec under `examples/` compiles without error, its program round-trips through
-//! JSON, and the layout facts of TALOS and G1 hold.
+//! JSON and instantiates a runtime controller, and the layout facts of TALOS and G1 hold.
 
 #![allow(clippy::single_range_in_vec_init)] // block columns are written as run lists
 
@@ -76,6 +76,10 @@ fn every_example_compiles_and_round_trips() {
         }
         assert_eq!(l.levels.len(), p.levels.len());
         assert!(!explain(&p, "x").is_empty());
+        // The program contract: what the compiler accepts, the runtime instantiates.
+        if let Err(e) = wbc_runtime::controller::Controller::new(&p) {
+            panic!("{}: Controller::new refuses it: {e}", path.display());
+        }
     }
 }
 

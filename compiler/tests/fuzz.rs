@@ -1,11 +1,17 @@
-//! Property test through the whole compile path (spec → URDF → Program): mutated example specs
-//! never panic, and always give a program or errors. The URDFs are read once (cached).
+//! Property test through the whole compile path (spec → URDF → Program → `Controller::new`):
+//! mutated example specs never panic, always give a program or errors, and every program the
+//! compiler accepts is one the runtime instantiates. The URDFs are read once (cached).
+//!
+//! CI runs 10,000 cases (`WBC_FUZZ_CASES` overrides); the 100,000-case run with the count of
+//! every outcome is `cargo test -p wbc-compiler --test fuzz -- --ignored --nocapture`.
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::cell::RefCell;
+use std::collections::BTreeMap;
 use std::ops::Range;
 use wbc_compiler::{compile_source, UrdfCache};
+use wbc_runtime::controller::Controller;
 use wbc_spec::SourceMap;
 
 const SEEDS: &[&str] = &[
@@ -17,6 +23,7 @@ const SEEDS: &[&str] = &[
     include_str!("../../examples/talos_thermal.toml"),
     include_str!("../../examples/g1_balance.toml"),
     include_str!("../../examples/g1_four_forces.toml"),
+    include_str!("../../examples/talos_squat_pads.toml"),
 ];
 
 /// Replacement values aimed at the names the compiler resolves and the sizes it lays out.
@@ -78,6 +85,8 @@ const LINES: &[&str] = &[
     "[[task]]\nname = \"extra\"\nkind = \"frame\"\nframe = \"torso_2_link\"\nkp = 1.0",
     "[[contact]]\nname = \"hand\"\nframe = \"gripper_left_base_link\"\nmodel = \"point\"\nmu = 0.4",
     "[limits]\nposition = false\nvelocity = false",
+    "[controller]\nformulation = \"nullspace\"",
+    "formulation = \"nullspace\"",
 ];
 
 #[derive(Clone, Debug)]
@@ -178,21 +187,27 @@ fn apply(src: &str, m: &Mutation) -> String {
     }
 }
 
-#[test]
-fn mutated_specs_compile_or_fail_cleanly() {
-    let cases = std::env::var("WBC_FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(10_000);
+/// Outcomes of a fuzz run: programs compiled, and failures by the code of their first error.
+#[derive(Default)]
+struct Outcomes {
+    compiled: usize,
+    spec_errors: usize,
+    compiler_errors: usize,
+    first_error: BTreeMap<String, usize>,
+}
+
+/// Runs `cases` mutated specs (seeded: the same corpus every run) through the compiler and, where
+/// it accepts, `Controller::new`.
+fn run(cases: u32) -> Outcomes {
     let config = Config {
         cases,
         failure_persistence: None,
         ..Config::default()
     };
     let cache = RefCell::new(UrdfCache::new());
-    let counts = RefCell::new([0usize; 3]); // compiled, spec errors, compiler errors
-    let start = std::time::Instant::now();
-    let mut runner = TestRunner::new(config);
+    let out = RefCell::new(Outcomes::default());
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
+    let mut runner = TestRunner::new_with_rng(config, rng);
     let strategy = (0..SEEDS.len(), prop::collection::vec(mutation(), 1..4));
     let result = runner.run(&strategy, |(seed, muts)| {
         let mut src = SEEDS[seed].to_string();
@@ -231,12 +246,24 @@ fn mutated_specs_compile_or_fail_cleanly() {
                     prop_assert_eq!(t.mask.len(), t.dim());
                     prop_assert_eq!(t.weight.len(), t.dim());
                 }
-                counts.borrow_mut()[0] += 1;
+                // The program contract: the runtime instantiates what the compiler accepts.
+                if let Err(e) = Controller::new(&p) {
+                    prop_assert!(
+                        false,
+                        "Controller::new refuses a compiled program: {e}\n{src}"
+                    );
+                }
+                out.borrow_mut().compiled += 1;
             }
             Err(d) => {
                 prop_assert!(d.has_errors());
-                let urdf_level = d.iter().any(|x| x.code.starts_with("E1"));
-                counts.borrow_mut()[if urdf_level { 2 } else { 1 }] += 1;
+                let first = d.iter().find(|x| x.is_error()).map(|x| x.code.clone());
+                let mut o = out.borrow_mut();
+                match &first {
+                    Some(c) if c.starts_with("E1") => o.compiler_errors += 1,
+                    _ => o.spec_errors += 1,
+                }
+                *o.first_error.entry(first.unwrap_or_default()).or_default() += 1;
                 let _ = d.render(&sources);
             }
         }
@@ -245,14 +272,49 @@ fn mutated_specs_compile_or_fail_cleanly() {
     if let Err(e) = result {
         panic!("{e}");
     }
-    let [ok, spec, urdf] = *counts.borrow();
+    out.into_inner()
+}
+
+fn report(o: &Outcomes, cases: u32, secs: f64) {
     eprintln!(
-        "compile fuzz: {ok} compiled, {spec} spec errors, {urdf} URDF-level errors in {:.1} s",
-        start.elapsed().as_secs_f64()
+        "compile fuzz: {cases} specs in {secs:.1} s: {} compiled (Controller::new ok for each), {} spec errors, {} URDF-level errors",
+        o.compiled, o.spec_errors, o.compiler_errors
     );
+    for (code, n) in &o.first_error {
+        eprintln!("  first error {code}: {n}");
+    }
+}
+
+#[test]
+fn mutated_specs_compile_or_fail_cleanly() {
+    let cases = std::env::var("WBC_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(10_000);
+    let start = std::time::Instant::now();
+    let o = run(cases);
+    report(&o, cases, start.elapsed().as_secs_f64());
+    let (ok, spec, urdf) = (o.compiled, o.spec_errors, o.compiler_errors);
     assert_eq!(ok + spec + urdf, cases as usize);
-    assert!(
-        ok > 500 && spec > 500 && urdf > 200,
-        "not diverse: {ok} / {spec} / {urdf}"
+    if cases >= 10_000 {
+        assert!(
+            ok > 500 && spec > 500 && urdf > 200,
+            "not diverse: {ok} / {spec} / {urdf}"
+        );
+    }
+}
+
+/// The long run (not in CI): 100,000 mutated specs, no panic, every accepted program
+/// instantiated; prints the count of each outcome.
+#[test]
+#[ignore]
+fn hundred_thousand_mutated_specs() {
+    let cases = 100_000;
+    let start = std::time::Instant::now();
+    let o = run(cases);
+    report(&o, cases, start.elapsed().as_secs_f64());
+    assert_eq!(
+        o.compiled + o.spec_errors + o.compiler_errors,
+        cases as usize
     );
 }
