@@ -3,7 +3,7 @@
 use crate::layout::{self, run_len};
 use std::fmt::Write as _;
 use std::ops::Range;
-use wbc_program::program::{ContactModel, Program, RowBlock, RowKind};
+use wbc_program::program::{ContactModel, Formulation, Program, RowBlock, RowKind};
 
 fn kind(k: RowKind) -> &'static str {
     match k {
@@ -92,6 +92,65 @@ fn block_row(b: &RowBlock, n: usize) -> Vec<String> {
         b.nnz.to_string(),
         format!("{density:.1}%"),
     ]
+}
+
+/// What each level's backend actually solves, beside the full layout.
+fn solved(out: &mut String, program: &Program) {
+    let sizes = layout::solved_sizes(program);
+    let Some(first) = sizes.first() else {
+        return;
+    };
+    if program.formulation == Formulation::Nullspace {
+        let _ = writeln!(
+            out,
+            "\nsolved: no QP (nullspace formulation: pseudoinverses level by level; cones and limits reported, not enforced)"
+        );
+        return;
+    }
+    let hard = layout::equality_rows(&program.layout);
+    if layout::condensed(program) {
+        let _ = writeln!(
+            out,
+            "\nsolved per level (dense backend, condensed: x = x_p + Z z eliminates the {hard} hard equality rows, n = {} → {})",
+            first.full_n, first.n
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "\nsolved per level ({:?} backend, full QP: n = {})",
+            program.solver.backend, first.full_n
+        );
+    }
+    let rows: Vec<Vec<String>> = sizes
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            vec![
+                format!("level {i}"),
+                s.full_n.to_string(),
+                s.full_eq.to_string(),
+                s.n.to_string(),
+                s.eq.to_string(),
+                s.ineq.to_string(),
+                s.soc.to_string(),
+                s.objective.to_string(),
+            ]
+        })
+        .collect();
+    table(
+        out,
+        &[
+            "level",
+            "full n",
+            "full eq",
+            "solved n",
+            "solved eq",
+            "ineq",
+            "soc",
+            "objective",
+        ],
+        &rows,
+    );
 }
 
 fn bytes(b: usize) -> String {
@@ -210,6 +269,7 @@ pub fn explain(program: &Program, spec_name: &str) -> String {
         let rows: Vec<Vec<String>> = blocks.iter().map(|b| block_row(b, n)).collect();
         table(&mut out, &head, &rows);
     }
+    solved(&mut out, program);
     let all = eq + ineq + obj;
     let _ = writeln!(
         out,

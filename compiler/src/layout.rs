@@ -14,8 +14,8 @@
 use std::ops::Range;
 use wbc_program::model::{JointKind, Model, Root};
 use wbc_program::program::{
-    Cone, ContactModel, ContactProgram, Layout, LevelProgram, RowBlock, RowKind, TaskKind,
-    TaskProgram, VarBlock,
+    Backend, Cone, ContactModel, ContactProgram, Formulation, Layout, LevelProgram, Program,
+    RowBlock, RowKind, TaskKind, TaskProgram, VarBlock,
 };
 
 /// Kind of a `v` column, for the row types (linear/angular) it can appear in.
@@ -621,6 +621,82 @@ pub fn preallocated_bytes(layout: &Layout) -> Vec<usize> {
                 n * n + 2 * n + (eq + frozen) * (n + 1) + (ineq + lin) * (n + 2) + obj * (n + 1);
             frozen += obj;
             8 * entries
+        })
+        .collect()
+}
+
+/// The size of one level's QP as the runtime builds it (`runtime/src/controller/mod.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SolvedSize {
+    /// Variables of the full QP (`x = [v̇; w(; t)]`).
+    pub full_n: usize,
+    /// Equality rows of the full QP: the hard equalities plus the rows inherited from the
+    /// levels above.
+    pub full_eq: usize,
+    /// Variables of the QP the backend solves: `full_n` minus the hard equality rows when
+    /// they are condensed (dense backend, linear cones), else `full_n`.
+    pub n: usize,
+    /// Equality rows of the solved QP (only the inherited ones when condensed).
+    pub eq: usize,
+    /// Linear inequality rows (linear cones, limits and the minimax epigraph rows, in every
+    /// level).
+    pub ineq: usize,
+    /// Rows of second-order friction cones (3 per exact cone).
+    pub soc: usize,
+    /// Objective rows of the level (task rows and load-term rows).
+    pub objective: usize,
+}
+
+/// Whether the runtime condenses the hard equalities of `program`: the dense backend without
+/// second-order cones (`Controller::new`), and the QP formulation (the nullspace baseline solves
+/// no QP).
+pub fn condensed(program: &Program) -> bool {
+    program.formulation == Formulation::InverseDynamics
+        && program.solver.backend == Backend::Dense
+        && program.contacts.iter().all(|c| c.cone == Cone::Pyramid)
+}
+
+/// Every level's QP size as the runtime allocates it, highest level first.
+pub fn solved_sizes(program: &Program) -> Vec<SolvedSize> {
+    let l = &program.layout;
+    let hard_eq = equality_rows(l);
+    let is_soc = |b: &RowBlock| b.name.starts_with("soc:");
+    let rows = |blocks: &[RowBlock], kind: RowKind| -> usize {
+        blocks
+            .iter()
+            .filter(|b| b.kind == kind && !is_soc(b))
+            .map(|b| b.rows)
+            .sum()
+    };
+    let soc = l
+        .constraints
+        .iter()
+        .filter(|b| is_soc(b))
+        .map(|b| b.rows)
+        .sum();
+    // The runtime keeps the minimax epigraph rows among the hard inequalities of every level.
+    let ineq = rows(&l.constraints, RowKind::Inequality)
+        + l.levels
+            .iter()
+            .map(|b| rows(b, RowKind::Inequality))
+            .sum::<usize>();
+    let cond = condensed(program);
+    let mut inherited = 0;
+    l.levels
+        .iter()
+        .map(|blocks| {
+            let objective = rows(blocks, RowKind::Objective);
+            let s = SolvedSize {
+                full_n: l.n,
+                full_eq: hard_eq + inherited,
+                n: if cond { l.n - hard_eq } else { l.n },
+                eq: if cond { inherited } else { hard_eq + inherited },
+                ineq,
+                soc,
+                objective,
+            };
+            inherited += objective;
+            s
         })
         .collect()
 }

@@ -246,3 +246,36 @@ fn program_file_checks_its_version() {
     let err = json::from_str("{\"dt\": 0.001}").unwrap_err().to_string();
     assert!(err.contains("no `version`"), "{err}");
 }
+
+/// `--explain`'s solved sizes are what the runtime allocates: for every example, each level's
+/// variables, equality and inequality rows against `Controller::level_problem`, and
+/// `Controller::qp_size`.
+#[test]
+fn explained_solved_sizes_match_the_runtime() {
+    use wbc_runtime::controller::Controller;
+    for path in examples() {
+        let mut sources = SourceMap::new();
+        let (p, _) = compile_file(&path, &mut sources).unwrap();
+        let c = Controller::new(&p).unwrap();
+        let sizes = layout::solved_sizes(&p);
+        let name = path.display();
+        assert_eq!(sizes.len(), p.levels.len(), "{name}");
+        if p.formulation == wbc_program::program::Formulation::InverseDynamics {
+            assert_eq!(c.qp_size(), (sizes[0].full_n, sizes[0].n), "{name}");
+        }
+        for (k, s) in sizes.iter().enumerate() {
+            let qp = c.level_problem(k);
+            assert_eq!(
+                (qp.n(), qp.m_eq(), qp.m_in(), qp.m_cone()),
+                (s.n, s.eq, s.ineq, s.soc),
+                "{name} level {k}"
+            );
+        }
+    }
+    let p = compile("talos_balance");
+    let text = explain(&p, "x");
+    assert!(
+        text.contains("eliminates the 18 hard equality rows, n = 50 → 32"),
+        "{text}"
+    );
+}

@@ -392,6 +392,13 @@ impl Controller {
         self.n
     }
 
+    /// `(full n, solved n)`: the variables of `x = [v̇; w(; t)]`, and those of the QP each
+    /// level's backend solves — `n` minus the hard equality rows when the dense backend
+    /// condenses them (see the module docs), `n` otherwise. What `wbc-compile --explain` prints.
+    pub fn qp_size(&self) -> (usize, usize) {
+        (self.n, self.levels.first().map_or(self.n, |l| l.qp.n()))
+    }
+
     /// A command buffer sized for this controller.
     pub fn command(&self) -> Command {
         let nv = self.program.model.nv();
