@@ -2,9 +2,13 @@
 //!
 //! This root crate re-exports the workspace crates: [`spec`] (the task-spec language),
 //! [`compiler`] (URDF + spec → program), [`runtime`] (executes a program every tick), [`gait`]
-//! (walking pattern generator: footsteps, ZMP preview control, swing trajectories).
+//! (walking pattern generator: footsteps, ZMP preview control, swing trajectories), and
+//! [`check`]: the full check of a spec that `wbc-compile` runs (compile, then a dry first tick
+//! of the real controller at the initial posture).
 
 #![warn(missing_docs)]
+
+pub mod check;
 
 pub use wbc_compiler as compiler;
 pub use wbc_gait as gait;

@@ -28,6 +28,22 @@ pub const LOCKED_JOINTS: &str = "E110";
 pub const NULLSPACE_LOAD_TERM: &str = "E111";
 /// A self-contact (`between`) with `formulation = "nullspace"`.
 pub const NULLSPACE_SELF_CONTACT: &str = "E112";
+/// The runtime's `Controller::new` refuses the compiled program (a gap in these checks).
+pub const RUNTIME_REFUSES: &str = "E113";
+
+/// At rest the active ground contacts carry exactly the weight: their `fmin` push more, or
+/// their `fmax` allow less.
+pub const FORCE_BOUNDS_VS_WEIGHT: &str = "E120";
+/// A torque limit below the gravity torque the joint must supply at the initial posture.
+pub const TORQUE_BELOW_GRAVITY: &str = "E121";
+/// The initial posture (a posture reference) outside the enforced joint position limits.
+pub const POSTURE_OUTSIDE_LIMITS: &str = "E122";
+/// The dry first tick fails: a level's QP is infeasible (or its solution breaks a hard
+/// constraint) at the initial state.
+pub const DRY_TICK: &str = "E123";
+/// No static equilibrium at the initial posture: no contact forces inside the cones and force
+/// bounds hold the robot still within its torque limits.
+pub const NO_STATIC_EQUILIBRIUM: &str = "E124";
 
 /// A priority level asks more rows than it has DoF left.
 pub const DOF_BUDGET: &str = "W101";
@@ -51,6 +67,12 @@ pub const ALL: &[&str] = &[
     LOCKED_JOINTS,
     NULLSPACE_LOAD_TERM,
     NULLSPACE_SELF_CONTACT,
+    RUNTIME_REFUSES,
+    FORCE_BOUNDS_VS_WEIGHT,
+    TORQUE_BELOW_GRAVITY,
+    POSTURE_OUTSIDE_LIMITS,
+    DRY_TICK,
+    NO_STATIC_EQUILIBRIUM,
     DOF_BUDGET,
     LOCKED_ONLY,
     IMMOBILE_FRAME,

@@ -186,7 +186,6 @@ pub fn compile_cached(
             );
         }
     }
-    diags.sort();
     let program = Program {
         version: PROGRAM_VERSION,
         model,
@@ -204,7 +203,25 @@ pub fn compile_cached(
         layout,
         thermal: built.thermal,
     };
+    // The program at rest: exact checks that it can stand still at its initial posture.
+    let rest = crate::rest::check(spec, &program, limits_span(spec, sources));
+    let failed = rest.has_errors();
+    diags.append(rest);
+    diags.sort();
+    if failed {
+        return Err(diags);
+    }
     Ok((program, diags))
+}
+
+/// Where to point a diagnostic about limits: `[limits]` if written, else `[robot]`.
+pub fn limits_span(spec: &Spec, sources: &SourceMap) -> Span {
+    let s = spec.limits.span;
+    if sources.snippet(s).trim_start().starts_with("[limits") {
+        s
+    } else {
+        spec.robot.span
+    }
 }
 
 struct Built {
@@ -694,12 +711,7 @@ impl Compiler<'_, '_> {
 
     /// Where to point a diagnostic about limits: `[limits]` if written, else `[robot]`.
     fn limits_span(&self) -> Span {
-        let s = self.spec.limits.span;
-        if self.sources.snippet(s).trim_start().starts_with("[limits") {
-            s
-        } else {
-            self.spec.robot.span
-        }
+        limits_span(self.spec, self.sources)
     }
 
     fn limits(&mut self, controlled: &[usize]) -> LimitsProgram {

@@ -7,6 +7,7 @@ pub mod compile;
 pub mod explain;
 pub mod layout;
 pub mod resolve;
+pub mod rest;
 pub mod robots;
 pub mod sole;
 pub mod urdf;

@@ -1,8 +1,9 @@
 //! The `wbc-compile` binary: exit codes 0/1/2, `--format json` is one JSON document, `-o`
-//! writes a program that reads back equal to the compiled one.
+//! writes a program that reads back equal to the compiled one, `--explain` shows what each level
+//! solves.
 
 use std::process::Command;
-use wbc_compiler::compile_file;
+use wbc::check::check_file;
 use wbc_program::json;
 use wbc_spec::SourceMap;
 
@@ -20,17 +21,18 @@ fn run(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn exit_codes() {
-    let (code, out, _) = run(&["../examples/talos_balance.toml", "--explain"]);
+    let (code, out, _) = run(&["examples/talos_balance.toml", "--explain"]);
     assert_eq!(code, 0);
     assert!(out.contains("DoF budget") && out.contains("contact:left_foot"));
+    assert!(out.contains("n = 50 → 32"), "{out}");
     // Warnings only.
-    assert_eq!(run(&["tests/bad/dof_budget.toml"]).0, 0);
-    let (code, _, err) = run(&["tests/bad/unknown_contact_frame.toml"]);
+    assert_eq!(run(&["compiler/tests/bad/dof_budget.toml"]).0, 0);
+    let (code, _, err) = run(&["compiler/tests/bad/unknown_contact_frame.toml"]);
     assert_eq!(code, 1);
     assert!(err.contains("error[E101]") && err.contains("did you mean `left_sole_link`?"));
     // A spec-level error and an unreadable URDF are spec errors.
-    assert_eq!(run(&["../spec/tests/bad/mu_not_positive.toml"]).0, 1);
-    assert_eq!(run(&["tests/bad/urdf_missing.toml"]).0, 1);
+    assert_eq!(run(&["spec/tests/bad/mu_not_positive.toml"]).0, 1);
+    assert_eq!(run(&["compiler/tests/bad/urdf_missing.toml"]).0, 1);
     // Unreadable spec, usage errors.
     assert_eq!(run(&["no/such/spec.toml"]).0, 2);
     assert_eq!(run(&[]).0, 2);
@@ -41,8 +43,8 @@ fn exit_codes() {
 #[test]
 fn json_format() {
     for (spec, code) in [
-        ("tests/bad/many_errors_one_run.toml", 1),
-        ("../examples/talos_balance.toml", 0),
+        ("compiler/tests/bad/many_errors_one_run.toml", 1),
+        ("examples/talos_balance.toml", 0),
         ("no/such/spec.toml", 2),
     ] {
         let (c, out, _) = run(&[spec, "--format", "json", "--explain"]);
@@ -69,23 +71,18 @@ fn output_round_trips() {
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("program.json");
     let f = file.to_str().unwrap();
-    assert_eq!(run(&["../examples/talos_hand_support.toml", "-o", f]).0, 0);
+    assert_eq!(run(&["examples/talos_hand_support.toml", "-o", f]).0, 0);
     let text = std::fs::read_to_string(&file).unwrap();
     let read = json::from_str(&text).unwrap();
     let mut sources = SourceMap::new();
-    let (p, _) = compile_file("../examples/talos_hand_support.toml", &mut sources).unwrap();
+    let (p, _) = check_file("examples/talos_hand_support.toml", &mut sources).unwrap();
     assert_eq!(read, p);
     assert_eq!(read.contacts[2].fmax, 200.0);
     assert!(read.contacts[0].fmax.is_infinite());
     // An unwritable output is exit code 2.
     let bad = dir.join("missing/dir/p.json");
     assert_eq!(
-        run(&[
-            "../examples/talos_balance.toml",
-            "-o",
-            bad.to_str().unwrap()
-        ])
-        .0,
+        run(&["examples/talos_balance.toml", "-o", bad.to_str().unwrap()]).0,
         2
     );
     std::fs::remove_dir_all(&dir).ok();

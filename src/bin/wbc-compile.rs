@@ -1,11 +1,13 @@
 //! `wbc-compile SPEC [-o program.json] [--explain] [--format human|json]`: checks a task spec
-//! against its URDF and compiles it. Exit codes: 0 compiled (warnings allowed), 1 errors in
-//! the spec, 2 unreadable input, unwritable output or bad usage.
+//! against its URDF, compiles it and proves it runs (a dry first tick of the controller at the
+//! initial posture, [`wbc::check`]). Exit codes: 0 compiled (warnings allowed), 1 errors in the
+//! spec, 2 unreadable input, unwritable output or bad usage.
 
 use clap::{Parser, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use wbc_compiler::{compile_file, explain::explain};
+use wbc::check::check_file;
+use wbc_compiler::explain::explain;
 use wbc_program::json;
 use wbc_spec::SourceMap;
 
@@ -18,7 +20,8 @@ enum Format {
     Json,
 }
 
-/// Check a wbc task spec against its URDF and compile it into a runtime program.
+/// Check a wbc task spec against its URDF, compile it into a runtime program and dry-run its
+/// first tick.
 #[derive(Parser, Debug)]
 #[command(name = "wbc-compile", version)]
 struct Args {
@@ -38,7 +41,7 @@ struct Args {
 fn main() -> ExitCode {
     let args = Args::parse();
     let mut sources = SourceMap::new();
-    let result = compile_file(&args.spec, &mut sources);
+    let result = check_file(&args.spec, &mut sources);
     let name = args.spec.display().to_string();
     let (program, diags) = match result {
         Ok((p, d)) => (Some(p), d),
