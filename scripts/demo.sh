@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/setup.sh
-cargo build --release --quiet -p wbc-compiler --bin wbc-compile -p wbc-sim --bin wbc-sim
+cargo build --release --quiet -p wbc --bin wbc-compile -p wbc-sim --bin wbc-sim
 ./target/release/wbc-compile --explain examples/talos_balance.toml
 echo
 ./target/release/wbc-sim run scenarios/talos_stand_sway.toml --out out/demo

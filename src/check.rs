@@ -11,11 +11,14 @@
 //!   velocity, the lowest active contact on `z = 0`). A failing level is reported at the key
 //!   behind the constraint block the runtime names (a contact's `fmin`, a `[limits.torque]`
 //!   entry, a posture reference…), with the level's tasks and the active contacts.
-//! - **Standing still** (`E121` for torque limits, `E124` otherwise): with `v̇ = 0` the hard
-//!   rows of that tick leave a QP over the contact forces alone — the floating-base rows, the
-//!   cones and force bounds, the torque limits `τ = g_a − K_aᵀ w`. If it is infeasible the robot
-//!   cannot hold its initial posture even though the tick may succeed by accelerating; the
-//!   solver's conflict set names the keys.
+//! - **Standing still** (`E121`): with `v̇ = 0` the hard rows of that tick leave a QP over the
+//!   contact forces alone — the floating-base rows, the cones and force bounds, the torque
+//!   limits `τ = g_a − K_aᵀ w`. If it is infeasible while the same QP without torque limits is
+//!   feasible, the torque limits exclude standing still (the tick itself may succeed by
+//!   accelerating); the solver's conflict set names the joints. If it is infeasible even
+//!   without them, the initial posture is no static equilibrium on the active contacts (a
+//!   single-support spec starting with the CoM between the feet): nothing is reported, since the
+//!   tick, proven feasible, moves the robot first.
 
 use std::path::Path;
 

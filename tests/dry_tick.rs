@@ -50,7 +50,10 @@ fn specs_that_cannot_run_match_golden_diagnostics() {
         // The compiler alone accepts it: only the dry tick finds the problem.
         let mut sources = SourceMap::new();
         if let Err(d) = wbc_compiler::compile_file(path, &mut sources) {
-            failures.push(format!("{name}: the compiler refuses it: {}", d.render(&sources)));
+            failures.push(format!(
+                "{name}: the compiler refuses it: {}",
+                d.render(&sources)
+            ));
         }
         let mut sources = SourceMap::new();
         let diags = match check_file(path, &mut sources) {

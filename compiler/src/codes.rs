@@ -41,9 +41,6 @@ pub const POSTURE_OUTSIDE_LIMITS: &str = "E122";
 /// The dry first tick fails: a level's QP is infeasible (or its solution breaks a hard
 /// constraint) at the initial state.
 pub const DRY_TICK: &str = "E123";
-/// No static equilibrium at the initial posture: no contact forces inside the cones and force
-/// bounds hold the robot still within its torque limits.
-pub const NO_STATIC_EQUILIBRIUM: &str = "E124";
 
 /// A priority level asks more rows than it has DoF left.
 pub const DOF_BUDGET: &str = "W101";
@@ -72,7 +69,6 @@ pub const ALL: &[&str] = &[
     TORQUE_BELOW_GRAVITY,
     POSTURE_OUTSIDE_LIMITS,
     DRY_TICK,
-    NO_STATIC_EQUILIBRIUM,
     DOF_BUDGET,
     LOCKED_ONLY,
     IMMOBILE_FRAME,

@@ -90,3 +90,15 @@ fn bad_specs_match_golden_diagnostics() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
+
+#[test]
+fn every_compiler_code_is_documented_and_unique() {
+    let doc = fs::read_to_string("../spec/REFERENCE.md").unwrap();
+    for (i, c) in wbc_compiler::codes::ALL.iter().enumerate() {
+        assert!(
+            doc.lines().any(|l| l.starts_with(&format!("| `{c}` |"))),
+            "code {c} not in spec/REFERENCE.md"
+        );
+        assert!(!wbc_compiler::codes::ALL[..i].contains(c), "code {c} twice");
+    }
+}
