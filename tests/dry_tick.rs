@@ -3,12 +3,21 @@
 //! TALOS and G1) gives exactly the diagnostics of `NAME.expected`. `UPDATE_GOLDEN=1` rewrites
 //! them. Line 2 of each spec, `# expect: E1xx`, lists codes that must appear. The exact rest
 //! checks of the compiler (E120–E122) have their goldens with the compiler's
-//! (`compiler/tests/bad/rest_*`).
+//! (`compiler/tests/bad/rest_*`). The compiler's mutated-spec corpus goes through the whole check
+//! too: 2,000 seeded specs here, 100,000 with
+//! `cargo test -p wbc --test dry_tick -- --ignored --nocapture` (counts of every outcome).
 
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use std::cell::RefCell;
+use std::collections::BTreeMap;
 use std::fs;
 use std::path::PathBuf;
-use wbc::check::check_file;
+use wbc::check::{check_file, check_source};
+use wbc_compiler::UrdfCache;
 use wbc_spec::SourceMap;
+
+#[path = "../compiler/tests/common/corpus.rs"]
+mod corpus;
 
 fn tomls(dir: &str) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = fs::read_dir(dir)
@@ -97,4 +106,75 @@ fn specs_that_cannot_run_match_golden_diagnostics() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+/// `cases` specs of the compiler's fuzz corpus (seeded) through compile + dry tick: no panic, and
+/// the count of every outcome (accepted, or the code of the first error).
+fn corpus_run(cases: u32) -> BTreeMap<String, usize> {
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let cache = RefCell::new(UrdfCache::new());
+    let out = RefCell::new(BTreeMap::new());
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    let result = runner.run(&corpus::strategy(), |case| {
+        let src = corpus::spec(&case);
+        let mut sources = SourceMap::new();
+        let r = check_source(
+            &src,
+            "examples/fuzz.toml",
+            &mut sources,
+            &mut cache.borrow_mut(),
+        );
+        let key = match r {
+            Ok((_, d)) => {
+                proptest::prop_assert!(!d.has_errors());
+                "accepted".to_string()
+            }
+            Err(d) => {
+                let _ = d.render(&sources);
+                d.iter()
+                    .find(|x| x.is_error())
+                    .map_or("error without code".into(), |x| x.code.clone())
+            }
+        };
+        *out.borrow_mut().entry(key).or_insert(0) += 1;
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    out.into_inner()
+}
+
+fn print(counts: &BTreeMap<String, usize>, secs: f64) {
+    let total: usize = counts.values().sum();
+    eprintln!("check fuzz: {total} specs through compile + dry tick in {secs:.1} s");
+    for (k, n) in counts {
+        eprintln!("  {k}: {n}");
+    }
+}
+
+#[test]
+fn mutated_specs_check_without_panic() {
+    let start = std::time::Instant::now();
+    let counts = corpus_run(2_000);
+    print(&counts, start.elapsed().as_secs_f64());
+    assert!(
+        counts.get("accepted").copied().unwrap_or(0) > 100,
+        "{counts:?}"
+    );
+}
+
+/// The long run (not in CI): 100,000 mutated specs through compile + dry tick.
+#[test]
+#[ignore]
+fn hundred_thousand_mutated_specs_check() {
+    let start = std::time::Instant::now();
+    let counts = corpus_run(100_000);
+    print(&counts, start.elapsed().as_secs_f64());
+    assert_eq!(counts.values().sum::<usize>(), 100_000);
 }

@@ -333,6 +333,17 @@ impl Compiler<'_, '_> {
                 );
             }
         }
+        if spec.levels.is_empty() {
+            self.r.diags.push(
+                Diagnostic::error(
+                    codes::NO_LEVEL,
+                    spec.robot.span,
+                    "the spec defines no task and no load term: the controller's tick would have no level to solve",
+                )
+                .with_label("nothing to control")
+                .with_hint("add a `[[task]]` (e.g. a posture task with `joints = [\"*\"]`)"),
+            );
+        }
         if spec.controller.formulation.value != wbc_spec::Formulation::Nullspace {
             return;
         }
