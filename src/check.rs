@@ -246,7 +246,25 @@ impl Locator<'_> {
             .copied()
             .find(|r| matches!(r.block, Block::TorqueLimits | Block::Cone(_)))
             .or(culprit);
+        let infeasible = matches!(
+            e,
+            StepError::Solver {
+                error: QpError::Infeasible { .. },
+                ..
+            }
+        );
+        let cap = matches!(
+            e,
+            StepError::Solver {
+                error: QpError::IterationLimit { .. },
+                ..
+            }
+        );
         let (span, label) = match primary {
+            _ if cap => (
+                self.spec.controller.solver.max_iterations.span,
+                "iteration cap".into(),
+            ),
             Some(r) => self.locate(r),
             None => (
                 level
@@ -263,7 +281,13 @@ impl Locator<'_> {
             ),
         )
         .with_label(label)
-        .with_hint("the hard constraints cannot all hold at the initial state: relax the bound named here, or change the initial posture");
+        .with_hint(if cap {
+            "raise `controller.solver.max_iterations`: the first tick, from a cold start, needs the most active-set changes"
+        } else if infeasible {
+            "the hard constraints cannot all hold at the initial state: relax the bound named here, or change the initial posture"
+        } else {
+            "the solver fails numerically at the initial state: check the scale of the weights, gains and bounds involved, or `controller.solver.tolerance`"
+        });
         if let Some(k) = level {
             let (s, text) = self.level_note(k);
             d = d.with_note(s, text);
@@ -348,12 +372,9 @@ fn inequality_block(p: &Program, row: usize) -> Option<RowRef> {
 
 /// The QP over the contact forces `w` at rest (`v̇ = 0`) from the hard rows of the last tick:
 /// the floating-base rows, the cones and force bounds, and (with `torque`) the torque limits
-/// `τ = g_a − K_aᵀ w`. `Err` with the rows on `v̇` alone that exclude `v̇ = 0` (joint limits).
-fn rest_problem(
-    full: &QpProblem,
-    p: &Program,
-    torque: bool,
-) -> Result<(QpProblem, Vec<usize>), ()> {
+/// `τ = g_a − K_aᵀ w`. `None` if a row on `v̇` alone excludes `v̇ = 0` (a joint outside its
+/// position limits, which the compiler reports as `E122`).
+fn rest_problem(full: &QpProblem, p: &Program, torque: bool) -> Option<QpProblem> {
     let (n, nv) = (full.n(), p.model.nv());
     let nw = n - nv;
     // Equality rows that involve the forces (floating-base rows, released contacts); the
@@ -397,7 +418,7 @@ fn rest_problem(
                     Some(Block::TorqueLimits)
                 ));
         if zero && (l > 1e-9 || u < -1e-9) {
-            return Err(());
+            return None;
         }
         let (l, u) = if free {
             (f64::NEG_INFINITY, f64::INFINITY)
@@ -417,7 +438,7 @@ fn rest_problem(
         }
         qp.cone_d_mut().copy_from_slice(full.cone_d());
     }
-    Ok((qp, kept))
+    Some(qp)
 }
 
 /// Solves `qp`: `Ok` if feasible, `Err(conflicts)` if infeasible, `Ok` too when the solver
@@ -466,9 +487,9 @@ fn level_conflicts(c: &Controller, p: &Program, k: usize) -> Vec<RowRef> {
 fn standing_still(c: &Controller, loc: &Locator<'_>) -> Option<Diagnostic> {
     let p = loc.program;
     let full = c.full_problem(0);
-    let (qp, _) = rest_problem(&full, p, true).ok()?;
+    let qp = rest_problem(&full, p, true)?;
     let conflicts = feasible(&qp).err()?;
-    let (relaxed, _) = rest_problem(&full, p, false).ok()?;
+    let relaxed = rest_problem(&full, p, false)?;
     feasible(&relaxed).ok()?;
     let mut joints: Vec<RowRef> = conflicts
         .iter()

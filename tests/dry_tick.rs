@@ -118,6 +118,8 @@ fn corpus_run(cases: u32) -> BTreeMap<String, usize> {
     };
     let cache = RefCell::new(UrdfCache::new());
     let out = RefCell::new(BTreeMap::new());
+    let show = std::env::var("WBC_FUZZ_SHOW").ok();
+    let shown = RefCell::new(0);
     let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
     let mut runner = TestRunner::new_with_rng(config, rng);
     let result = runner.run(&corpus::strategy(), |case| {
@@ -135,10 +137,17 @@ fn corpus_run(cases: u32) -> BTreeMap<String, usize> {
                 "accepted".to_string()
             }
             Err(d) => {
-                let _ = d.render(&sources);
-                d.iter()
+                let text = d.render(&sources);
+                let code = d
+                    .iter()
                     .find(|x| x.is_error())
-                    .map_or("error without code".into(), |x| x.code.clone())
+                    .map_or("error without code".into(), |x| x.code.clone());
+                // `WBC_FUZZ_SHOW=E123` prints the diagnostics of the first few such specs.
+                if show.as_deref() == Some(code.as_str()) && *shown.borrow() < 12 {
+                    *shown.borrow_mut() += 1;
+                    eprintln!("{text}");
+                }
+                code
             }
         };
         *out.borrow_mut().entry(key).or_insert(0) += 1;
