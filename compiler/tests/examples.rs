@@ -1,5 +1,5 @@
 //! Every example spec under `examples/` compiles without error, its program round-trips through
-//! JSON, and the layout facts of TALOS and G1 hold.
+//! JSON and instantiates a runtime controller, and the layout facts of TALOS and G1 hold.
 
 #![allow(clippy::single_range_in_vec_init)] // block columns are written as run lists
 
@@ -76,6 +76,10 @@ fn every_example_compiles_and_round_trips() {
         }
         assert_eq!(l.levels.len(), p.levels.len());
         assert!(!explain(&p, "x").is_empty());
+        // The program contract: what the compiler accepts, the runtime instantiates.
+        if let Err(e) = wbc_runtime::controller::Controller::new(&p) {
+            panic!("{}: Controller::new refuses it: {e}", path.display());
+        }
     }
 }
 
@@ -305,5 +309,38 @@ fn user_frames_are_checked_against_the_urdf() {
         "parent = \"left_ankle_rol_link\"",
         "E101",
         "did you mean `left_ankle_roll_link`?",
+    );
+}
+
+/// `--explain`'s solved sizes are what the runtime allocates: for every example, each level's
+/// variables, equality and inequality rows against `Controller::level_problem`, and
+/// `Controller::qp_size`.
+#[test]
+fn explained_solved_sizes_match_the_runtime() {
+    use wbc_runtime::controller::Controller;
+    for path in examples() {
+        let mut sources = SourceMap::new();
+        let (p, _) = compile_file(&path, &mut sources).unwrap();
+        let c = Controller::new(&p).unwrap();
+        let sizes = layout::solved_sizes(&p);
+        let name = path.display();
+        assert_eq!(sizes.len(), p.levels.len(), "{name}");
+        if p.formulation == wbc_program::program::Formulation::InverseDynamics {
+            assert_eq!(c.qp_size(), (sizes[0].full_n, sizes[0].n), "{name}");
+        }
+        for (k, s) in sizes.iter().enumerate() {
+            let qp = c.level_problem(k);
+            assert_eq!(
+                (qp.n(), qp.m_eq(), qp.m_in(), qp.m_cone()),
+                (s.n, s.eq, s.ineq, s.soc),
+                "{name} level {k}"
+            );
+        }
+    }
+    let p = compile("talos_balance");
+    let text = explain(&p, "x");
+    assert!(
+        text.contains("eliminates the 18 hard equality rows, n = 50 → 32"),
+        "{text}"
     );
 }
