@@ -451,12 +451,19 @@ impl Compiler<'_, '_> {
             K::Frame => TaskKind::Frame { frame: frame? },
             K::Position => TaskKind::Position { frame: frame? },
             K::Orientation => TaskKind::Orientation { frame: frame? },
+            K::RelativePose => {
+                let relative_to = self.r.frame(t.relative_to.as_ref()?, &what);
+                TaskKind::RelativePose {
+                    frame: frame?,
+                    relative_to: relative_to?,
+                }
+            }
             K::Posture => TaskKind::Posture {
                 joints: self.posture_joints(t, controlled, &what)?,
             },
         };
         let dim = match &kind {
-            TaskKind::Frame { .. } => 6,
+            TaskKind::Frame { .. } | TaskKind::RelativePose { .. } => 6,
             TaskKind::Posture { joints } => joints.len(),
             _ => 3,
         };
@@ -550,7 +557,7 @@ impl Compiler<'_, '_> {
                 .angular_momentum
                 .as_ref()
                 .map_or(vec![0.0; 3], |a| a.value.to_vec()),
-            TaskKind::Frame { .. } => match (pos, quat) {
+            TaskKind::Frame { .. } | TaskKind::RelativePose { .. } => match (pos, quat) {
                 (Some(mut p), Some(q)) => {
                     p.extend(q);
                     p

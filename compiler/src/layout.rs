@@ -477,6 +477,18 @@ pub fn build(inp: &LayoutInput<'_>) -> Layout {
                     a.rows(lin + ang, cols);
                     a.nnz = nnz;
                 }
+                TaskKind::RelativePose { frame, relative_to } => {
+                    // J_rel is zero on the DoFs both frames share; in `relative_to`'s axes a
+                    // column's linear rows are all filled, its angular rows if it rotates.
+                    let (lin, ang) = (on(0) + on(1) + on(2), on(3) + on(4) + on(5));
+                    let cols = tree.relative_support(frame_body(*frame), frame_body(*relative_to));
+                    let nnz = cols
+                        .iter()
+                        .map(|&c| lin + if tree.kind[c].angular() { ang } else { 0 })
+                        .sum();
+                    a.rows(lin + ang, cols);
+                    a.nnz = nnz;
+                }
             }
             blocks.push(a.done());
         }

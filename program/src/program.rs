@@ -147,6 +147,14 @@ pub enum TaskKind {
     },
     /// Centroidal angular momentum (3 rows): drives `k_G` to its reference, `kp` acts on it.
     AngularMomentum,
+    /// Pose of frame `frame` in frame `relative_to`: position then orientation (log map of
+    /// `R_ref Rᵀ`), both in `relative_to`'s axes; 6 rows.
+    RelativePose {
+        /// The controlled frame `b`.
+        frame: usize,
+        /// The reference frame `a`.
+        relative_to: usize,
+    },
 }
 
 /// A task, resolved: `J q̈ + J̇ q̇ = a_ref + kp (p_ref − p) + kd (v_ref − v)` on its selected rows.
@@ -165,7 +173,8 @@ pub struct TaskProgram {
     /// Derivative gain per row.
     pub kd: Vec<f64>,
     /// Default position reference: CoM/position `[x y z]`, orientation quaternion `[w x y z]`,
-    /// frame `[x y z w x y z]`, posture one angle per joint, angular momentum `[kx ky kz]`.
+    /// frame `[x y z w x y z]`, relative pose `[x y z w x y z]` (of `frame` in `relative_to`),
+    /// posture one angle per joint, angular momentum `[kx ky kz]`.
     /// Empty = the value at controller start.
     pub reference: Vec<f64>,
 }
@@ -174,9 +183,19 @@ impl TaskProgram {
     /// Full dimension before masking.
     pub fn dim(&self) -> usize {
         match &self.kind {
-            TaskKind::Frame { .. } => 6,
+            TaskKind::Frame { .. } | TaskKind::RelativePose { .. } => 6,
             TaskKind::Posture { joints } => joints.len(),
             _ => 3,
+        }
+    }
+
+    /// Length of the position reference: 3 (CoM, position, angular momentum), 4 (orientation
+    /// quaternion), 7 (frame and relative pose: position then quaternion) or one per joint.
+    pub fn reference_len(&self) -> usize {
+        match &self.kind {
+            TaskKind::Orientation { .. } => 4,
+            TaskKind::Frame { .. } | TaskKind::RelativePose { .. } => 7,
+            _ => self.dim(),
         }
     }
 

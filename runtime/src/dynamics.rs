@@ -777,3 +777,87 @@ pub fn relative_drift(
         ang: da.ang - db.ang,
     }
 }
+
+/// Placement of frame `frame` (`b`) in frame `relative_to` (`a`): `ᵃX_b = X_a⁻¹ X_b`, that is
+/// `R = R_aᵀ R_b`, `p = R_aᵀ (p_b − p_a)` (docs/method.md §2.1).
+pub fn relative_placement(model: &Model, data: &Data, frame: usize, relative_to: usize) -> Se3 {
+    let xa = frame_placement(model, data, relative_to);
+    let xb = frame_placement(model, data, frame);
+    xa.inverse().compose(&xb)
+}
+
+/// Jacobian of the pose of `frame` (`b`) in `relative_to` (`a`), in `a`'s axes (`6 × nv`,
+/// column-major, linear rows first; docs/method.md §2.1 eq. (2.2)):
+/// `J_rel = diag(R_aᵀ, R_aᵀ) [J_b,lin − J_a,lin + [p_b − p_a]× J_a,ang ; J_b,ang − J_a,ang]` with
+/// world-aligned `J_a`, `J_b`. `J_rel v = (ṗ, ω_rel)`: the velocity of `b`'s origin in `a` and
+/// the angular velocity of `R = R_aᵀ R_b` (`Ṙ = [ω_rel]× R`), both in `a`'s axes. `ja` is a
+/// `6 × nv` scratch. Columns shared by both frames' chains are zero up to rounding.
+pub fn frame_relative_jacobian(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+    relative_to: usize,
+    ja: &mut [f64],
+    out: &mut [f64],
+) {
+    frame_jacobian(model, data, relative_to, Reference::WorldAligned, ja);
+    frame_jacobian(model, data, frame, Reference::WorldAligned, out);
+    let xa = frame_placement(model, data, relative_to);
+    let d = frame_placement(model, data, frame).trans - xa.trans;
+    for col in 0..model.nv() {
+        let (a, b) = (&ja[6 * col..6 * col + 6], &mut out[6 * col..6 * col + 6]);
+        let aa = V3::new(a[3], a[4], a[5]);
+        let lin = V3::new(b[0] - a[0], b[1] - a[1], b[2] - a[2]) + d.cross(&aa);
+        let ang = V3::new(b[3], b[4], b[5]) - aa;
+        let (lin, ang) = (xa.rot.tr_mul(&lin), xa.rot.tr_mul(&ang));
+        b[..3].copy_from_slice(lin.as_slice());
+        b[3..].copy_from_slice(ang.as_slice());
+    }
+}
+
+/// `J_rel v` of [`frame_relative_jacobian`]: `(R_aᵀ (v_b − v_a − ω_a × (p_b − p_a)),
+/// R_aᵀ (ω_b − ω_a))`.
+pub fn frame_relative_velocity(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+    relative_to: usize,
+) -> Motion {
+    let xa = frame_placement(model, data, relative_to);
+    let d = frame_placement(model, data, frame).trans - xa.trans;
+    let va = frame_velocity(model, data, relative_to, Reference::WorldAligned);
+    let vb = frame_velocity(model, data, frame, Reference::WorldAligned);
+    Motion {
+        lin: xa.rot.tr_mul(&(vb.lin - va.lin - va.ang.cross(&d))),
+        ang: xa.rot.tr_mul(&(vb.ang - va.ang)),
+    }
+}
+
+/// Drift `J̇_rel v` of [`frame_relative_jacobian`] (docs/method.md §2.1 eq. (2.3)): with
+/// `d = p_b − p_a`, `u = v_b − v_a − ω_a × d` and the world-aligned frame drifts `(a⁰, α⁰)`,
+/// linear `R_aᵀ (a⁰_b − a⁰_a − α⁰_a × d − ω_a × (v_b − v_a) − ω_a × u)`, angular
+/// `R_aᵀ (α⁰_b − α⁰_a − ω_a × (ω_b − ω_a))`.
+pub fn frame_relative_drift(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+    relative_to: usize,
+) -> Motion {
+    let xa = frame_placement(model, data, relative_to);
+    let d = frame_placement(model, data, frame).trans - xa.trans;
+    let va = frame_velocity(model, data, relative_to, Reference::WorldAligned);
+    let vb = frame_velocity(model, data, frame, Reference::WorldAligned);
+    let aa = frame_drift(model, data, relative_to, Reference::WorldAligned);
+    let ab = frame_drift(model, data, frame, Reference::WorldAligned);
+    let w = va.ang;
+    let dv = vb.lin - va.lin;
+    let u = dv - w.cross(&d);
+    Motion {
+        lin: xa
+            .rot
+            .tr_mul(&(ab.lin - aa.lin - aa.ang.cross(&d) - w.cross(&dv) - w.cross(&u))),
+        ang: xa
+            .rot
+            .tr_mul(&(ab.ang - aa.ang - w.cross(&(vb.ang - va.ang)))),
+    }
+}

@@ -44,6 +44,7 @@ pub const TASK: &[&str] = &[
     "kp",
     "kd",
     "frame",
+    "relative_to",
     "joints",
     "mask",
     "reference",

@@ -106,6 +106,9 @@ keyword_enum! {
         Posture = "posture",
         /// Centroidal angular momentum (3 axes).
         AngularMomentum = "angular_momentum",
+        /// Pose of a frame in another frame (6 axes in `relative_to`'s axes: x y z, then roll
+        /// pitch yaw).
+        RelativePose = "relative_pose",
     }
 }
 
@@ -113,7 +116,7 @@ impl TaskKind {
     /// Number of task axes, or `None` for posture (one per joint, known only with the URDF).
     pub fn dim(self) -> Option<usize> {
         match self {
-            TaskKind::Frame => Some(6),
+            TaskKind::Frame | TaskKind::RelativePose => Some(6),
             TaskKind::Posture => None,
             _ => Some(3),
         }
@@ -123,14 +126,14 @@ impl TaskKind {
     pub fn needs_frame(self) -> bool {
         matches!(
             self,
-            TaskKind::Frame | TaskKind::Position | TaskKind::Orientation
+            TaskKind::Frame | TaskKind::Position | TaskKind::Orientation | TaskKind::RelativePose
         )
     }
 
     /// The axis letters a mask string may use, in canonical order.
     pub fn mask_letters(self) -> &'static str {
         match self {
-            TaskKind::Frame => "xyzrpy",
+            TaskKind::Frame | TaskKind::RelativePose => "xyzrpy",
             TaskKind::Orientation => "rpy",
             TaskKind::Posture => "",
             _ => "xyz",
@@ -397,8 +400,11 @@ pub struct Task {
     pub kp: Spanned<AxisValues>,
     /// `kd`: derivative gain (1/s), `2√kp` per axis when omitted.
     pub kd: Spanned<AxisValues>,
-    /// `frame`: the controlled frame of frame, position and orientation tasks.
+    /// `frame`: the controlled frame of frame, position, orientation and relative pose tasks.
     pub frame: Option<Spanned<String>>,
+    /// `relative_to`: the reference frame of a relative pose task (the pose of `frame` is
+    /// controlled in it).
+    pub relative_to: Option<Spanned<String>>,
     /// `joints`: patterns of the joints of a posture task; `None` means all controlled joints.
     pub joints: Option<Vec<Glob>>,
     /// `mask`: which axes are controlled (one flag per axis); `None` means all.

@@ -11,8 +11,8 @@
 //!   `W_τ,j = base / τmct,j²`.
 //!
 //! Both weights grow as a motor's temperature margin shrinks ([`crate::program::MarginProgram`]);
-//! the margins come from the controller's own [`ThermalModel`], stepped with every command it
-//! sends (the caller may overwrite it with measured temperatures).
+//! the margins come from the controller's own [`ThermalModel`] (in its settable state), stepped
+//! with every command it sends (the caller may overwrite it with measured temperatures).
 
 use super::task::TaskRows;
 use crate::program::{LoadKind, Program};
@@ -20,7 +20,7 @@ use crate::thermal::ThermalModel;
 
 /// Where an objective row comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum RowSrc {
+pub(crate) enum RowSrc {
     /// Row `row` of task `task`.
     Task {
         /// Task index.
@@ -36,7 +36,7 @@ pub(super) enum RowSrc {
 
 /// The joint-load state of a controller: the epigraph's place, the load joints and the weights
 /// of the tick (all sized once).
-pub(super) struct Loads {
+pub(crate) struct Loads {
     /// Column of `t` in `x`, when the minimax term is enabled.
     pub t_col: Option<usize>,
     /// Level from which the epigraph rows are enforced.
@@ -44,8 +44,6 @@ pub(super) struct Loads {
     /// Controlled joints with motor data, and `1/τmct` of each.
     pub joints: Vec<usize>,
     pub inv_mct: Vec<f64>,
-    /// The controller's temperature estimate.
-    pub thermal: Option<ThermalModel>,
     /// `W_l` of the tick.
     pub w_minimax: f64,
     /// `W_τ,j` of the tick, per joint (0 without motor data).
@@ -58,7 +56,7 @@ pub(super) struct Loads {
 
 impl Loads {
     /// The load terms of `program` over `n` variables (`t` last when the minimax term is on).
-    pub fn new(program: &Program, n: usize, dt: f64) -> Loads {
+    pub fn new(program: &Program, n: usize) -> Loads {
         let nj = program.model.nj();
         let th = program.thermal.as_ref();
         let minimax = th.and_then(|t| t.minimax);
@@ -73,8 +71,6 @@ impl Loads {
             minimax_level: minimax.map_or(usize::MAX, |m| m.level),
             joints,
             inv_mct,
-            // The program was validated by the compiler; a bad motor just disables the estimate.
-            thermal: th.and_then(|t| ThermalModel::new(t, dt).ok()),
             w_minimax: 0.0,
             w_weighted: vec![0.0; nj],
             all_cols: (0..n).collect(),
@@ -106,11 +102,11 @@ impl Loads {
     }
 
     /// The weights of this tick from the temperature margins.
-    pub fn update_weights(&mut self, program: &Program) {
+    pub fn update_weights(&mut self, program: &Program, thermal: Option<&ThermalModel>) {
         let Some(th) = program.thermal.as_ref() else {
             return;
         };
-        let margins = self.thermal.as_ref().map(|m| m.margins());
+        let margins = thermal.map(|m| m.margins());
         let margin = |j: usize| margins.map_or(f64::INFINITY, |m| m[j]);
         let min_margin = self
             .joints
@@ -122,19 +118,11 @@ impl Loads {
             self.w_weighted[j] = th.weighted_weight(j, margin(j));
         }
     }
-
-    /// Advances the temperature estimate with the torques just commanded.
-    pub fn heat(&mut self, tau: &[f64]) {
-        if let Some(m) = &mut self.thermal {
-            // Lengths match by construction; a failure leaves the estimate unchanged.
-            let _ = m.step(tau);
-        }
-    }
 }
 
 /// The rows of priority level `k` with their weights: every masked-in task row (level
 /// multiplier times the row's weight), then the level's load terms.
-pub(super) fn level_rows<'a>(
+pub(crate) fn level_rows<'a>(
     program: &'a Program,
     loads: &'a Loads,
     k: usize,
@@ -164,7 +152,7 @@ pub(super) fn level_rows<'a>(
 }
 
 /// Number of rows of each level (tasks and load terms).
-pub(super) fn level_row_count(program: &Program, k: usize) -> usize {
+pub(crate) fn level_row_count(program: &Program, k: usize) -> usize {
     let tasks: usize = program.levels[k]
         .tasks
         .iter()
@@ -182,7 +170,7 @@ pub(super) fn level_row_count(program: &Program, k: usize) -> usize {
 }
 
 /// One objective row `a x − b`, read in place: its structural support and coefficients.
-pub(super) struct RowView<'a> {
+pub(crate) struct RowView<'a> {
     /// Columns of `x` the row may touch.
     pub support: &'a [usize],
     kind: View<'a>,
@@ -243,7 +231,7 @@ impl<'a> RowView<'a> {
     /// Right-hand side `b`.
     pub fn b(&self) -> f64 {
         match self.kind {
-            View::Task(t, r) => t.rhs[r],
+            View::Task(t, r) => t.rhs(r),
             View::Torque { b, .. } => b,
             View::Unit => 0.0,
         }

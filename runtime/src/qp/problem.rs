@@ -167,6 +167,11 @@ impl QpProblem {
         self.matrix_version += 1;
         self.c.as_mut()
     }
+    /// `C`, `l` and `u` at once (bumps the matrix version), for writing inequality rows.
+    pub fn ineq_mut(&mut self) -> (MatMut<'_, f64>, &mut [f64], &mut [f64]) {
+        self.matrix_version += 1;
+        (self.c.as_mut(), &mut self.l, &mut self.u)
+    }
     /// Lower bounds `l` (`-∞` allowed).
     pub fn l(&self) -> &[f64] {
         &self.l

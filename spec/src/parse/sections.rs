@@ -811,7 +811,7 @@ fn reference(cx: &mut Cx<'_>, t: &Tab<'_, '_>, kind: Option<TaskKind>) -> Refere
     let applies = |ks: &[TaskKind]| kind.is_none_or(|k| ks.contains(&k));
     let why = kind.map(|k| format!("by {k} tasks")).unwrap_or_default();
     let mut r = Reference::default();
-    if applies(&[Com, Frame, Position]) {
+    if applies(&[Com, Frame, Position, RelativePose]) {
         r.position = t.get("position").and_then(|v| {
             numbers::<3>(cx, v, "task.reference.position", Check::Finite)
                 .map(|p| Spanned::new(p, cx.vspan(v)))
@@ -819,7 +819,7 @@ fn reference(cx: &mut Cx<'_>, t: &Tab<'_, '_>, kind: Option<TaskKind>) -> Refere
     } else {
         t.reject(cx, "position", &why);
     }
-    if applies(&[Frame, Orientation]) {
+    if applies(&[Frame, Orientation, RelativePose]) {
         let rpy = t.get("rpy").and_then(|v| {
             numbers::<3>(cx, v, "task.reference.rpy", Check::Finite)
                 .map(|a| Spanned::new(crate::model::Orientation::Rpy(a), cx.vspan(v)))
@@ -945,6 +945,24 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         t.reject(cx, "frame", &why);
         None
     };
+    let relative_to = if k.is_none_or(|k| k == TaskKind::RelativePose) {
+        match t.get("relative_to") {
+            Some(v) => frame_name(cx, v, "task.relative_to"),
+            None => {
+                if k.is_some() {
+                    t.missing(
+                        cx,
+                        "relative_to",
+                        "a relative_pose task needs the reference frame, e.g. `relative_to = \"gripper_left_base_link\"`",
+                    );
+                }
+                None
+            }
+        }
+    } else {
+        t.reject(cx, "relative_to", &why);
+        None
+    };
     let joints = if k.is_none_or(|k| k == TaskKind::Posture) {
         t.get("joints").and_then(|v| globs(cx, v, "task.joints"))
     } else {
@@ -993,6 +1011,7 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         kp,
         kd,
         frame,
+        relative_to,
         joints,
         mask,
         reference,

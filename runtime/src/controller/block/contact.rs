@@ -1,14 +1,28 @@
 //! Contacts: force maps, contact-kinematics rows and friction-cone rows (docs/method.md §4).
 //!
+//! Rows of contact `c` (force variables `w_c` at columns `offset..offset + d`):
+//!
+//! * kinematics (equality, `motion_rows`): `J_c v̇ = −J̇_c v` while active (columns of the
+//!   frame's ancestors), `w_c = 0` (or `G w_c = 0`) while released (its force columns);
+//! * linear cone (inequality, `cone_rows`, force columns only): `C w_c ≤ 0` and the normal-force
+//!   bound `fmin ≤ Σ f_z ≤ fmax` (`[0, 0]` while released), docs/method.md §4 eqs. 7–9;
+//! * exact friction cones (second-order, 3 rows each): `‖(f_x, f_y)‖ ≤ μ f_z`.
+//!
 //! Forces `w` are expressed in the contact's *normal frame*: the contact frame rotated so that
 //! `z` is the contact normal. The wrench they exert on the robot, in the contact frame at its
 //! origin, is `G w` with a constant `G` (6 × d); the generalized force is `J_cᵀ G w` with `J_c`
 //! the frame's local Jacobian, or for a self-contact the relative one `J_a(p) − J_b(p)`
 //! (docs/method.md §6, self-collision as support).
 
+use super::{Basis, IneqRows, Param, RowMap};
+use crate::controller::state::ContactState;
+use crate::dynamics::{self, Data, Reference};
 use crate::model::Model;
 use crate::program::{Cone, ContactModel, ContactProgram};
+use crate::qp::kernels::{dot, gemm_over, transpose};
+use crate::qp::QpProblem;
 use crate::spatial::{skew, M3, V3};
+use faer::{Mat, MatMut, MatRef};
 
 /// Constant data of one contact, derived from the program once.
 #[derive(Clone, Debug)]
@@ -30,12 +44,8 @@ pub(crate) struct ContactRows {
     pub soc: Vec<usize>,
     /// Friction coefficient (for the second-order cones).
     pub mu: f64,
-    /// Normal-force bounds while active.
-    pub fmin: f64,
-    /// Upper normal-force bound while active.
-    pub fmax: f64,
-    /// Whether the contact currently carries force.
-    pub active: bool,
+    /// The contact frame (on body `a`).
+    pub frame: usize,
     /// Self-contact (`between`): the other body `b`, on which the opposite wrench acts.
     pub other: Option<usize>,
     /// Self-contact whose two bodies are joined by fewer joints than the contact has motion
@@ -167,9 +177,7 @@ impl ContactRows {
             cone_rows,
             soc,
             mu: c.mu,
-            fmin: c.fmin,
-            fmax: c.fmax,
-            active: c.active,
+            frame: c.frame,
             other: None,
             path: Vec::new(),
             jac_rows: c.motion_dim(),
@@ -193,11 +201,11 @@ impl ContactRows {
 
     /// Bounds `(l, u)` of linear cone row `r`: `(−∞, 0]` for the cone rows, the normal-force
     /// bound for the last row (`[0, 0]` while inactive, which zeroes every force variable).
-    pub fn cone_bounds(&self, r: usize) -> (f64, f64) {
+    pub fn cone_bounds(&self, s: &ContactState, r: usize) -> (f64, f64) {
         if r + 1 < self.cone_rows {
             (f64::NEG_INFINITY, 0.0)
-        } else if self.active {
-            (self.fmin, self.fmax)
+        } else if s.active {
+            (s.fmin, s.fmax)
         } else {
             (0.0, 0.0)
         }
@@ -207,6 +215,185 @@ impl ContactRows {
     pub fn g_col(&self, col: usize) -> &[f64] {
         &self.g[6 * col..6 * col + 6]
     }
+}
+
+impl ContactRows {
+    /// The contact's Jacobian (local axes, `6 × nv`) into `jac` and `K = Gᵀ J_c` (`d × nv`,
+    /// column-major) into `k`. A self-contact uses `J_rel = J_a(p) − J_b(p)`, so `J_relᵀ G w`
+    /// is `G w` on `a` and its opposite on `b` at the same point (docs/method.md §6.6).
+    pub fn jacobians(&self, model: &Model, data: &Data, jac: &mut [f64], k: &mut [f64]) {
+        match self.other {
+            Some(b) => {
+                dynamics::relative_jacobian(model, data, self.frame, b, Reference::Local, jac)
+            }
+            None => dynamics::frame_jacobian(model, data, self.frame, Reference::Local, jac),
+        }
+        for col in 0..model.nv() {
+            let jc = &jac[6 * col..6 * col + 6];
+            for f in 0..self.d {
+                let gk = self.g_col(f);
+                k[col * self.d + f] = (0..6).map(|r| gk[r] * jc[r]).sum();
+            }
+        }
+    }
+
+    /// The kinematic rows `r0..r0 + motion_rows` of the hard equalities over the full `x`:
+    /// `J_c v̇ = −J̇_c v` while active (§5 eq. (5) "contacts do not move"), `w = 0` (or
+    /// `G w = 0`) while released. Every column of the rows is written.
+    pub fn fill_kinematics(
+        &self,
+        model: &Model,
+        data: &Data,
+        s: &ContactState,
+        jac: &[f64],
+        r0: usize,
+        qp: &mut QpProblem,
+    ) {
+        let (nv, mr) = (model.nv(), self.motion_rows);
+        {
+            let mut a = qp.a_mut();
+            for col in 0..a.ncols() {
+                let ac = &mut a
+                    .as_mut()
+                    .col_mut(col)
+                    .try_as_col_major_mut()
+                    .expect("column-major A")
+                    .as_slice_mut()[r0..r0 + mr];
+                ac.fill(0.0);
+                if col < nv {
+                    if s.active && self.path.is_empty() {
+                        ac.copy_from_slice(&jac[6 * col..6 * col + mr]);
+                    } else if s.active {
+                        // Reduced self-contact rows: J_pathᵀ J_rel.
+                        let jr = self.jac_rows;
+                        for (i, &pc) in self.path.iter().enumerate() {
+                            ac[i] = (0..jr).map(|r| jac[6 * pc + r] * jac[6 * col + r]).sum();
+                        }
+                    }
+                } else if !s.active && (self.offset..self.offset + self.d).contains(&col) {
+                    let f = col - self.offset;
+                    for r in 0..mr {
+                        ac[r] = if self.d == mr {
+                            f64::from(u8::from(f == r))
+                        } else {
+                            self.g_col(f)[r]
+                        };
+                    }
+                }
+            }
+        }
+        let drift = match self.other {
+            Some(o) => dynamics::relative_drift(model, data, self.frame, o, Reference::Local),
+            None => dynamics::frame_drift(model, data, self.frame, Reference::Local),
+        };
+        let d6 = |r: usize| {
+            if r < 3 {
+                drift.lin[r]
+            } else {
+                drift.ang[r - 3]
+            }
+        };
+        let b = &mut qp.b_mut()[r0..r0 + mr];
+        for r in 0..mr {
+            b[r] = if !s.active {
+                0.0
+            } else if self.path.is_empty() {
+                -d6(r)
+            } else {
+                // Reduced self-contact rows: −J_pathᵀ (J̇_rel v).
+                -(0..self.jac_rows)
+                    .map(|k| jac[6 * self.path[r] + k] * d6(k))
+                    .sum::<f64>()
+            };
+        }
+    }
+
+    /// The linear cone rows `r0..r0 + cone_rows` over `p` (docs/method.md §4 eqs. (4.1)–(4.4)):
+    /// they touch the contact's force columns only. A row the hard equalities fix (a released
+    /// contact's forces, in the null space) vanishes and is relaxed: the final hard-constraint
+    /// check still covers it. `scratch` is `k × cone_rows` at least.
+    pub fn fill_cone(
+        &self,
+        s: &ContactState,
+        r0: usize,
+        p: &Param<'_>,
+        out: &mut IneqRows<'_>,
+        scratch: &mut Mat<f64>,
+    ) {
+        let (nr, d) = (self.cone_rows, self.d);
+        match p.basis {
+            Basis::Identity => {
+                for r in 0..nr {
+                    for f in 0..d {
+                        out.c[(r0 + r, self.offset + f)] = self.cone[r * d + f];
+                    }
+                }
+            }
+            Basis::Null(ns) => {
+                // Z_cᵀ Cᵀ (one product per contact), then transposed into place.
+                let cone = MatRef::from_row_major_slice(&self.cone, nr, d);
+                gemm_over(
+                    scratch.as_mut().subcols_mut(0, nr),
+                    ns.zt().subcols(self.offset, d),
+                    cone.transpose(),
+                    1.0,
+                );
+            }
+        }
+        for r in 0..nr {
+            let row = r0 + r;
+            let a = &self.cone[r * d..(r + 1) * d];
+            let (lo, hi) = self.cone_bounds(s, r);
+            let gone = match p.basis {
+                Basis::Identity => false,
+                Basis::Null(_) => eliminated(scratch_col(scratch, r), dot(a, a)),
+            };
+            if gone {
+                out.l[row] = f64::NEG_INFINITY;
+                out.u[row] = f64::INFINITY;
+            } else {
+                let cx: f64 = (0..d).map(|f| a[f] * p.x0(self.offset + f)).sum();
+                out.l[row] = lo - cx;
+                out.u[row] = hi - cx;
+            }
+        }
+        if let Basis::Null(_) = p.basis {
+            transpose(
+                scratch.as_ref().subcols(0, nr),
+                out.c.as_mut().subrows_mut(r0, nr),
+            );
+        }
+    }
+
+    /// The exact friction cones `(μ f_z, f_x, f_y) ∈ SOC` (full `x`; their rows are constant).
+    pub fn fill_soc(&self, rows: &RowMap, ci: usize, k: &mut MatMut<'_, f64>) {
+        for (s, &fx) in self.soc.iter().enumerate() {
+            let r0 = 3 * (rows.soc[ci] + s);
+            let col = self.offset + fx;
+            k[(r0, col + 2)] = self.mu;
+            k[(r0 + 1, col)] = 1.0;
+            k[(r0 + 2, col + 1)] = 1.0;
+        }
+    }
+}
+
+/// Whether a condensed row `r Z` vanishes next to its full row (squared norm `full2`): the
+/// hard equalities fix it, and what is left is rounding noise, zeroed here.
+pub(crate) fn eliminated(row: &mut [f64], full2: f64) -> bool {
+    let n2 = dot(row, row);
+    let gone = n2 <= 1e-18 * full2;
+    if gone {
+        row.fill(0.0);
+    }
+    gone
+}
+
+/// Column `j` of a column-major matrix, mutable.
+fn scratch_col(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
+    m.col_mut(j)
+        .try_as_col_major_mut()
+        .expect("column-major")
+        .as_slice_mut()
 }
 
 /// Velocity columns of the joints on the tree path between bodies `a` and `b` (those of one

@@ -39,9 +39,10 @@
 //!
 //! Everything is sized in [`Nullspace::new`]; a tick allocates nothing.
 
-use super::contact::ContactRows;
-use super::task::TaskRows;
-use super::{Command, Controller, RowRef, StepError, TickInfo};
+use super::super::block::contact::ContactRows;
+use super::super::task::TaskRows;
+use super::super::{Command, RowRef, StepError, TickInfo};
+use super::{Formulation, Tick};
 use crate::program::Program;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::matmul::matmul;
@@ -58,7 +59,7 @@ pub const RANK_TOLERANCE: f64 = 1e-12;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct NullspaceReport {
     /// Largest violation of any hard row (the quantity the QP path rejects above
-    /// [`super::HARD_TOLERANCE`]).
+    /// [`crate::controller::HARD_TOLERANCE`]).
     pub worst: f64,
     /// Where it is.
     pub at: Option<RowRef>,
@@ -181,7 +182,7 @@ impl Svd {
 }
 
 /// Preallocated state of the nullspace formulation.
-pub(super) struct Nullspace {
+pub(crate) struct Nullspace {
     nv: usize,
     /// Floating-base rows (6, or 0 for a fixed base).
     fb: usize,
@@ -319,7 +320,7 @@ impl Nullspace {
     }
 
     /// `q̈` through the contact level and every program level, into `x[..nv]`.
-    fn accelerations(&mut self, c: &Controller) {
+    fn accelerations(&mut self, c: &Tick<'_>) {
         let nv = self.nv;
         self.z.fill(0.0);
         for i in 0..nv {
@@ -329,23 +330,23 @@ impl Nullspace {
         self.x.fill(0.0);
         let levels = &c.program.levels;
         // Contacts: their motion rows, stacked.
-        let mc: usize = c
-            .contacts
-            .iter()
-            .filter(|k| k.active)
-            .map(|k| k.motion_rows)
+        let active = |ci: usize| c.state.contacts[ci].active;
+        let contacts = &c.plan.contacts;
+        let mc: usize = (0..contacts.len())
+            .filter(|&ci| active(ci))
+            .map(|ci| contacts[ci].motion_rows)
             .sum();
         let mut m = 0;
-        for (ci, k) in c.contacts.iter().enumerate() {
-            if !k.active {
+        for (ci, k) in contacts.iter().enumerate() {
+            if !active(ci) {
                 continue;
             }
-            let r0 = c.rows.contact_eq[ci];
+            let r0 = c.plan.rows.contact_eq[ci];
             for r in 0..k.motion_rows {
                 for col in 0..nv {
-                    self.jac[col * mc + m] = c.cjac[ci][6 * col + r];
+                    self.jac[col * mc + m] = c.ws.cjac[ci][6 * col + r];
                 }
-                self.rhs[m] = c.hard.b()[r0 + r];
+                self.rhs[m] = c.ws.hard.b()[r0 + r];
                 m += 1;
             }
         }
@@ -359,8 +360,8 @@ impl Nullspace {
             let mut m = 0;
             for &(t, mult) in &level.tasks {
                 let tp = &c.program.tasks[t];
-                let task: &TaskRows = &c.tasks[t];
-                for r in 0..task.dim {
+                let task: &TaskRows = &c.ws.tasks[t];
+                for r in 0..task.dim() {
                     if !tp.mask[r] {
                         continue;
                     }
@@ -368,7 +369,7 @@ impl Nullspace {
                     for col in 0..nv {
                         self.jac[col * rows + m] = w * task.j(r, col);
                     }
-                    self.rhs[m] = w * task.rhs[r];
+                    self.rhs[m] = w * task.rhs(r);
                     m += 1;
                 }
             }
@@ -379,14 +380,14 @@ impl Nullspace {
 
     /// The minimum-norm force variables of the active contacts that satisfy the floating-base
     /// rows (least squares if they cannot), into `x[nv..]`; returns the residual of those rows.
-    fn wrench(&mut self, c: &Controller) -> f64 {
+    fn wrench(&mut self, c: &Tick<'_>) -> f64 {
         let nv = self.nv;
         let fb = self.fb;
         self.x[nv..].fill(0.0);
         if fb == 0 {
             return 0.0;
         }
-        let data = &c.data;
+        let data = &c.ws.data;
         for r in 0..fb {
             let mut s = data.nonlinear[r];
             for col in 0..nv {
@@ -395,14 +396,14 @@ impl Nullspace {
             self.r6[r] = s;
         }
         self.bcol.clear();
-        for (ci, k) in c.contacts.iter().enumerate() {
-            if !k.active {
+        for (ci, k) in c.plan.contacts.iter().enumerate() {
+            if !c.state.contacts[ci].active {
                 continue;
             }
             for f in 0..k.d {
                 let col = self.bcol.len();
                 for r in 0..fb {
-                    self.b[col * fb + r] = c.kmat[ci][r * k.d + f];
+                    self.b[col * fb + r] = c.ws.kmat[ci][r * k.d + f];
                 }
                 self.bcol.push(k.offset + f);
             }
@@ -429,53 +430,25 @@ impl Nullspace {
     }
 }
 
-impl Controller {
-    /// One tick of the nullspace formulation (the state is checked and the dynamics computed).
-    pub(super) fn solve_nullspace(
-        &mut self,
-        q: &[f64],
-        v: &[f64],
-        cmd: &mut Command,
-    ) -> Result<TickInfo, StepError> {
-        let t0 = std::time::Instant::now();
-        self.assemble_hard(q, v);
-        for (t, tp) in self.tasks.iter_mut().zip(&self.program.tasks) {
-            t.update(&self.program.model, &self.data, tp, q, v);
-        }
-        let mut ns = self
-            .nullspace
-            .take()
-            .expect("the nullspace formulation has its state");
-        ns.report.skipped = 0;
-        ns.accelerations(self);
-        let floating_base = ns.wrench(self);
-        let result = self.finish_nullspace(&mut ns, floating_base, cmd);
-        self.nullspace = Some(ns);
-        let mut info = result?;
-        info.assembly_time = t0.elapsed().as_secs_f64();
-        Ok(info)
-    }
-
-    /// Checks `ns.x` against the hard rows, fills the report and the command.
-    fn finish_nullspace(
-        &mut self,
-        ns: &mut Nullspace,
-        floating_base: f64,
-        cmd: &mut Command,
-    ) -> Result<TickInfo, StepError> {
-        let x = &ns.x;
-        let (ax, cx, kx) = &mut self.check;
-        let (worst, at) = self.hard.worst_violation_with(x, ax, cx, kx);
-        let rows = &self.rows;
-        let (l, u) = (self.hard.l(), self.hard.u());
+impl Formulation for Nullspace {
+    fn step(&mut self, tick: Tick<'_>, cmd: &mut Command) -> Result<TickInfo, StepError> {
+        self.report.skipped = 0;
+        self.accelerations(&tick);
+        let floating_base = self.wrench(&tick);
+        // Checks x against the hard rows, fills the report and the command.
+        let (program, plan, ws) = (tick.program, tick.plan, tick.ws);
+        let (worst, at) = ws.violation(&self.x);
+        let (cx, kx) = ws.checked();
+        let rows = &plan.rows;
+        let (l, u) = (ws.hard.l(), ws.hard.u());
         let excess = |i: usize| (l[i] - cx[i]).max(cx[i] - u[i]).max(0.0);
-        let nj = self.program.model.nj();
+        let nj = program.model.nj();
         let mut report = NullspaceReport {
             worst,
             at: at.map(|c| rows.locate(c, &[])),
             floating_base,
-            free: ns.report.free,
-            skipped: ns.report.skipped,
+            free: self.report.free,
+            skipped: self.report.skipped,
             ..NullspaceReport::default()
         };
         for i in 0..rows.torque {
@@ -489,24 +462,22 @@ impl Controller {
                 report.joint_limits = report.joint_limits.max(excess(i));
             }
         }
-        for k in 0..self.hard.cone_dims().len() {
+        for k in 0..rows.cone_dims.len() {
             let r = &kx[3 * k..3 * k + 3];
             let v = (r[1] * r[1] + r[2] * r[2]).sqrt() - r[0];
             report.friction_cone = report.friction_cone.max(v.max(0.0));
         }
-        ns.report = report;
-        self.write_command(x, cmd)?;
+        self.report = report;
+        ws.write_command(program, plan, &self.x, cmd)?;
         Ok(TickInfo {
-            levels: self.program.levels.len(),
+            levels: program.levels.len(),
             worst_violation: worst,
             ..TickInfo::default()
         })
     }
 
-    /// Constraint violations of the last nullspace tick's solution (`None` for the QP
-    /// formulation).
-    pub fn nullspace_report(&self) -> Option<&NullspaceReport> {
-        self.nullspace.as_ref().map(|ns| &ns.report)
+    fn nullspace_report(&self) -> Option<&NullspaceReport> {
+        Some(&self.report)
     }
 }
 

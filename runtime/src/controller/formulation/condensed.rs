@@ -7,18 +7,23 @@
 //! equality and the same inequality rows, `C Z z ∈ [l − C x_p, u − C x_p]`; its Hessian is
 //! `Zᵀ H Z`, formed from the weighted task rows `(J Z)` rather than from `H` itself.
 //!
-//! All storage is sized in [`NullSpace::new`]; [`NullSpace::factor`] allocates nothing.
+//! The inequality rows over `z` are written by the same block code as the full ones
+//! ([`crate::controller::block`], through [`Param`] with `M = Z`); a task row's condensed row is
+//! its row times `Z`, whatever its kind. All storage is sized in [`NullSpace::new`] and
+//! [`CondensedQp::new`]; a tick allocates nothing.
 
-use super::contact::ContactRows;
-use super::load::{level_rows, Loads, RowView};
-use super::{Controller, RowMap, MIN_REGULARIZATION};
-use crate::dynamics::Data;
+use super::super::block::contact::eliminated;
+use super::super::block::{self, epigraph, Basis, IneqRows, Param};
+use super::super::load::{level_row_count, level_rows, Loads, RowView};
+use super::super::{Command, Plan, StepError, TickInfo, MIN_REGULARIZATION};
+use super::levels::{self, Level};
+use super::{Formulation, Tick};
 use crate::program::Program;
 use crate::qp::kernels::{
     axpy, copy, dot, gemm_lower, gemm_over, gemv_n, householder_qr, sparse_rows_times, transpose,
     wy_triangle, SparseRows,
 };
-use crate::qp::QpProblem;
+use crate::qp::{ConstraintRef, Numerical, QpError, QpProblem};
 use faer::{Mat, MatRef};
 
 /// The null-space basis of `m` hard equality rows over `n` variables, refreshed every tick.
@@ -28,7 +33,7 @@ use faer::{Mat, MatRef};
 /// times more in dispatch than in arithmetic. `Z` is formed in one product through the compact
 /// WY form `Q = I − V T Vᵀ`: `Z = [0; I] − V (V₂ Tᵀ)ᵀ`, `V₂` the rows of `V` below `m` (the
 /// gemm kernel takes its right operand with any strides, so no transposed copy is made).
-pub(super) struct NullSpace {
+pub(crate) struct NullSpace {
     n: usize,
     m: usize,
     /// `Eᵀ` (`n × m`), overwritten by `R` (upper triangle) and the Householder vectors below.
@@ -165,17 +170,6 @@ impl NullSpace {
     }
 }
 
-/// Whether a condensed row `r Z` vanishes next to its full row (squared norm `full2`): the
-/// hard equalities fix it, and what is left is rounding noise, zeroed here.
-fn eliminated(row: &mut [f64], full2: f64) -> bool {
-    let n2 = dot(row, row);
-    let gone = n2 <= 1e-18 * full2;
-    if gone {
-        row.fill(0.0);
-    }
-    gone
-}
-
 /// Column `j` of a column-major matrix.
 #[inline(always)]
 fn col(m: &Mat<f64>, j: usize) -> &[f64] {
@@ -194,22 +188,11 @@ fn col_mut(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
         .as_slice_mut()
 }
 
-/// The hard rows of a tick and what they are built from.
-pub(super) struct HardRows<'a> {
-    /// Hard equality and inequality rows over the full `x`.
-    pub qp: &'a QpProblem,
-    /// Where each block starts.
-    pub rows: &'a RowMap,
-    /// The contacts' constant rows.
-    pub contacts: &'a [ContactRows],
-    /// `T` (`nj × n`, column-major).
-    pub tmat: &'a [f64],
-}
-
-/// The per-tick condensed pieces shared by every level (sized once).
-pub(super) struct Condensed {
+/// The dense formulation: per tick the hard equalities are eliminated once, then every level
+/// solves a QP over `z` (sized once).
+pub(crate) struct CondensedQp {
     /// `x = x_p + Z z`.
-    pub ns: NullSpace,
+    ns: NullSpace,
     /// `T Z` (`nj × nz`) and its transpose: the torques' dependence on `z`.
     tz: Mat<f64>,
     tzt: Mat<f64>,
@@ -234,6 +217,7 @@ pub(super) struct Condensed {
     jz: Vec<f64>,
     /// Scratch: the row lists of the sparse `T`.
     sparse: SparseRows,
+    levels: Vec<Level>,
 }
 
 /// `out = s · a Z` for the objective row `a` (a torque row is a row of `T Z`, already formed),
@@ -269,12 +253,16 @@ fn row_times_z(
     (ax, a2)
 }
 
-impl Condensed {
-    /// Storage for `n` variables, `m` hard equalities, `nj` joints, `m_in` inequality rows and
-    /// at most `rows` task rows in one level.
-    pub fn new(n: usize, m: usize, nj: usize, m_in: usize, rows: usize) -> Condensed {
+impl CondensedQp {
+    /// Storage for `program` laid out by `plan`.
+    pub fn new(program: &Program, plan: &Plan, loads: &Loads) -> CondensedQp {
+        let (n, m, nj, m_in) = (plan.n, plan.rows.eq, program.model.nj(), plan.rows.ineq);
+        let rows = (0..program.levels.len())
+            .map(|k| level_row_count(program, k))
+            .max()
+            .unwrap_or(0);
         let nz = n - m;
-        Condensed {
+        CondensedQp {
             ns: NullSpace::new(n, m),
             tz: Mat::zeros(nj, nz),
             tzt: Mat::zeros(nz, nj),
@@ -289,37 +277,30 @@ impl Condensed {
             yr: vec![0.0; rows],
             jz: vec![0.0; nz],
             sparse: SparseRows::new(nj, n),
+            levels: levels::build(program, plan, loads, nz, |inherited| {
+                QpProblem::new(nz, inherited, m_in)
+            }),
         }
     }
 
-    /// Eliminates the hard equalities of `hard` and condenses what every level shares: the
-    /// torque map, the regularisation and the inequality rows. Fails with a dependent row.
-    pub fn condense_hard(
-        &mut self,
-        h: HardRows<'_>,
-        data: &Data,
-        program: &Program,
-        loads: &Loads,
-    ) -> Result<(), usize> {
-        let HardRows {
-            qp: hard,
-            rows,
-            contacts,
-            tmat,
-        } = h;
+    /// Eliminates the hard equalities and condenses what every level shares: the torque map,
+    /// the regularisation and the inequality rows. Fails with a dependent row.
+    fn condense_hard(&mut self, tick: &Tick<'_>) -> Result<(), usize> {
+        let (program, ws) = (tick.program, &*tick.ws);
+        let hard = &ws.hard;
         self.ns.factor(hard.a(), hard.b())?;
         let model = &program.model;
         let lim = &program.limits;
-        let (n, nj, nv, bnv) = (hard.n(), model.nj(), model.nv(), model.base_nv());
+        let (n, nj, nv) = (hard.n(), model.nj(), model.nv());
         let nw = n - nv;
         let ns = &self.ns;
-        let (z, zt, xp) = (ns.z(), ns.zt(), ns.xp());
+        let (zt, xp) = (ns.zt(), ns.xp());
         // Torques τ = T x + n_a = (T Z) z + (T x_p + n_a). T is sparse (a foot's forces act on
         // its leg, the mass matrix follows the tree): (T Z)ᵀ is formed from its non-zeros.
-        let tm = MatRef::from_column_major_slice(tmat, nj, n);
+        let tm = MatRef::from_column_major_slice(&ws.tmat, nj, n);
         sparse_rows_times(self.tzt.as_mut(), tm, zt, &mut self.sparse);
         transpose(self.tzt.as_ref(), self.tz.as_mut());
-        self.txp.copy_from_slice(&data.nonlinear[bnv..bnv + nj]);
+        self.txp.copy_from_slice(ws.na(program));
         gemv_n(&mut self.txp, tm, xp, 1.0);
         // Zᵀ D Z with D = diag(d_v on v̇, d_w on w) and Zᵀ Z = I: d_v I + (d_w − d_v) Z_wᵀ Z_w.
         let reg = |r: f64| r.max(MIN_REGULARIZATION);
@@ -344,144 +325,126 @@ impl Condensed {
         if et > 0.0 {
             gemv_n(&mut self.g, self.tzt.as_ref(), &self.txp, et);
         }
-        // C Z and C x_p by blocks: cone rows act on their contact's forces, torque rows are T,
-        // joint-limit rows select v̇_a.
-        let (l, u) = (hard.l(), hard.u());
-        for (ci, c) in contacts.iter().enumerate() {
-            // The contact's cone rows times Z, transposed: Z_cᵀ Cᵀ (one product per contact).
-            let (r0, nr, fw) = (rows.cone[ci], c.cone_rows, c.offset..c.offset + c.d);
-            let cone = MatRef::from_row_major_slice(&c.cone, nr, c.d);
-            gemm_over(
-                self.czt.as_mut().subcols_mut(0, nr),
-                zt.subcols(c.offset, c.d),
-                cone.transpose(),
-                1.0,
-            );
-            for r in 0..nr {
-                let row = r0 + r;
-                let a = &c.cone[r * c.d..(r + 1) * c.d];
-                let cx = dot(a, &xp[fw.clone()]);
-                if eliminated(col_mut(&mut self.czt, r), dot(a, a)) {
-                    // The row is fixed by the hard equalities (a released contact's forces):
-                    // nothing to enforce here, the final hard check still covers it.
-                    self.lz[row] = f64::NEG_INFINITY;
-                    self.uz[row] = f64::INFINITY;
-                } else {
-                    self.lz[row] = l[row] - cx;
-                    self.uz[row] = u[row] - cx;
-                }
-            }
-            transpose(
-                self.czt.as_ref().subcols(0, nr),
-                self.cz.as_mut().subrows_mut(r0, nr),
-            );
-        }
-        copy(
-            self.tz.as_ref(),
-            self.cz.as_mut().subrows_mut(rows.torque, nj),
+        // The inequality blocks over z: C Z and the bounds shifted by C x_p.
+        let p = Param {
+            basis: Basis::Null(&self.ns),
+            tm: self.tz.as_ref(),
+            tau0: &self.txp,
+        };
+        let mut out = IneqRows {
+            c: self.cz.as_mut(),
+            l: &mut self.lz,
+            u: &mut self.uz,
+        };
+        block::fill_inequalities(
+            program,
+            tick.plan,
+            tick.state,
+            &ws.loads,
+            tick.q,
+            tick.v,
+            &p,
+            &mut out,
+            &mut self.czt,
         );
-        if let Some(r0) = rows.joint_limits {
-            copy(z.subrows(bnv, nj), self.cz.as_mut().subrows_mut(r0, nj));
-        }
-        for r in 0..nj {
-            let row = rows.torque + r;
-            let cx = self.txp[r] - data.nonlinear[bnv + r];
-            self.lz[row] = l[row] - cx;
-            self.uz[row] = u[row] - cx;
-            if let Some(r0) = rows.joint_limits {
-                let cx = xp[bnv + r];
-                self.lz[r0 + r] = l[r0 + r] - cx;
-                self.uz[r0 + r] = u[r0 + r] - cx;
-            }
-        }
-        // Epigraph rows ±T_j Z/τmct,j − Z_t (eq. 2): rows of T Z scaled, minus the row of t.
-        if let (Some(r0), Some(tc)) = (rows.load, loads.t_col) {
-            let zt_row = ns.z_row(tc);
-            for (i, j, inv) in loads.scaled() {
-                let tzj = col(&self.tzt, j);
-                for (jj, (&a, &e)) in tzj.iter().zip(zt_row).enumerate() {
-                    self.cz[(r0 + 2 * i, jj)] = inv * a - e;
-                    self.cz[(r0 + 2 * i + 1, jj)] = -inv * a - e;
-                }
-                let tx = inv * (self.txp[j] - data.nonlinear[bnv + j]);
-                for (row, sign) in [(r0 + 2 * i, 1.0), (r0 + 2 * i + 1, -1.0)] {
-                    let cx = sign * tx - xp[tc];
-                    self.lz[row] = l[row] - cx;
-                    self.uz[row] = u[row] - cx;
-                }
-            }
-        }
         Ok(())
     }
-}
 
-impl Controller {
     /// Level `k`'s condensed QP over `z`: its tasks `Σ w ‖J (x_p + Z z) − rhs‖²` on top of the
     /// shared part, the rows inherited from higher levels `J Z z = J (x*_{k−1} − x_p)`, and the
     /// condensed inequalities.
-    pub(super) fn assemble_condensed_level(&mut self, k: usize) {
-        let c = self.condensed.as_mut().expect("condensed controller");
+    fn assemble_level(&mut self, tick: &Tick<'_>, k: usize) {
+        let (program, ws) = (tick.program, &*tick.ws);
         let (before, rest) = self.levels.split_at_mut(k);
         let level = &mut rest[0];
-        let xp = c.ns.xp();
-        let (nj, bnv) = (self.program.model.nj(), self.program.model.base_nv());
-        let na = &self.data.nonlinear[bnv..bnv + nj];
-        let view = |src| RowView::new(src, &self.tasks, &self.loads, &self.tmat, na);
+        let xp = self.ns.xp();
+        let na = ws.na(program);
+        let view = |src| RowView::new(src, &ws.tasks, &ws.loads, &ws.tmat, na);
         let mut p = 0;
-        for (src, w) in level_rows(&self.program, &self.loads, k) {
+        for (src, w) in level_rows(program, &ws.loads, k) {
             let row = view(src);
             let s = w.max(0.0).sqrt();
-            let (ax, _) = row_times_z(&c.ns, &c.tzt, &row, s, xp, col_mut(&mut c.yt, p));
-            c.yr[p] = s * (ax - row.b());
+            let (ax, _) = row_times_z(&self.ns, &self.tzt, &row, s, xp, col_mut(&mut self.yt, p));
+            self.yr[p] = s * (ax - row.b());
             p += 1;
         }
         let qp = &mut level.qp;
         {
             // H = shared + Yᵀ Y (Y = the weighted task rows times Z).
-            let yt = c.yt.as_ref().subcols(0, p);
+            let yt = self.yt.as_ref().subcols(0, p);
             let mut h = qp.h_mut();
-            copy(c.h.as_ref(), h.as_mut());
+            copy(self.h.as_ref(), h.as_mut());
             gemm_lower(h, yt, yt.transpose(), 1.0);
         }
         {
             let g = qp.g_mut();
-            g.copy_from_slice(&c.g);
-            gemv_n(g, c.yt.as_ref().subcols(0, p), &c.yr[..p], 1.0);
+            g.copy_from_slice(&self.g);
+            gemv_n(g, self.yt.as_ref().subcols(0, p), &self.yr[..p], 1.0);
         }
         if k > 0 {
             let prev = &before[k - 1].x;
             for (i, &src) in level.inherited.iter().enumerate() {
                 let row = view(src);
-                let (axp, full) = row_times_z(&c.ns, &c.tzt, &row, 1.0, xp, &mut c.jz);
+                let (axp, full) = row_times_z(&self.ns, &self.tzt, &row, 1.0, xp, &mut self.jz);
                 // A row the hard equalities already fix (a pose task on a foot in contact)
                 // leaves only rounding noise: keep it out of the active set.
-                let fixed = eliminated(&mut c.jz, full);
+                let fixed = eliminated(&mut self.jz, full);
                 let mut a = qp.a_mut();
-                for (j, &v) in c.jz.iter().enumerate() {
+                for (j, &v) in self.jz.iter().enumerate() {
                     a[(i, j)] = v;
                 }
                 let b = row.dot(prev) - axp;
                 qp.b_mut()[i] = if fixed { 0.0 } else { b };
             }
         }
-        {
-            copy(c.cz.as_ref(), qp.c_mut());
-        }
+        copy(self.cz.as_ref(), qp.c_mut());
         let (l, u) = qp.bounds_mut();
-        l.copy_from_slice(&c.lz);
-        u.copy_from_slice(&c.uz);
-        relax_epigraph(&self.rows, &self.loads, k, l, u);
+        l.copy_from_slice(&self.lz);
+        u.copy_from_slice(&self.uz);
+        epigraph::relax(&tick.plan.rows, &ws.loads, k, l, u);
     }
 }
 
-/// Above the minimax term's level the epigraph rows are not constraints yet: `t` is free there.
-pub(super) fn relax_epigraph(rows: &RowMap, loads: &Loads, k: usize, l: &mut [f64], u: &mut [f64]) {
-    if let Some(r0) = rows.load {
-        if !loads.enforced(k) {
-            let r = r0..r0 + loads.epigraph_rows();
-            l[r.clone()].fill(f64::NEG_INFINITY);
-            u[r].fill(f64::INFINITY);
+impl Formulation for CondensedQp {
+    fn step(&mut self, tick: Tick<'_>, cmd: &mut Command) -> Result<TickInfo, StepError> {
+        let plan = tick.plan;
+        self.condense_hard(&tick).map_err(|row| StepError::Solver {
+            level: 0,
+            error: QpError::Numerical(Numerical::Solver(
+                "the hard equality rows are linearly dependent",
+            )),
+            culprit: Some(plan.rows.locate(ConstraintRef::Eq(row), &[])),
+        })?;
+        let mut info = TickInfo::default();
+        for k in 0..self.levels.len() {
+            self.assemble_level(&tick, k);
+            let ts = std::time::Instant::now();
+            let result = self.levels[k].solve(k, true, plan);
+            info.solve_time += ts.elapsed().as_secs_f64();
+            let si = result?;
+            info.iterations += si.iterations;
+            info.levels += 1;
+            info.active = si.active_set_size;
+            let level = &mut self.levels[k];
+            self.ns.expand(&level.z, &mut level.x);
         }
+        let x = &self.levels[self.levels.len() - 1].x;
+        info.worst_violation = tick.ws.accept(tick.program, plan, x, cmd)?;
+        Ok(info)
+    }
+
+    fn level_problem(&self, k: usize) -> Option<&QpProblem> {
+        self.levels.get(k).map(|l| &l.qp)
+    }
+
+    fn full_problem(&self, parts: super::full::Parts<'_>, k: usize) -> Option<QpProblem> {
+        let prev = k.checked_sub(1).map(|j| &self.levels[j].x[..]);
+        Some(super::full::rebuild(
+            parts,
+            &self.levels[k].inherited,
+            prev,
+            k,
+        ))
     }
 }
 

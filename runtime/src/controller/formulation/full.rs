@@ -1,91 +1,144 @@
 //! The full QP of a level over `x = [v̇ ; w]`: what the conic backend solves (exact cones, test
-//! oracle, fallback), and what [`Controller::full_problem`] shows for diagnostics.
+//! oracle, fallback), and what [`Formulation::full_problem`] shows for diagnostics.
 
-use super::condense::relax_epigraph;
-use super::load::{level_rows, Loads, RowSrc, RowView};
-use super::task::TaskRows;
-use super::{Controller, MIN_REGULARIZATION};
+use super::super::block::epigraph;
+use super::super::load::{level_rows, Loads, RowSrc, RowView};
+use super::super::task::TaskRows;
+use super::super::workspace::Workspace;
+use super::super::{Command, Plan, StepError, TickInfo, MIN_REGULARIZATION};
+use super::levels::{self, Level};
+use super::{Formulation, Tick};
 use crate::program::Program;
 use crate::qp::QpProblem;
 
-impl Controller {
-    /// Level `k`'s full QP: the hard rows, the rows inherited from higher levels (their optimum
-    /// `x*_{k−1}`) and the level's objective.
-    pub(super) fn assemble_full_level(&mut self, k: usize) {
-        let (before, rest) = self.levels.split_at_mut(k);
-        let level = &mut rest[0];
-        let obj = Objective {
-            program: &self.program,
-            tasks: &self.tasks,
-            loads: &self.loads,
-            tmat: &self.tmat,
-            nonlinear: &self.data.nonlinear,
-            n: self.n,
+/// The full-QP formulation.
+pub(crate) struct FullQp {
+    levels: Vec<Level>,
+    /// `Tᵀ T` (n × n, column-major), shared by the levels' torque regularisation.
+    tt: Vec<f64>,
+}
+
+impl FullQp {
+    /// Storage for `program` laid out by `plan`.
+    pub fn new(program: &Program, plan: &Plan, loads: &Loads) -> FullQp {
+        let (n, rows) = (plan.n, &plan.rows);
+        FullQp {
+            levels: levels::build(program, plan, loads, 0, |inherited| {
+                QpProblem::with_cones(n, rows.eq + inherited, rows.ineq, &rows.cone_dims)
+            }),
+            tt: vec![0.0; n * n],
+        }
+    }
+}
+
+/// What a full QP is assembled from.
+#[derive(Clone, Copy)]
+pub(crate) struct Parts<'a> {
+    /// The program.
+    pub program: &'a Program,
+    /// Its layout.
+    pub plan: &'a Plan,
+    /// The tick's workspace.
+    pub ws: &'a Workspace,
+}
+
+/// `tt = Tᵀ T`.
+fn t_transpose_t(tick: Parts<'_>, tt: &mut [f64]) {
+    let (nj, n) = (tick.program.model.nj(), tick.plan.n);
+    let t = faer::MatRef::from_column_major_slice(&tick.ws.tmat, nj, n);
+    faer::linalg::matmul::matmul(
+        faer::MatMut::from_column_major_slice_mut(tt, n, n),
+        faer::Accum::Replace,
+        t.transpose(),
+        t,
+        1.0,
+        faer::Par::Seq,
+    );
+}
+
+/// Level `k`'s full QP into `qp`: the hard rows, the rows inherited from higher levels (their
+/// optimum `prev = x*_{k−1}`) and the level's objective.
+fn assemble(
+    tick: Parts<'_>,
+    inherited: &[RowSrc],
+    prev: Option<&[f64]>,
+    k: usize,
+    tt: &[f64],
+    qp: &mut QpProblem,
+) {
+    let ws = tick.ws;
+    let obj = Objective {
+        program: tick.program,
+        tasks: &ws.tasks,
+        loads: &ws.loads,
+        tmat: &ws.tmat,
+        nonlinear: &ws.data.nonlinear,
+        n: tick.plan.n,
+    };
+    let eq = tick.plan.rows.eq;
+    copy_hard_rows(&ws.hard, qp, eq);
+    {
+        let (l, u) = qp.bounds_mut();
+        epigraph::relax(&tick.plan.rows, &ws.loads, k, l, u);
+    }
+    if let Some(prev) = prev {
+        obj.fill_inherited(eq, inherited, prev, qp);
+    }
+    obj.fill(k, tt, qp);
+}
+
+/// Level `k`'s full QP rebuilt from the last tick's data, whatever the formulation (for tests
+/// and diagnostics; allocates).
+pub(crate) fn rebuild(
+    tick: Parts<'_>,
+    inherited: &[RowSrc],
+    prev: Option<&[f64]>,
+    k: usize,
+) -> QpProblem {
+    let (n, rows) = (tick.plan.n, &tick.plan.rows);
+    let mut qp = QpProblem::with_cones(n, rows.eq + inherited.len(), rows.ineq, &rows.cone_dims);
+    let mut tt = vec![0.0; n * n];
+    t_transpose_t(tick, &mut tt);
+    assemble(tick, inherited, prev, k, &tt, &mut qp);
+    qp
+}
+
+impl Formulation for FullQp {
+    fn step(&mut self, tick: Tick<'_>, cmd: &mut Command) -> Result<TickInfo, StepError> {
+        let parts = Parts {
+            program: tick.program,
+            plan: tick.plan,
+            ws: tick.ws,
         };
-        copy_hard_rows(&self.hard, &mut level.qp, self.rows.eq);
-        {
-            let (l, u) = level.qp.bounds_mut();
-            relax_epigraph(&self.rows, &self.loads, k, l, u);
+        if tick.program.limits.reg_torque > 0.0 {
+            t_transpose_t(parts, &mut self.tt);
         }
-        if k > 0 {
-            obj.fill_inherited(
-                self.rows.eq,
-                &level.inherited,
-                &before[k - 1].x,
-                &mut level.qp,
-            );
+        let mut info = TickInfo::default();
+        for k in 0..self.levels.len() {
+            let (before, rest) = self.levels.split_at_mut(k);
+            let level = &mut rest[0];
+            let prev = before.last().map(|l| &l.x[..]);
+            assemble(parts, &level.inherited, prev, k, &self.tt, &mut level.qp);
+            let ts = std::time::Instant::now();
+            let result = level.solve(k, false, tick.plan);
+            info.solve_time += ts.elapsed().as_secs_f64();
+            let si = result?;
+            info.iterations += si.iterations;
+            info.levels += 1;
+            info.active = si.active_set_size;
         }
-        obj.fill(k, &self.tt, &mut level.qp);
+        let x = &self.levels[self.levels.len() - 1].x;
+        info.worst_violation = tick.ws.accept(tick.program, tick.plan, x, cmd)?;
+        Ok(info)
     }
 
-    fn objective(&self) -> Objective<'_> {
-        Objective {
-            program: &self.program,
-            tasks: &self.tasks,
-            loads: &self.loads,
-            tmat: &self.tmat,
-            nonlinear: &self.data.nonlinear,
-            n: self.n,
-        }
+    fn level_problem(&self, k: usize) -> Option<&QpProblem> {
+        self.levels.get(k).map(|l| &l.qp)
     }
 
-    /// Level `k`'s full QP as assembled from the last tick's data, whatever the backend (for
-    /// tests and diagnostics; allocates).
-    pub fn full_problem(&self, k: usize) -> QpProblem {
-        let n = self.n;
-        let nj = self.program.model.nj();
-        let level = &self.levels[k];
-        let mut qp = QpProblem::with_cones(
-            n,
-            self.rows.eq + level.inherited.len(),
-            self.rows.ineq,
-            self.hard.cone_dims(),
-        );
-        copy_hard_rows(&self.hard, &mut qp, self.rows.eq);
-        {
-            let (l, u) = qp.bounds_mut();
-            relax_epigraph(&self.rows, &self.loads, k, l, u);
-        }
-        if k > 0 {
-            self.objective().fill_inherited(
-                self.rows.eq,
-                &level.inherited,
-                &self.levels[k - 1].x,
-                &mut qp,
-            );
-        }
-        let mut tt = vec![0.0; n * n];
-        let t = faer::MatRef::from_column_major_slice(&self.tmat, nj, n);
-        faer::linalg::matmul::matmul(
-            faer::MatMut::from_column_major_slice_mut(&mut tt, n, n),
-            faer::Accum::Replace,
-            t.transpose(),
-            t,
-            1.0,
-            faer::Par::Seq,
-        );
-        self.objective().fill(k, &tt, &mut qp);
-        qp
+    fn full_problem(&self, parts: Parts<'_>, k: usize) -> Option<QpProblem> {
+        let prev = k.checked_sub(1).map(|j| &self.levels[j].x[..]);
+        Some(rebuild(parts, &self.levels[k].inherited, prev, k))
     }
 }
 

@@ -1,0 +1,77 @@
+//! How a tick's rows become accelerations and forces: one [`Formulation`] per program setting.
+//!
+//! | file           | formulation                                                            |
+//! |----------------|------------------------------------------------------------------------|
+//! | `condensed.rs` | dense backend: hard equalities eliminated, one QP over `z` per level   |
+//! | `full.rs`      | conic backend (and the dense one facing exact cones): the full QP      |
+//! | `nullspace.rs` | `formulation = "nullspace"`: pseudoinverse and null-space projection   |
+//! | `levels.rs`    | what the QP formulations share: a level's QP, backend and solution     |
+//!
+//! Before a formulation runs, the controller has updated the dynamics and assembled the
+//! [`Workspace`] (hard rows over the full `x`, every task's rows, the load weights).
+
+pub(crate) mod condensed;
+pub(crate) mod full;
+pub(crate) mod levels;
+pub(crate) mod nullspace;
+
+use super::state::State;
+use super::workspace::Workspace;
+use super::{Command, Plan, StepError, TickInfo};
+use crate::program::{Backend, Formulation as Kind, Program};
+use crate::qp::QpProblem;
+pub use nullspace::NullspaceReport;
+
+/// What a formulation reads in a tick: the constant program and its layout, the settable state,
+/// and the workspace assembled for this tick (which it may use as scratch).
+pub(crate) struct Tick<'a> {
+    /// The program.
+    pub program: &'a Program,
+    /// Its layout.
+    pub plan: &'a Plan,
+    /// The settable state.
+    pub state: &'a State,
+    /// The assembled workspace.
+    pub ws: &'a mut Workspace,
+    /// Configuration.
+    pub q: &'a [f64],
+    /// Velocity.
+    pub v: &'a [f64],
+}
+
+/// A way of solving one tick.
+pub(crate) trait Formulation: Send {
+    /// Computes `x = [v̇ ; w (; t)]` from the assembled tick and writes the command, or fails
+    /// (the controller then writes the safe command). `TickInfo::solve_time` is the time spent
+    /// in solvers; the controller fills the other times.
+    fn step(&mut self, tick: Tick<'_>, cmd: &mut Command) -> Result<TickInfo, StepError>;
+
+    /// The QP of level `k` as last assembled (QP formulations).
+    fn level_problem(&self, _k: usize) -> Option<&QpProblem> {
+        None
+    }
+
+    /// Level `k`'s full QP over `x` rebuilt from the last tick (QP formulations; allocates).
+    fn full_problem(&self, _parts: full::Parts<'_>, _k: usize) -> Option<QpProblem> {
+        None
+    }
+
+    /// Constraint violations of the last tick (nullspace formulation).
+    fn nullspace_report(&self) -> Option<&NullspaceReport> {
+        None
+    }
+}
+
+/// The formulation `program` asks for.
+pub(crate) fn select(program: &Program, plan: &Plan, ws: &Workspace) -> Box<dyn Formulation> {
+    if program.formulation == Kind::Nullspace {
+        return Box::new(nullspace::Nullspace::new(program, &plan.contacts, plan.n));
+    }
+    // The dense backend solves every level in the null space of the hard equalities; the conic
+    // backend (and the dense one facing cones, which it rejects) gets the full QP.
+    if program.solver.backend == Backend::Dense && plan.rows.cone_dims.is_empty() {
+        Box::new(condensed::CondensedQp::new(program, plan, &ws.loads))
+    } else {
+        Box::new(full::FullQp::new(program, plan, &ws.loads))
+    }
+}

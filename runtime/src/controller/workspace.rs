@@ -1,0 +1,206 @@
+//! The preallocated per-tick workspace: dynamics data, contact Jacobians, the torque map, the
+//! hard rows over the full variables, the task rows and the load weights. Sized once in
+//! [`Workspace::new`]; [`Workspace::assemble`] fills it each tick without allocating.
+
+use super::block::{self, dynamics as dyn_rows, Basis, IneqRows, Param};
+use super::load::Loads;
+use super::state::State;
+use super::task::{TaskInput, TaskRows};
+use super::{Command, Plan, StepError, HARD_TOLERANCE};
+use crate::dynamics::Data;
+use crate::program::Program;
+use crate::qp::QpProblem;
+use faer::{Mat, MatRef};
+
+/// Everything a tick computes before a formulation takes over.
+pub(crate) struct Workspace {
+    /// Dynamics data of the tick.
+    pub data: Data,
+    /// Per task, program order.
+    pub tasks: Vec<TaskRows>,
+    /// Joint-load terms and this tick's weights.
+    pub loads: Loads,
+    /// Local frame Jacobian of each contact (6 × nv).
+    pub cjac: Vec<Vec<f64>>,
+    /// `K = Gᵀ J_c` per contact (d × nv, column-major): generalized force map of its forces.
+    pub kmat: Vec<Vec<f64>>,
+    /// `T = [M_a, −K_aᵀ]` (nj × n, column-major): torques as a function of `x`.
+    pub tmat: Vec<f64>,
+    /// The hard rows (dynamics, contacts, cones, limits) over the full `x`; `H`, `g` unused.
+    pub hard: QpProblem,
+    /// Unused scratch of the identity fill.
+    none: Mat<f64>,
+    /// Scratch of the hard-constraint check: `A x`, `C x`, `K x + d`.
+    check: (Vec<f64>, Vec<f64>, Vec<f64>),
+}
+
+impl Workspace {
+    /// Sizes everything for `program` laid out by `plan`.
+    pub fn new(program: &Program, plan: &Plan, loads: Loads) -> Workspace {
+        let model = &program.model;
+        let (nv, nj, n) = (model.nv(), model.nj(), plan.n);
+        let rows = &plan.rows;
+        Workspace {
+            data: Data::new(model),
+            tasks: program
+                .tasks
+                .iter()
+                .map(|t| TaskRows::new(model, t))
+                .collect(),
+            loads,
+            cjac: vec![vec![0.0; 6 * nv]; plan.contacts.len()],
+            kmat: plan.contacts.iter().map(|c| vec![0.0; c.d * nv]).collect(),
+            tmat: vec![0.0; nj * n],
+            hard: QpProblem::with_cones(n, rows.eq, rows.ineq, &rows.cone_dims),
+            none: Mat::zeros(0, 0),
+            check: (
+                vec![0.0; rows.eq],
+                vec![0.0; rows.ineq],
+                vec![0.0; 3 * rows.cone_dims.len()],
+            ),
+        }
+    }
+
+    /// The actuated nonlinear terms `n_a`.
+    pub fn na(&self, program: &Program) -> &[f64] {
+        let (nj, bnv) = (program.model.nj(), program.model.base_nv());
+        &self.data.nonlinear[bnv..bnv + nj]
+    }
+
+    /// The tick's shared assembly after the dynamics update: load weights, contact Jacobians,
+    /// the torque map, every hard row over the full `x` and every task's rows.
+    pub fn assemble(
+        &mut self,
+        program: &Program,
+        plan: &Plan,
+        state: &State,
+        q: &[f64],
+        v: &[f64],
+    ) {
+        let model = &program.model;
+        let (nv, nj, bnv) = (model.nv(), model.nj(), model.base_nv());
+        self.loads.update_weights(program, state.thermal.as_ref());
+        for (ci, c) in plan.contacts.iter().enumerate() {
+            c.jacobians(model, &self.data, &mut self.cjac[ci], &mut self.kmat[ci]);
+        }
+        // T = [M_a, −K_aᵀ] (torques as a function of x, docs/method.md §1 eq. (1.4)).
+        let data = &self.data;
+        for col in 0..nv {
+            self.tmat[col * nj..(col + 1) * nj]
+                .copy_from_slice(&data.mass_matrix[col * nv + bnv..col * nv + bnv + nj]);
+        }
+        for (ci, c) in plan.contacts.iter().enumerate() {
+            let k = &self.kmat[ci];
+            for f in 0..c.d {
+                for j in 0..nj {
+                    self.tmat[(c.offset + f) * nj + j] = -k[(bnv + j) * c.d + f];
+                }
+            }
+        }
+        // Equalities (full x only): floating-base rows, contact kinematics.
+        let rows = &plan.rows;
+        dyn_rows::fill(rows.fb, data, &plan.contacts, &self.kmat, &mut self.hard);
+        for (ci, c) in plan.contacts.iter().enumerate() {
+            c.fill_kinematics(
+                model,
+                data,
+                &state.contacts[ci],
+                &self.cjac[ci],
+                rows.contact_eq[ci],
+                &mut self.hard,
+            );
+        }
+        // Inequalities over x itself.
+        {
+            let n = self.hard.n();
+            let p = Param {
+                basis: Basis::Identity,
+                tm: MatRef::from_column_major_slice(&self.tmat, nj, n),
+                tau0: &data.nonlinear[bnv..bnv + nj],
+            };
+            let (c, l, u) = self.hard.ineq_mut();
+            let mut out = IneqRows { c, l, u };
+            block::fill_inequalities(
+                program,
+                plan,
+                state,
+                &self.loads,
+                q,
+                v,
+                &p,
+                &mut out,
+                &mut self.none,
+            );
+        }
+        if !self.hard.cone_dims().is_empty() {
+            let mut k = self.hard.cone_k_mut();
+            for (ci, c) in plan.contacts.iter().enumerate() {
+                c.fill_soc(rows, ci, &mut k);
+            }
+        }
+        for (ti, t) in self.tasks.iter_mut().enumerate() {
+            t.update(&TaskInput {
+                model,
+                data,
+                task: &program.tasks[ti],
+                reference: &state.tasks[ti],
+                q,
+                v,
+            });
+        }
+    }
+
+    /// The largest violation of a hard row by `x` and where it is (independent of any solver).
+    pub fn violation(&mut self, x: &[f64]) -> (f64, Option<crate::qp::ConstraintRef>) {
+        let (ax, cx, kx) = &mut self.check;
+        self.hard.worst_violation_with(x, ax, cx, kx)
+    }
+
+    /// `C x` of the last [`Self::violation`] call, and the cone residuals `K x + d`.
+    pub fn checked(&self) -> (&[f64], &[f64]) {
+        (&self.check.1, &self.check.2)
+    }
+
+    /// Rejects `x` if it breaks a hard row beyond [`HARD_TOLERANCE`] (NaN counts), else writes it
+    /// into `cmd`; returns the worst violation.
+    pub fn accept(
+        &mut self,
+        program: &Program,
+        plan: &Plan,
+        x: &[f64],
+        cmd: &mut Command,
+    ) -> Result<f64, StepError> {
+        let (worst, at) = self.violation(x);
+        if worst.is_nan() || worst > HARD_TOLERANCE {
+            return Err(StepError::ConstraintViolated {
+                at: at.map(|c| plan.rows.locate(c, &[])),
+                violation: worst,
+            });
+        }
+        self.write_command(program, plan, x, cmd)?;
+        Ok(worst)
+    }
+
+    /// `τ = T x + n_a` and the solution `x` into `cmd`; a non-finite torque is an error.
+    pub fn write_command(
+        &self,
+        program: &Program,
+        plan: &Plan,
+        x: &[f64],
+        cmd: &mut Command,
+    ) -> Result<(), StepError> {
+        let model = &program.model;
+        let (nj, nv) = (model.nj(), model.nv());
+        cmd.tau.copy_from_slice(self.na(program));
+        let t = MatRef::from_column_major_slice(&self.tmat, nj, plan.n);
+        crate::qp::kernels::gemv_n(&mut cmd.tau, t, x, 1.0);
+        if let Some(j) = cmd.tau.iter().position(|t| !t.is_finite()) {
+            return Err(StepError::NonFiniteOutput { joint: j });
+        }
+        cmd.vdot.copy_from_slice(&x[..nv]);
+        cmd.forces.copy_from_slice(&x[nv..plan.nw_end]);
+        cmd.load_ratio = self.loads.t_col.map(|c| x[c]);
+        cmd.safe = false;
+        Ok(())
+    }
+}
