@@ -115,6 +115,93 @@ fn frame_jacobians_and_drifts_match_finite_differences() {
     }
 }
 
+/// Relative pose of frame `b` in frame `a` (docs/method.md §2.1): `J_rel v` against the central
+/// difference of the relative placement, the velocity function against `J_rel v`, the drift
+/// against the difference of `J_rel v` along `q(t) = q ⊕ t v`; and zero columns off the path.
+#[test]
+fn relative_pose_jacobian_and_drift_match_finite_differences() {
+    let mut rng = StdRng::seed_from_u64(11);
+    let mut pairs = 0;
+    for model in models() {
+        let mut d = Data::new(&model);
+        let (mut dp, mut dm) = (Data::new(&model), Data::new(&model));
+        let nv = model.nv();
+        let (mut j, mut jp, mut jm, mut s) = (
+            vec![0.0; 6 * nv],
+            vec![0.0; 6 * nv],
+            vec![0.0; 6 * nv],
+            vec![0.0; 6 * nv],
+        );
+        let nf = model.frames.len();
+        for _ in 0..3 {
+            let (q, v) = common::random_state(&model, &mut rng);
+            dyn_::forward_kinematics(&model, &mut d, &q, &v);
+            let (qp, qm) = (q_at(&model, &q, &v, EPS), q_at(&model, &q, &v, -EPS));
+            dyn_::forward_kinematics(&model, &mut dp, &qp, &v);
+            dyn_::forward_kinematics(&model, &mut dm, &qm, &v);
+            for k in 0..8 {
+                let (b, a) = ((7 * k + 3) % nf, (5 * k + 1) % nf);
+                if a == b {
+                    continue;
+                }
+                pairs += 1;
+                dyn_::frame_relative_jacobian(&model, &d, b, a, &mut s, &mut j);
+                let xp = dyn_::relative_placement(&model, &dp, b, a);
+                let xm = dyn_::relative_placement(&model, &dm, b, a);
+                let lin = (xp.trans - xm.trans) / (2.0 * EPS);
+                // Ṙ = [ω_rel]× R: ω_rel is the vee of (R₊ R₋ᵀ − I)/(2ε), in a's axes.
+                let dr = xp.rot * xm.rot.transpose();
+                let ang = V3::new(
+                    dr[(2, 1)] - dr[(1, 2)],
+                    dr[(0, 2)] - dr[(2, 0)],
+                    dr[(1, 0)] - dr[(0, 1)],
+                ) / (4.0 * EPS);
+                let fd = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+                assert_close("J_rel v", &jv(&j, &v), &fd, 1e-6);
+                let vel = dyn_::frame_relative_velocity(&model, &d, b, a);
+                let vel = [
+                    vel.lin.x, vel.lin.y, vel.lin.z, vel.ang.x, vel.ang.y, vel.ang.z,
+                ];
+                assert_close("relative velocity", &vel, &jv(&j, &v), 1e-12);
+                dyn_::frame_relative_jacobian(&model, &dp, b, a, &mut s, &mut jp);
+                dyn_::frame_relative_jacobian(&model, &dm, b, a, &mut s, &mut jm);
+                let (ap, am) = (jv(&jp, &v), jv(&jm, &v));
+                let fd_drift: Vec<f64> = (0..6).map(|r| (ap[r] - am[r]) / (2.0 * EPS)).collect();
+                let a0 = dyn_::frame_relative_drift(&model, &d, b, a);
+                let a0 = [a0.lin.x, a0.lin.y, a0.lin.z, a0.ang.x, a0.ang.y, a0.ang.z];
+                assert_close("relative drift", &a0, &fd_drift, 1e-5);
+                // Joints moving both frames (the shared chain) do not move one in the other.
+                let chain = |f: usize| {
+                    let mut c = Vec::new();
+                    let mut i = Some(model.frames[f].body);
+                    while let Some(bi) = i {
+                        c.push(bi);
+                        i = model.bodies[bi].parent;
+                    }
+                    c
+                };
+                let (ca, cb) = (chain(a), chain(b));
+                for &bi in ca.iter().filter(|i| cb.contains(i)) {
+                    let cols = if bi == 0 {
+                        0..model.base_nv()
+                    } else {
+                        let c = model.joint_v_index(bi - 1);
+                        c..c + 1
+                    };
+                    for c in cols {
+                        let col = &j[6 * c..6 * c + 6];
+                        assert!(
+                            col.iter().all(|x| x.abs() < 1e-12),
+                            "shared column {c}: {col:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(pairs > 50, "only {pairs} frame pairs");
+}
+
 #[test]
 fn com_and_centroidal_terms_match_finite_differences() {
     let mut rng = StdRng::seed_from_u64(11);

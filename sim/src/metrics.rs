@@ -19,6 +19,15 @@ pub struct Metrics {
     pub swing_rms: f64,
     /// Swing-foot position error max after its last waypoint (m); NaN without one.
     pub swing_max: f64,
+    /// Relative pose task (the program's first): position error RMS and max (m), orientation
+    /// error RMS and max (rad), from the settling time on; NaN without one.
+    pub relative_position_rms: f64,
+    /// Max position error (m).
+    pub relative_position_max: f64,
+    /// Orientation error RMS (rad).
+    pub relative_orientation_rms: f64,
+    /// Max orientation error (rad).
+    pub relative_orientation_max: f64,
     /// Largest horizontal slip of an active, touching sole (m).
     pub max_slip: f64,
     /// Smallest measured normal force of an active contact (N).
@@ -181,6 +190,25 @@ pub fn compute(rec: &Recording) -> Metrics {
     if sw_n > 0 {
         m.swing_rms = (sw_sum / sw_n as f64).sqrt();
     }
+    let rel: Vec<[f64; 2]> = s
+        .iter()
+        .filter(|x| x.t >= rec.settle && x.relative_pose_error[0].is_finite())
+        .map(|x| x.relative_pose_error)
+        .collect();
+    let (mut rp, mut ro) = (f64::NAN, f64::NAN);
+    if !rel.is_empty() {
+        let ms =
+            |k: usize| (rel.iter().map(|e| e[k] * e[k]).sum::<f64>() / rel.len() as f64).sqrt();
+        let mx = |k: usize| rel.iter().map(|e| e[k]).fold(0.0, f64::max);
+        (rp, ro) = (ms(0), ms(1));
+        m.relative_position_max = mx(0);
+        m.relative_orientation_max = mx(1);
+    } else {
+        m.relative_position_max = f64::NAN;
+        m.relative_orientation_max = f64::NAN;
+    }
+    m.relative_position_rms = rp;
+    m.relative_orientation_rms = ro;
     let mut times: Vec<f64> = s.iter().map(|x| x.solve).collect();
     times.sort_by(f64::total_cmp);
     m.solve_p50 = percentile(&times, 0.5);
@@ -278,6 +306,18 @@ pub fn check(m: &Metrics, c: &Criteria) -> Vec<Check> {
     le("CoM max error", m.com_max, c.com_max, &mm);
     le("max slip", m.max_slip, c.slip, &mm);
     le("swing foot RMS error", m.swing_rms, c.swing_rms, &mm);
+    le(
+        "relative pose max position error",
+        m.relative_position_max,
+        c.relative_position_max,
+        &mm,
+    );
+    le(
+        "relative pose max orientation error",
+        m.relative_orientation_max.to_degrees(),
+        c.relative_orientation_max_deg,
+        &|x| format!("{x:.3}°"),
+    );
     le(
         "solver failures",
         m.failures as f64,
@@ -429,6 +469,16 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
         (
             "swing foot error RMS / max (held)",
             format!("{} / {}", mm(m.swing_rms), mm(m.swing_max)),
+        ),
+        (
+            "relative pose error RMS / max: position, orientation",
+            format!(
+                "{} / {}, {:.3}° / {:.3}°",
+                mm(m.relative_position_rms),
+                mm(m.relative_position_max),
+                m.relative_orientation_rms.to_degrees(),
+                m.relative_orientation_max.to_degrees()
+            ),
         ),
         ("max foot slip", mm(m.max_slip)),
         (

@@ -86,6 +86,9 @@ pub struct Sample {
     pub non_foot_contact: bool,
     /// Position error of the swing-foot frame task (m); NaN without one.
     pub swing_error: f64,
+    /// Error of the program's first `relative_pose` task at the tick's state: position (m) and
+    /// orientation (rad), in its reference frame; NaN without one.
+    pub relative_pose_error: [f64; 2],
     /// Measured CoP of all feet together, world (x, y); NaN without force.
     pub cop_total: [f64; 2],
     /// Signed distance of `cop_total` to the edge of the support polygon (the convex hull of
@@ -612,6 +615,13 @@ pub fn run_with_pushes(
         .iter()
         .find(|t| t.kind == TaskKind::Com)
         .and_then(|t| controller.task(&t.name));
+    let relative_task_of = |p: &Program, c: &Controller| {
+        p.tasks
+            .iter()
+            .find(|t| matches!(t.kind, TaskKind::RelativePose { .. }))
+            .and_then(|t| c.task(&t.name))
+    };
+    let mut relative_task = relative_task_of(program, &controller);
     let mut events = scenario.contact_event.clone();
     events.sort_by(|a, b| a.t.total_cmp(&b.t));
     let mut next_event = 0;
@@ -734,6 +744,7 @@ pub fn run_with_pushes(
             cmd = controller.command();
             foot_contacts = h.feet;
             ramps.iter_mut().for_each(|r| *r = None);
+            relative_task = relative_task_of(&h.program, &controller);
             swing = h
                 .program
                 .tasks
@@ -871,6 +882,11 @@ pub fn run_with_pushes(
         let swing_error = swing.map_or(f64::NAN, |h| {
             let e = controller.task_error(h);
             (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
+        });
+        let relative_pose_error = relative_task.map_or([f64::NAN; 2], |h| {
+            let e = controller.task_error(h);
+            let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            [norm(&e[..3]), norm(&e[3..6])]
         });
         let planned: Vec<[f64; 6]> = foot_contacts
             .iter()
@@ -1094,6 +1110,7 @@ pub fn run_with_pushes(
                 base_height,
                 non_foot_contact: non_foot,
                 swing_error,
+                relative_pose_error,
                 cop_total,
                 support_margin,
                 walk: walk_tick,

@@ -396,6 +396,10 @@ pub struct Criteria {
     pub max_solver_failures: Option<usize>,
     /// Swing-foot (frame task) position error RMS, after its last waypoint (m).
     pub swing_rms: Option<f64>,
+    /// Relative pose task: largest position error after settling (m).
+    pub relative_position_max: Option<f64>,
+    /// Relative pose task: largest orientation error after settling (degrees).
+    pub relative_orientation_max_deg: Option<f64>,
     /// Walks: largest horizontal distance of a landed sole from its planned placement (m).
     pub landing_position: Option<f64>,
     /// Walks: largest yaw error of a landed sole (degrees).
