@@ -12,7 +12,7 @@ mod common;
 use common::{standing_program, Feet};
 use std::time::Instant;
 use wbc::compiler::robots::Robot;
-use wbc::runtime::controller::Controller;
+use wbc::runtime::controller::{Controller, Position, Target};
 use wbc::runtime::program::{Backend, Cone};
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
@@ -33,7 +33,11 @@ fn main() {
         let mut cmd = c.command();
         c.step(&q, &v, &mut cmd).unwrap();
         let com = c.task("com").unwrap();
-        let c0 = c.reference(com).to_vec();
+        let c0 = c
+            .reference(com)
+            .position()
+            .expect("a 3D reference")
+            .to_vec();
         let n: usize = std::env::var("WBC_TICKS")
             .ok()
             .and_then(|s| s.parse().ok())
@@ -42,7 +46,13 @@ fn main() {
             (vec![], vec![], vec![], vec![], vec![]);
         for i in 0..n {
             let y = 0.04 * (i as f64 * 1e-3 * std::f64::consts::PI).sin();
-            c.set_reference(com, &[c0[0], c0[1] + y, c0[2]], &[0.0; 3], &[0.0; 3]);
+            c.set_reference(
+                com,
+                Target::Position(Position([c0[0], c0[1] + y, c0[2]])),
+                &[0.0; 3],
+                &[0.0; 3],
+            )
+            .expect("a CoM reference");
             let t = Instant::now();
             let info = c.step(&q, &v, &mut cmd).expect("tick");
             total.push(t.elapsed().as_secs_f64());

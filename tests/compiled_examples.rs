@@ -18,6 +18,7 @@ fn example_specs_run_a_standing_tick() {
         ("talos_single_support.toml", Robot::Talos),
         ("talos_thermal.toml", Robot::Talos),
         ("talos_hand_support.toml", Robot::Talos),
+        ("talos_bimanual_hold.toml", Robot::Talos),
         ("g1_balance.toml", Robot::G1),
         ("g1_four_forces.toml", Robot::G1),
         ("g1_single_support.toml", Robot::G1),
@@ -41,7 +42,7 @@ fn example_specs_run_a_standing_tick() {
             .sum();
         let weight = program.model.mass() * 9.81;
         println!("{file}: {:?} backend, {} levels, {} iterations, Σfz = {fz:.1} N (weight {weight:.1} N)", program.solver.backend, info.levels, info.iterations);
-        assert!(cmd.tau.iter().all(|t| t.is_finite()));
+        assert!(cmd.tau().iter().all(|t| t.is_finite()));
         // Single-support specs move the CoM toward the stance foot from the first tick, so the
         // net force differs from the weight there; double support starts at rest.
         if !file.contains("single") {

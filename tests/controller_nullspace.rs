@@ -10,7 +10,7 @@ mod common;
 
 use common::{standing_program, Feet};
 use wbc_compiler::robots::Robot;
-use wbc_runtime::controller::{Command, Controller, StepError};
+use wbc_runtime::controller::{Command, Controller, Position, StepError, Target};
 use wbc_runtime::dynamics::{frame_drift, frame_jacobian, frame_velocity, Reference};
 use wbc_runtime::program::{Backend, Cone, Formulation, LevelProgram, Program};
 
@@ -65,7 +65,9 @@ fn run(c: &mut Controller, q: &[f64], v: &[f64], cmd: &mut Command) -> [[f64; 3]
         [0.0, 0.05, 0.0],
         [0.0, -0.3, 0.1],
     ];
-    assert!(c.set_reference(com, &r[0], &r[1], &r[2]));
+    assert!(c
+        .set_reference(com, Target::Position(Position(r[0])), &r[1], &r[2])
+        .is_ok());
     c.step(q, v, cmd).expect("second tick");
     r
 }
@@ -82,7 +84,7 @@ fn com_residual(c: &Controller, r: &[[f64; 3]; 3], cmd: &Command) -> [f64; 3] {
     let mut out = [0.0; 3];
     for k in 0..3 {
         let jq: f64 = (0..nv)
-            .map(|i| d.com_jacobian[3 * i + k] * cmd.vdot[i])
+            .map(|i| d.com_jacobian[3 * i + k] * cmd.vdot()[i])
             .sum();
         let a = r[2][k] + t.kp[k] * (r[0][k] - d.com[k]) + t.kd[k] * (r[1][k] - d.com_velocity[k]);
         out[k] = jq + d.com_drift[k] - a;
@@ -124,12 +126,12 @@ fn dynamics_residual(c: &Controller, cmd: &Command) -> Vec<f64> {
         .map(|r| {
             d.nonlinear[r]
                 + (0..nv)
-                    .map(|i| d.mass_matrix[i * nv + r] * cmd.vdot[i])
+                    .map(|i| d.mass_matrix[i * nv + r] * cmd.vdot()[i])
                     .sum::<f64>()
         })
         .collect();
     for j in 0..model.nj() {
-        res[model.joint_v_index(j)] -= cmd.tau[j];
+        res[model.joint_v_index(j)] -= cmd.tau()[j];
     }
     let mut jac = vec![0.0; 6 * nv];
     for cp in &p.contacts {
@@ -153,7 +155,7 @@ fn single_contact_meets_the_tasks_the_contact_and_the_dynamics() {
     let mut c = Controller::new(&p).expect("nullspace program");
     let mut cmd = c.command();
     let r = run(&mut c, &q, &v, &mut cmd);
-    assert!(!cmd.safe);
+    assert!(!cmd.is_safe());
 
     let e = com_residual(&c, &r, &cmd);
     assert!(max_abs(&e) < 1e-8, "CoM residual {e:?}");
@@ -164,12 +166,12 @@ fn single_contact_meets_the_tasks_the_contact_and_the_dynamics() {
         wbc_runtime::program::TaskKind::Orientation { frame } => frame,
         _ => unreachable!(),
     };
-    let a = frame_acceleration(&c, frame, Reference::WorldAligned, &cmd.vdot);
+    let a = frame_acceleration(&c, frame, Reference::WorldAligned, cmd.vdot());
     let w = frame_velocity(&p.model, c.data(), frame, Reference::WorldAligned).ang;
     let e: Vec<f64> = (0..3).map(|k| a[3 + k] + torso.kd[k] * w[k]).collect();
     assert!(max_abs(&e) < 1e-8, "torso residual {e:?}");
 
-    let foot = frame_acceleration(&c, p.contacts[0].frame, Reference::Local, &cmd.vdot);
+    let foot = frame_acceleration(&c, p.contacts[0].frame, Reference::Local, cmd.vdot());
     assert!(max_abs(&foot) < 1e-8, "contact acceleration {foot:?}");
 
     let res = dynamics_residual(&c, &cmd);
@@ -206,11 +208,11 @@ fn posture_lives_in_the_null_space_of_the_levels_above() {
         let jq: Vec<f64> = (0..3)
             .map(|k| {
                 (0..nv)
-                    .map(|i| d.com_jacobian[3 * i + k] * cmd.vdot[i])
+                    .map(|i| d.com_jacobian[3 * i + k] * cmd.vdot()[i])
                     .sum()
             })
             .collect();
-        out.push((cmd.vdot.clone(), jq));
+        out.push((cmd.vdot().to_vec(), jq));
     }
     let dq: Vec<f64> = out[0].0.iter().zip(&out[1].0).map(|(a, b)| a - b).collect();
     let dj: Vec<f64> = out[0].1.iter().zip(&out[1].1).map(|(a, b)| a - b).collect();
@@ -234,7 +236,7 @@ fn both_feet_stacked_hold_the_contacts_and_the_dynamics() {
     let e = com_residual(&c, &r, &cmd);
     assert!(max_abs(&e) < 1e-8, "CoM residual {e:?}");
     for cp in &p.contacts {
-        let a = frame_acceleration(&c, cp.frame, Reference::Local, &cmd.vdot);
+        let a = frame_acceleration(&c, cp.frame, Reference::Local, cmd.vdot());
         assert!(
             max_abs(&a) < 1e-8,
             "{}: contact acceleration {a:?}",
@@ -250,9 +252,10 @@ fn both_feet_stacked_hold_the_contacts_and_the_dynamics() {
         .collect();
     assert!(fz.iter().all(|f| *f > 50.0), "normal forces {fz:?}");
     // Releasing one foot leaves a single contact: still consistent.
-    c.set_contact_active(c.contact("right_foot").unwrap(), false);
+    c.set_contact_active(c.contact("right_foot").unwrap(), false)
+        .unwrap();
     c.step(&q, &v, &mut cmd).unwrap();
-    assert_eq!(&cmd.forces[6..12], &[0.0; 6]);
+    assert_eq!(&cmd.forces()[6..12], &[0.0; 6]);
     let res = dynamics_residual(&c, &cmd);
     assert!(
         max_abs(&res) < 1e-8,
@@ -269,13 +272,14 @@ fn violations_are_reported_not_enforced() {
     c.step(&q, &v, &mut cmd).unwrap();
     // Torque limits of ±1 N m: the QP would fail; the baseline returns its torques and says so.
     for j in 0..p.model.nj() {
-        c.set_torque_limits(j, -1.0, 1.0);
+        c.set_torque_limits(c.joint(&p.model.joint(j).name).unwrap(), -1.0, 1.0)
+            .unwrap();
     }
     let info = c
         .step(&q, &v, &mut cmd)
         .expect("the baseline does not enforce limits");
     let report = *c.nullspace_report().unwrap();
-    let worst_tau = max_abs(&cmd.tau);
+    let worst_tau = max_abs(cmd.tau());
     assert!(worst_tau > 10.0);
     assert!(
         (report.torque - (worst_tau - 1.0)).abs() < 1e-6,
@@ -301,5 +305,5 @@ fn non_finite_state_takes_the_qp_error_path() {
         matches!(e, StepError::NonFiniteState { index: 9, .. }),
         "{e:?}"
     );
-    assert!(cmd.safe && cmd.tau.iter().all(|t| *t == 0.0));
+    assert!(cmd.is_safe() && cmd.tau().iter().all(|t| *t == 0.0));
 }

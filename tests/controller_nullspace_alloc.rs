@@ -29,22 +29,22 @@ fn a_thousand_nullspace_ticks_allocate_nothing() {
         let com = c.task("com").unwrap();
         let right = c.contact("right_foot").unwrap();
         c.step(&q, &v, &mut cmd).unwrap();
-        let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+        let c0: [f64; 3] = c.reference(com).position().unwrap();
         let dt = p.dt;
         let mut ok = 0;
         let before = allocations();
         for i in 0..1_000 {
             common::sway_com(&mut c, com, c0, 0.04, i as f64 * dt);
             match i {
-                400 => c.set_contact_active(right, false),
-                430 => c.set_contact_active(right, true),
+                400 => c.set_contact_active(right, false).unwrap(),
+                430 => c.set_contact_active(right, true).unwrap(),
                 _ => {}
             }
             if c.step(&q, &v, &mut cmd).is_ok() {
                 ok += 1;
             }
             let _ = c.nullspace_report();
-            for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+            for (vi, ai) in v.iter_mut().zip(cmd.vdot()) {
                 *vi += ai * dt;
             }
             integrate(&p.model, &q, &v, dt, &mut qn);

@@ -13,7 +13,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use wbc_compiler::robots::Robot;
 use wbc_runtime::configuration::integrate;
-use wbc_runtime::controller::{Controller, StepError};
+use wbc_runtime::controller::{Controller, Position, StepError, Target};
 use wbc_runtime::program::{Backend, Cone};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -44,7 +44,7 @@ fn fault_soak() {
     let com = c.task("com").unwrap();
     let right = c.contact("right_foot").unwrap();
     c.step(&q, &v, &mut cmd).unwrap();
-    let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+    let c0: [f64; 3] = c.reference(com).position().unwrap();
     let mut rng = StdRng::seed_from_u64(99);
     let mut counts = std::collections::BTreeMap::<Fault, [usize; 2]>::new();
     let (mut lo, mut hi) = (p.limits.torque_lower.clone(), p.limits.torque_upper.clone());
@@ -54,12 +54,14 @@ fn fault_soak() {
         // Faults last 1–50 ticks; then everything is restored.
         if fault_left == 0 {
             if fault != Fault::None {
-                c.set_contact_active(right, true);
-                c.set_reference(com, &c0, &[0.0; 3], &[0.0; 3]);
+                c.set_contact_active(right, true).unwrap();
+                c.set_reference(com, Target::Position(Position(c0)), &[0.0; 3], &[0.0; 3])
+                    .unwrap();
                 lo.copy_from_slice(&p.limits.torque_lower);
                 hi.copy_from_slice(&p.limits.torque_upper);
                 for j in 0..nj {
-                    c.set_torque_limits(j, lo[j], hi[j]);
+                    c.set_torque_limits(c.joint(&p.model.joint(j).name).unwrap(), lo[j], hi[j])
+                        .unwrap();
                 }
             }
             fault = if rng.random_bool(0.05) {
@@ -78,9 +80,10 @@ fn fault_soak() {
             match fault {
                 Fault::ReferenceOutOfReach => {
                     let far = [c0[0] + 5.0, c0[1] - 3.0, c0[2] + 2.0];
-                    c.set_reference(com, &far, &[0.0; 3], &[0.0; 3]);
+                    c.set_reference(com, Target::Position(Position(far)), &[0.0; 3], &[0.0; 3])
+                        .unwrap();
                 }
-                Fault::ContactLost => c.set_contact_active(right, false),
+                Fault::ContactLost => c.set_contact_active(right, false).unwrap(),
                 Fault::Infeasible | Fault::TightTorque => {
                     let s = if fault == Fault::Infeasible {
                         0.0
@@ -90,7 +93,8 @@ fn fault_soak() {
                     for j in 0..nj {
                         lo[j] = p.limits.torque_lower[j] * s;
                         hi[j] = p.limits.torque_upper[j] * s;
-                        c.set_torque_limits(j, lo[j], hi[j]);
+                        c.set_torque_limits(c.joint(&p.model.joint(j).name).unwrap(), lo[j], hi[j])
+                            .unwrap();
                     }
                 }
                 _ => {}
@@ -110,14 +114,14 @@ fn fault_soak() {
         let e = counts.entry(fault).or_default();
         // The command is finite and within the limits in force, success or not.
         assert!(
-            cmd.tau.iter().all(|t| t.is_finite()),
+            cmd.tau().iter().all(|t| t.is_finite()),
             "tick {i}: non-finite torque"
         );
         for j in 0..nj {
             assert!(
-                cmd.tau[j] >= lo[j] - 1e-6 && cmd.tau[j] <= hi[j] + 1e-6,
+                cmd.tau()[j] >= lo[j] - 1e-6 && cmd.tau()[j] <= hi[j] + 1e-6,
                 "tick {i} {fault:?}: τ[{j}] = {} outside [{}, {}]",
-                cmd.tau[j],
+                cmd.tau()[j],
                 lo[j],
                 hi[j]
             );
@@ -125,12 +129,12 @@ fn fault_soak() {
         match r {
             Ok(_) => {
                 e[0] += 1;
-                assert!(!cmd.safe);
+                assert!(!cmd.is_safe());
                 assert!(!matches!(fault, Fault::NanState | Fault::InfState));
             }
             Err(err) => {
                 e[1] += 1;
-                assert!(cmd.safe, "tick {i}: failure without the safe command");
+                assert!(cmd.is_safe(), "tick {i}: failure without the safe command");
                 if matches!(fault, Fault::NanState | Fault::InfState) {
                     assert!(matches!(err, StepError::NonFiniteState { .. }), "{err:?}");
                 }
@@ -147,8 +151,8 @@ fn fault_soak() {
             });
         }
         // Plant: the controller's own model; reset to standing when it wandered off.
-        if !cmd.safe {
-            for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+        if !cmd.is_safe() {
+            for (vi, ai) in v.iter_mut().zip(cmd.vdot()) {
                 *vi += ai * p.dt;
             }
         } else {

@@ -7,7 +7,7 @@ mod common;
 
 use common::{standing_program, Feet};
 use wbc_compiler::robots::Robot;
-use wbc_runtime::controller::Controller;
+use wbc_runtime::controller::{Controller, Position, Target};
 use wbc_runtime::program::{Backend, Cone};
 
 fn standing_tick(robot: Robot, feet: Feet, cone: Cone, backend: Backend) {
@@ -30,7 +30,7 @@ fn standing_tick(robot: Robot, feet: Feet, cone: Cone, backend: Backend) {
         (fz - weight).abs() < 0.05 * weight,
         "Σfz {fz} vs weight {weight}"
     );
-    assert!(cmd.tau.iter().all(|t| t.is_finite()));
+    assert!(cmd.tau().iter().all(|t| t.is_finite()));
 }
 
 #[test]
@@ -62,20 +62,34 @@ fn shifted_tick(feet: Feet, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec
     let mut cmd = c.command();
     c.step(&q, &v, &mut cmd).unwrap();
     let com = c.task("com").unwrap();
-    let r = c.reference(com).to_vec();
+    let r = c
+        .reference(com)
+        .position()
+        .expect("a 3D reference")
+        .to_vec();
     c.set_reference(
         com,
-        &[r[0] + shift[0], r[1] + shift[1], r[2] + shift[2]],
+        Target::Position(Position([
+            r[0] + shift[0],
+            r[1] + shift[1],
+            r[2] + shift[2],
+        ])),
         &[0.0; 3],
         &[0.0; 3],
-    );
+    )
+    .unwrap();
     let info = c
         .step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
-    let mut x = cmd.vdot.clone();
-    x.extend(&cmd.forces);
+    let mut x = cmd.vdot().to_vec();
+    x.extend(cmd.forces());
     let objective = c.full_problem(0).objective(&x);
-    (cmd.vdot.clone(), cmd.forces.clone(), objective, info.active)
+    (
+        cmd.vdot().to_vec(),
+        cmd.forces().to_vec(),
+        objective,
+        info.active,
+    )
 }
 
 #[test]
@@ -148,20 +162,27 @@ fn strict_priorities_keep_the_higher_level_optimum() {
             let mut cmd = c.command();
             // A first tick captures the initial references, then move the CoM target.
             c.step(&q, &v, &mut cmd).unwrap();
-            let r = c.reference(com).to_vec();
+            let r = c
+                .reference(com)
+                .position()
+                .expect("a 3D reference")
+                .to_vec();
             c.set_reference(
                 com,
-                &[r[0] + 0.3, r[1] + 0.4, r[2] - 0.2],
+                Target::Position(Position([r[0] + 0.3, r[1] + 0.4, r[2] - 0.2])),
                 &[0.0; 3],
                 &[0.0; 3],
-            );
+            )
+            .unwrap();
             if let Some(p) = c.task("posture") {
-                let mut pr = c.reference(p).to_vec();
+                let mut pr = c.reference(p).joints().expect("a posture").to_vec();
                 for x in pr.iter_mut() {
                     *x += 0.5;
                 }
                 let n = pr.len();
-                assert!(c.set_reference(p, &pr, &vec![0.0; n], &vec![0.0; n]));
+                assert!(c
+                    .set_reference(p, Target::Joints(&pr), &vec![0.0; n], &vec![0.0; n])
+                    .is_ok());
             }
             let info = c
                 .step(&q, &v, &mut cmd)
@@ -174,8 +195,8 @@ fn strict_priorities_keep_the_higher_level_optimum() {
         // Desired CoM acceleration a* = kp e − kd v (+0 feedforward), same in both runs.
         let e = c1.task_error(c1.task("com").unwrap());
         let target = [10.0 * e[0], 10.0 * e[1], 10.0 * e[2]];
-        let r1 = com_residual(&c1, &cmd1.vdot, &target);
-        let r2 = com_residual(&c2, &cmd2.vdot, &target);
+        let r1 = com_residual(&c1, cmd1.vdot(), &target);
+        let r2 = com_residual(&c2, cmd2.vdot(), &target);
         println!("{backend:?}: CoM residual alone {r1:.6e}, under the lower level {r2:.6e}, |Δv̇_com| = {:.1e}", (r1 - r2).abs());
         assert!(
             r1 > 1e-3,
@@ -186,7 +207,7 @@ fn strict_priorities_keep_the_higher_level_optimum() {
             "higher level degraded: {r1} vs {r2}"
         );
         // The lower level did something with what is left: the posture moved toward its target.
-        assert!(max_diff(&cmd1.vdot, &cmd2.vdot) > 1e-6);
+        assert!(max_diff(cmd1.vdot(), cmd2.vdot()) > 1e-6);
     }
 }
 
@@ -201,14 +222,14 @@ fn contacts_switch_without_rebuilding() {
     let right = c.contact("right_foot").unwrap();
     c.step(&q, &v, &mut cmd).unwrap();
     assert!(c.contact_wrench(right, &cmd)[2] > 100.0);
-    c.set_contact_active(right, false);
+    c.set_contact_active(right, false).unwrap();
     c.step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
     assert!(
         c.contact_forces(right, &cmd).iter().all(|f| f.abs() < 1e-8),
         "released foot carries no force"
     );
-    c.set_contact_active(right, true);
+    c.set_contact_active(right, true).unwrap();
     c.step(&q, &v, &mut cmd).unwrap();
     assert!(c.contact_wrench(right, &cmd)[2] > 100.0);
 }
@@ -230,12 +251,14 @@ fn failures_name_the_culprit_and_return_the_safe_command() {
         e,
         wbc_runtime::controller::StepError::NonFiniteState { index: 9, .. }
     ));
-    assert!(cmd.safe && cmd.tau.iter().all(|t| *t == 0.0));
+    assert!(cmd.is_safe() && cmd.tau().iter().all(|t| *t == 0.0));
     // No torque at all: the passive robot held at its feet needs contact wrenches outside the
     // cones, so the QP is infeasible; the safe command is clamped to the (zero) limits.
     let nj = p.model.nj();
     for j in 0..nj {
-        assert!(c.set_torque_limits(j, 0.0, 0.0));
+        assert!(c
+            .set_torque_limits(c.joint(&p.model.joint(j).name).unwrap(), 0.0, 0.0)
+            .is_ok());
     }
     let e = c.step(&q, &v, &mut cmd).unwrap_err();
     let msg = c.describe(&e);
@@ -247,13 +270,19 @@ fn failures_name_the_culprit_and_return_the_safe_command() {
         ),
         "{msg}"
     );
-    assert!(cmd.safe && cmd.tau.iter().all(|t| *t == 0.0));
+    assert!(cmd.is_safe() && cmd.tau().iter().all(|t| *t == 0.0));
     // Limits restored: the next tick succeeds.
     for j in 0..nj {
-        assert!(c.set_torque_limits(j, p.limits.torque_lower[j], p.limits.torque_upper[j]));
+        assert!(c
+            .set_torque_limits(
+                c.joint(&p.model.joint(j).name).unwrap(),
+                p.limits.torque_lower[j],
+                p.limits.torque_upper[j]
+            )
+            .is_ok());
     }
     c.step(&q, &v, &mut cmd).unwrap();
-    assert!(!cmd.safe);
+    assert!(!cmd.is_safe());
 }
 
 /// The dense backend solves each level in the null space of the hard equalities; the result is
@@ -271,24 +300,33 @@ fn condensed_levels_solve_the_full_qps() {
             let mut cmd = c.command();
             c.step(&q, &v, &mut cmd).unwrap();
             let com = c.task("com").unwrap();
-            let r = c.reference(com).to_vec();
+            let r = c
+                .reference(com)
+                .position()
+                .expect("a 3D reference")
+                .to_vec();
             for (case, shift, release) in [
                 ("CoM far out", [0.0, 0.3, -0.05], false),
                 ("right foot released", [0.0, 0.0, 0.0], true),
             ] {
                 c.set_reference(
                     com,
-                    &[r[0] + shift[0], r[1] + shift[1], r[2] + shift[2]],
+                    Target::Position(Position([
+                        r[0] + shift[0],
+                        r[1] + shift[1],
+                        r[2] + shift[2],
+                    ])),
                     &[0.0; 3],
                     &[0.0; 3],
-                );
+                )
+                .unwrap();
                 let right = c.contact("right_foot").unwrap();
-                c.set_contact_active(right, !release);
+                c.set_contact_active(right, !release).unwrap();
                 let info = c
                     .step(&q, &v, &mut cmd)
                     .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
-                let mut x = cmd.vdot.clone();
-                x.extend(&cmd.forces);
+                let mut x = cmd.vdot().to_vec();
+                x.extend(cmd.forces());
                 let last = info.levels - 1;
                 let full = c.full_problem(last);
                 let mut b = DenseBackend::for_problem(&full, DenseOptions::default());
@@ -305,7 +343,7 @@ fn condensed_levels_solve_the_full_qps() {
                     d <= 1e-7 * scale,
                     "{case}: condensed and full differ by {d}"
                 );
-                c.set_contact_active(right, true);
+                c.set_contact_active(right, true).unwrap();
             }
         }
     }

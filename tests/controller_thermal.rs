@@ -7,7 +7,7 @@
 
 use wbc_compiler::compile::compile_file;
 use wbc_compiler::robots::Robot;
-use wbc_runtime::controller::{Command, Controller};
+use wbc_runtime::controller::{Command, Controller, Position, Target};
 use wbc_runtime::program::{Backend, Program};
 use wbc_runtime::qp::{DenseBackend, DenseOptions, QpBackend};
 use wbc_spec::SourceMap;
@@ -47,13 +47,22 @@ fn tick(p: &Program, shift: [f64; 3]) -> (Controller, Command) {
     c.step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
     let com = c.task("com").unwrap();
-    let r = c.reference(com).to_vec();
+    let r = c
+        .reference(com)
+        .position()
+        .expect("a 3D reference")
+        .to_vec();
     c.set_reference(
         com,
-        &[r[0] + shift[0], r[1] + shift[1], r[2] + shift[2]],
+        Target::Position(Position([
+            r[0] + shift[0],
+            r[1] + shift[1],
+            r[2] + shift[2],
+        ])),
         &[0.0; 3],
         &[0.0; 3],
-    );
+    )
+    .unwrap();
     c.step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
     (c, cmd)
@@ -77,11 +86,11 @@ fn epigraph_is_the_max_load_ratio_and_lowers_it() {
         }
         for shift in SHIFTS {
             let (_, cmd) = tick(&p, shift);
-            let t = cmd.load_ratio.expect("minimax term in the program");
-            let (max, j) = max_ratio(&p, &cmd.tau);
+            let t = cmd.load_ratio().expect("minimax term in the program");
+            let (max, j) = max_ratio(&p, cmd.tau());
             let (_, cmd0) = tick(&without_terms(&p), shift);
-            assert!(cmd0.load_ratio.is_none());
-            let (max0, j0) = max_ratio(&p, &cmd0.tau);
+            assert!(cmd0.load_ratio().is_none());
+            let (max0, j0) = max_ratio(&p, cmd0.tau());
             println!(
                 "{backend:?} shift {shift:?}: t = {t:.6}, max |τ|/τmct = {max:.6} at `{}`; without the terms {max0:.6} at `{}`",
                 p.model.joint(j).name,
@@ -108,9 +117,9 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn solution(cmd: &Command) -> Vec<f64> {
-    let mut x = cmd.vdot.clone();
-    x.extend(&cmd.forces);
-    x.extend(cmd.load_ratio);
+    let mut x = cmd.vdot().to_vec();
+    x.extend(cmd.forces());
+    x.extend(cmd.load_ratio());
     x
 }
 
@@ -173,7 +182,7 @@ fn a_hot_motor_is_unloaded() {
                 .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
         }
         let margin = c.thermal().unwrap().margins()[knee];
-        (cmd.tau[knee], margin)
+        (cmd.tau()[knee], margin)
     };
     let (cold, m_cold) = run(false);
     let (hot, m_hot) = run(true);
@@ -194,7 +203,7 @@ fn the_estimate_heats_with_the_commanded_torques() {
     let th = c.thermal().unwrap();
     let knee = p.model.joint_index("leg_left_4_joint").unwrap();
     let t_air = 25.0;
-    assert!(cmd.tau[knee].abs() > 10.0);
+    assert!(cmd.tau()[knee].abs() > 10.0);
     assert!(th.core_temperatures()[knee] > t_air);
     // Arms have no motor data in this spec.
     let arm = p.model.joint_index("arm_left_1_joint").unwrap();
@@ -249,10 +258,10 @@ fn a_hand_support_takes_load_off_the_legs() {
         let p = hand_support_program(with);
         let (c, cmd) = tick(&p, [0.0; 3]);
         let hand = c.contact_wrench(c.contact("right_hand").unwrap(), &cmd);
-        let (max, j) = max_ratio(&p, &cmd.tau);
+        let (max, j) = max_ratio(&p, cmd.tau());
         let knees: Vec<f64> = ["leg_left_4_joint", "leg_right_4_joint"]
             .iter()
-            .map(|n| cmd.tau[p.model.joint_index(n).unwrap()])
+            .map(|n| cmd.tau()[p.model.joint_index(n).unwrap()])
             .collect();
         println!(
             "load terms {with}: hand force {:.1} N (normal {:.1}), max ratio {max:.3} at `{}`, knees {:.1} / {:.1} N m",

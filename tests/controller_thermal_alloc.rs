@@ -37,7 +37,7 @@ fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
     let com = c.task("com").unwrap();
     let right = c.contact("right_foot").unwrap();
     c.step(&q, &v, &mut cmd).unwrap();
-    let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+    let c0: [f64; 3] = c.reference(com).position().unwrap();
     let (mut ok, mut failed, mut ratio_max) = (0, 0, 0.0_f64);
     let mut first_error = None;
     let dt = p.dt;
@@ -52,8 +52,8 @@ fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
                     .set_temperatures(knee, 120.0, 100.0)
                     .unwrap();
             }
-            4000 => c.set_contact_active(right, false),
-            4030 => c.set_contact_active(right, true),
+            4000 => c.set_contact_active(right, false).unwrap(),
+            4030 => c.set_contact_active(right, true).unwrap(),
             _ => {}
         }
         if std::env::var_os("WBC_TRACE_ALLOC").is_some() && i == 100 {
@@ -62,7 +62,7 @@ fn ten_thousand_ticks_with_load_terms_allocate_nothing() {
         match c.step(&q, &v, &mut cmd) {
             Ok(_) => {
                 ok += 1;
-                ratio_max = ratio_max.max(cmd.load_ratio.unwrap());
+                ratio_max = ratio_max.max(cmd.load_ratio().unwrap());
             }
             Err(e) => {
                 first_error.get_or_insert((i, e));
@@ -139,7 +139,7 @@ fn every_term_at_once() {
         c.contact("right_thigh_on_calf").unwrap(),
     ];
     for h in pads {
-        c.set_contact_active(h, true);
+        c.set_contact_active(h, true).unwrap();
     }
     c.step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
@@ -147,19 +147,19 @@ fn every_term_at_once() {
     let before = allocations();
     for i in 0..3000 {
         if i == 1500 {
-            c.set_contact_active(pads[1], false);
+            c.set_contact_active(pads[1], false).unwrap();
         }
         if i == 1520 {
-            c.set_contact_active(pads[1], true);
+            c.set_contact_active(pads[1], true).unwrap();
         }
         v[knee] = 0.01 * ((i % 7) as f64 - 3.0);
-        if c.step(&q, &v, &mut cmd).is_ok() && !cmd.safe {
+        if c.step(&q, &v, &mut cmd).is_ok() && !cmd.is_safe() {
             ok += 1;
             pad_force = pad_force.max(c.contact_wrench(pads[0], &cmd)[2]);
         }
     }
     let allocs = allocations() - before;
-    let ratio = cmd.load_ratio.unwrap_or(f64::NAN);
+    let ratio = cmd.load_ratio().unwrap_or(f64::NAN);
     println!("every term: {ok}/3000 ticks solved, thigh-on-calf force up to {pad_force:.1} N, load ratio {ratio:.3}, {allocs} allocations");
     assert!(ok >= 2990, "only {ok} ticks solved");
     assert!(

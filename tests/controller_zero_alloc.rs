@@ -30,23 +30,29 @@ fn ten_thousand_ticks_allocate_nothing() {
         let com = c.task("com").unwrap();
         let right = c.contact("right_foot").unwrap();
         c.step(&q, &v, &mut cmd).unwrap();
-        let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+        let c0: [f64; 3] = c.reference(com).position().unwrap();
         let (mut ok, mut failed) = (0, 0);
         let dt = p.dt;
         let before = allocations();
         for i in 0..10_000 {
             common::sway_com(&mut c, com, c0, 0.04, i as f64 * dt);
             match i {
-                4000 => c.set_contact_active(right, false),
-                4030 => c.set_contact_active(right, true),
+                4000 => c.set_contact_active(right, false).unwrap(),
+                4030 => c.set_contact_active(right, true).unwrap(),
                 7000 => {
                     for j in 0..nj {
-                        c.set_torque_limits(j, 0.0, 0.0);
+                        c.set_torque_limits(c.joint(&p.model.joint(j).name).unwrap(), 0.0, 0.0)
+                            .unwrap();
                     }
                 }
                 7001 => {
                     for j in 0..nj {
-                        c.set_torque_limits(j, p.limits.torque_lower[j], p.limits.torque_upper[j]);
+                        c.set_torque_limits(
+                            c.joint(&p.model.joint(j).name).unwrap(),
+                            p.limits.torque_lower[j],
+                            p.limits.torque_upper[j],
+                        )
+                        .unwrap();
                     }
                 }
                 _ => {}

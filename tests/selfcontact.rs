@@ -233,7 +233,7 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
         let data = c.data();
         // M v̇ + n = Sᵀ τ + Σ J_cᵀ G w, a self-contact's G w acting on a and −G w on b.
         let mut rhs = vec![0.0; nv];
-        rhs[bnv..bnv + nj].copy_from_slice(&cmd.tau);
+        rhs[bnv..bnv + nj].copy_from_slice(cmd.tau());
         let mut rhs_wrong = rhs.clone();
         let mut jac = vec![0.0; 6 * nv];
         let mut pad_force = 0.0_f64;
@@ -263,7 +263,7 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
         let mut worst_wrong = 0.0_f64;
         for r in 0..nv {
             let lhs: f64 =
-                (0..nv).map(|k| data.m(r, k) * cmd.vdot[k]).sum::<f64>() + data.nonlinear[r];
+                (0..nv).map(|k| data.m(r, k) * cmd.vdot()[k]).sum::<f64>() + data.nonlinear[r];
             worst = worst.max((lhs - rhs[r]).abs());
             worst_wrong = worst_wrong.max((lhs - rhs_wrong[r]).abs());
         }
@@ -285,7 +285,7 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
             let acc: f64 = (0..3)
                 .map(|r| {
                     jac[6 * knee + r]
-                        * ((0..nv).map(|k| jac[6 * k + r] * cmd.vdot[k]).sum::<f64>() + d.lin[r])
+                        * ((0..nv).map(|k| jac[6 * k + r] * cmd.vdot()[k]).sum::<f64>() + d.lin[r])
                 })
                 .sum();
             assert!(acc.abs() < 1e-6, "{backend:?}: {}", acc);

@@ -34,23 +34,23 @@ fn ticks_with_self_contacts_allocate_nothing() {
         let knee = model.joint_v_index(model.joint_index("leg_left_4_joint").unwrap());
         let mut cmd = c.command();
         for h in pads {
-            c.set_contact_active(h, true);
+            c.set_contact_active(h, true).unwrap();
         }
         c.step(&q, &v, &mut cmd).unwrap();
         let mut ok = 0;
         let before = allocations();
         for i in 0..ticks {
             if i == ticks / 2 {
-                c.set_contact_active(pads[1], false);
+                c.set_contact_active(pads[1], false).unwrap();
             }
             if i == ticks / 2 + 20 {
-                c.set_contact_active(pads[1], true);
+                c.set_contact_active(pads[1], true).unwrap();
             }
             v[knee] = 0.01 * ((i % 7) as f64 - 3.0);
             if std::env::var_os("WBC_TRACE_ALLOC").is_some() && i == 10 {
                 trace_next();
             }
-            if c.step(&q, &v, &mut cmd).is_ok() && !cmd.safe {
+            if c.step(&q, &v, &mut cmd).is_ok() && !cmd.is_safe() {
                 ok += 1;
             }
         }

@@ -544,10 +544,11 @@ impl Compiler<'_, '_> {
                 rpy => rpy.to_quaternion_wxyz(),
             };
             let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+            // The spec's `[w x y z]` into the program's `[x y z w]` (the order of `q`).
             if n > 0.0 && n.is_finite() {
-                q.iter().map(|x| x / n).collect()
+                [q[1], q[2], q[3], q[0]].iter().map(|x| x / n).collect()
             } else {
-                vec![1.0, 0.0, 0.0, 0.0]
+                vec![0.0, 0.0, 0.0, 1.0]
             }
         });
         Some(match kind {

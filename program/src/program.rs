@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
 /// Version of the program format; the runtime refuses other versions.
-pub const PROGRAM_VERSION: u32 = 3;
+pub const PROGRAM_VERSION: u32 = 4;
 
 /// How tasks become joint torques.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -172,8 +172,9 @@ pub struct TaskProgram {
     pub kp: Vec<f64>,
     /// Derivative gain per row.
     pub kd: Vec<f64>,
-    /// Default position reference: CoM/position `[x y z]`, orientation quaternion `[w x y z]`,
-    /// frame `[x y z w x y z]`, relative pose `[x y z w x y z]` (of `frame` in `relative_to`),
+    /// Default position reference: CoM/position `[x y z]`, orientation quaternion `[x y z w]`
+    /// (the order of `q`'s base quaternion and of Pinocchio), frame `[x y z, x y z w]`, relative
+    /// pose `[x y z, x y z w]` (of `frame` in `relative_to`),
     /// posture one angle per joint, angular momentum `[kx ky kz]`.
     /// Empty = the value at controller start.
     pub reference: Vec<f64>,

@@ -10,7 +10,9 @@ use std::time::Instant;
 
 use mujoco_rs::prelude::*;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use wbc_runtime::controller::{ContactHandle, Controller, TaskHandle};
+use wbc_runtime::controller::{
+    ContactHandle, Controller, Orientation, Pose, Position, Target, TaskHandle,
+};
 use wbc_runtime::dynamics::{compute_all, frame_placement, Data};
 use wbc_runtime::program::{Program, TaskKind};
 use wbc_runtime::spatial::{Se3, V3};
@@ -350,10 +352,12 @@ impl Plan {
     fn apply(&self, c: &mut Controller, t: f64, pos: &mut [f64], vel: &mut [f64], acc: &mut [f64]) {
         if let PlanKind::Rotations(knots) = &self.kind {
             let (q, w, a) = Self::rotation(knots, t);
-            pos[..4].copy_from_slice(&[q.w, q.i, q.j, q.k]);
+            pos[..4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
             vel[..3].copy_from_slice(w.as_slice());
             acc[..3].copy_from_slice(a.as_slice());
-            c.set_reference(self.handle, &pos[..4], &vel[..3], &acc[..3]);
+            let o = Orientation::from_xyzw([q.i, q.j, q.k, q.w]).expect("unit quaternion");
+            c.set_reference(self.handle, Target::Orientation(o), &vel[..3], &acc[..3])
+                .expect("an orientation reference of the task's size");
             return;
         }
         let (p, v, a) = self.offset(t);
@@ -365,12 +369,13 @@ impl Plan {
         }
         vel[..3].copy_from_slice(&v);
         acc[..3].copy_from_slice(&a);
-        c.set_reference(
-            self.handle,
-            &pos[..self.len],
-            &vel[..self.dim],
-            &acc[..self.dim],
-        );
+        let p = &pos[..self.len];
+        let target = match Pose::from_slice(p) {
+            Some(pose) if self.len == 7 => Target::Pose(pose),
+            _ => Target::Position(Position::from_slice(p).expect("a 3D reference")),
+        };
+        c.set_reference(self.handle, target, &vel[..self.dim], &acc[..self.dim])
+            .expect("a reference of the task's kind and size");
     }
 }
 
@@ -404,7 +409,7 @@ fn plans(
                 let x = frame_placement(model, data, *frame);
                 let q = x.quaternion();
                 let mut b = x.trans.as_slice().to_vec();
-                b.extend([q.w, q.i, q.j, q.k]);
+                b.extend([q.i, q.j, q.k, q.w]);
                 (b, 7, 6, false)
             }
             TaskKind::Orientation { frame } => {
@@ -437,7 +442,7 @@ fn plans(
                     handle,
                     len: 4,
                     dim: 3,
-                    base: vec![q0.w, q0.i, q0.j, q0.k],
+                    base: vec![q0.i, q0.j, q0.k, q0.w],
                     kind: PlanKind::Rotations(knots),
                     is_com: false,
                 });
@@ -767,13 +772,20 @@ pub fn run_with_pushes(
                 .position(|c| c.name == e.contact)
                 .expect("checked");
             if let Some(a) = e.active {
-                controller.set_contact_active(contacts[ci], a);
+                controller
+                    .set_contact_active(contacts[ci], a)
+                    .expect("a contact of this controller");
                 if a {
                     fmax_now[ci] = program.contacts[ci].fmax;
                     fmin_now[ci] = program.contacts[ci].fmin;
                     ramps[ci] = None;
                     fmin_ramps[ci] = None;
-                    controller.set_contact_force_bounds(contacts[ci], fmin_now[ci], fmax_now[ci]);
+                    // Bounds the controller rejects leave the previous ones (ignored, as before).
+                    let _ = controller.set_contact_force_bounds(
+                        contacts[ci],
+                        fmin_now[ci],
+                        fmax_now[ci],
+                    );
                 }
             }
             if let Some(target) = e.fmin {
@@ -820,7 +832,8 @@ pub fn run_with_pushes(
             }
             if changed {
                 // A press never asks for more than the maximum (an unloading ramp wins).
-                controller.set_contact_force_bounds(
+                // Bounds the controller rejects leave the previous ones (ignored, as before).
+                let _ = controller.set_contact_force_bounds(
                     contacts[ci],
                     fmin_now[ci].min(fmax_now[ci]),
                     fmax_now[ci],
@@ -876,7 +889,7 @@ pub fn run_with_pushes(
         if com_ref[0].is_nan() {
             // Without a CoM plan the reference is the controller's (captured at start).
             if let Some(h) = com_task {
-                com_ref.copy_from_slice(controller.reference(h));
+                com_ref = controller.reference(h).position().expect("a CoM task");
             }
         }
         let swing_error = swing.map_or(f64::NAN, |h| {
@@ -904,7 +917,7 @@ pub fn run_with_pushes(
             })
             .collect();
 
-        conv.ctrl_from_joint_torques(&cmd.tau, &mut ctrl);
+        conv.ctrl_from_joint_torques(cmd.tau(), &mut ctrl);
         data.ctrl_mut().copy_from_slice(&ctrl);
         for sub in 0..substeps {
             let ts = t + sub as f64 * scenario.sim.timestep;
@@ -1102,7 +1115,7 @@ pub fn run_with_pushes(
                 com: [com.x, com.y, com.z],
                 com_ref,
                 feet,
-                tau: cmd.tau.clone(),
+                tau: cmd.tau().to_vec(),
                 solve,
                 solve_cpu,
                 failed,

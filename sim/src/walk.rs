@@ -32,7 +32,9 @@ use wbc_gait::footsteps::{Footstep, FootstepPlan, Pose2, Side, StepParams};
 use wbc_gait::pattern::{PatternParams, PhaseKind, Timing, WalkPattern};
 use wbc_gait::swing::{swing, FootPose};
 use wbc_gait::{wrap_angle, GaitError};
-use wbc_runtime::controller::{ContactHandle, Controller, TaskHandle};
+use wbc_runtime::controller::{
+    ContactHandle, Controller, Orientation, Pose, Position, Target, TaskHandle,
+};
 use wbc_runtime::dynamics::{frame_placement, Data};
 use wbc_runtime::program::{Program, TaskKind};
 
@@ -499,7 +501,13 @@ impl Walker {
             zmp_plan: s.zmp,
             ..WalkTick::default()
         };
-        c.set_reference(self.com, &s.com, &s.com_vel, &s.com_acc);
+        c.set_reference(
+            self.com,
+            Target::Position(Position(s.com)),
+            &s.com_vel,
+            &s.com_acc,
+        )
+        .expect("a CoM reference");
 
         let phase = self.pattern.phases[s.phase];
         let single = self.pattern.params.timing.single;
@@ -516,7 +524,8 @@ impl Walker {
                     if !fr.support && tau >= 0.0 && fr.swing.map(|w| w.0) != self.landed[k] =>
                 {
                     let (step, _, _) = fr.swing.expect("a swinging foot has a swing");
-                    c.set_contact_active(self.contacts[k], false);
+                    c.set_contact_active(self.contacts[k], false)
+                        .expect("a contact of this controller");
                     self.state[k] = FootState::Swing {
                         step,
                         from: FootPose {
@@ -572,10 +581,14 @@ impl Walker {
                 }
             };
             let q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw[k]);
-            let p7 = [pos[0], pos[1], pos[2], q.w, q.i, q.j, q.k];
+            let p7 = Pose {
+                position: Position(pos),
+                orientation: Orientation::from_xyzw([q.i, q.j, q.k, q.w]).expect("unit"),
+            };
             let v6 = [vel[0], vel[1], vel[2], 0.0, 0.0, yaw_rate[k]];
             let a6 = [acc[0], acc[1], acc[2], 0.0, 0.0, yaw_acc[k]];
-            c.set_reference(self.feet[k], &p7, &v6, &a6);
+            c.set_reference(self.feet[k], Target::Pose(p7), &v6, &a6)
+                .expect("a foot pose reference");
             out.foot_ref[k] = pos;
 
             // Normal-force bands.
@@ -611,7 +624,8 @@ impl Walker {
                         fmax = fmax.min(self.fmin[k] + band * (1.0 - u));
                     }
                 }
-                c.set_contact_force_bounds(self.contacts[k], self.fmin[k], fmax);
+                // Bounds the controller rejects leave the previous ones (ignored, as before).
+                let _ = c.set_contact_force_bounds(self.contacts[k], self.fmin[k], fmax);
                 out.active[k] = true;
             }
             out.fmax[k] = if out.active[k] { fmax } else { 0.0 };
@@ -625,10 +639,11 @@ impl Walker {
         let az = 0.5 * (yaw_acc[0] + yaw_acc[1]);
         c.set_reference(
             self.torso,
-            &[q.w, q.i, q.j, q.k],
+            Target::Orientation(Orientation::from_xyzw([q.i, q.j, q.k, q.w]).expect("unit")),
             &[0.0, 0.0, wz],
             &[0.0, 0.0, az],
-        );
+        )
+        .expect("a torso orientation reference");
         out
     }
 
@@ -655,8 +670,10 @@ impl Walker {
             yaw_error: wrap_angle(m.yaw - planned.yaw),
             timeout,
         });
-        c.set_contact_force_bounds(self.contacts[k], self.fmin[k], self.fmin[k]);
-        c.set_contact_active(self.contacts[k], true);
+        // Bounds the controller rejects leave the previous ones (ignored, as before).
+        let _ = c.set_contact_force_bounds(self.contacts[k], self.fmin[k], self.fmin[k]);
+        c.set_contact_active(self.contacts[k], true)
+            .expect("a contact of this controller");
         self.state[k] = FootState::Stance { loaded_at: Some(t) };
         self.landed[k] = Some(step);
     }

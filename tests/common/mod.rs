@@ -5,6 +5,7 @@
 pub mod alloc;
 
 use wbc_compiler::robots::Robot;
+use wbc_runtime::controller::{Position, Target};
 use wbc_runtime::model::{Model, Root};
 use wbc_runtime::program::*;
 use wbc_runtime::spatial::V3;
@@ -164,10 +165,11 @@ pub fn sway_com(
     let (s, co) = (w * t).sin_cos();
     c.set_reference(
         com,
-        &[c0[0], c0[1] + amp * s, c0[2]],
+        Target::Position(Position([c0[0], c0[1] + amp * s, c0[2]])),
         &[0.0, amp * w * co, 0.0],
         &[0.0, -amp * w * w * s, 0.0],
-    );
+    )
+    .unwrap();
 }
 
 /// The controller's own model as the plant: `v += v̇ dt` (unless the command is the safe one),
@@ -180,8 +182,8 @@ pub fn euler_plant(
     v: &mut [f64],
     qn: &mut [f64],
 ) {
-    if !cmd.safe {
-        for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+    if !cmd.is_safe() {
+        for (vi, ai) in v.iter_mut().zip(cmd.vdot()) {
             *vi += ai * dt;
         }
     }

@@ -88,6 +88,8 @@ pub enum StepError {
         /// Joint index.
         joint: usize,
     },
+    /// The command buffer was made by another controller ([`super::Controller::command`]).
+    ForeignCommand,
 }
 
 impl RowRef {
@@ -161,6 +163,9 @@ impl StepError {
             },
             StepError::NonFiniteOutput { joint } => {
                 format!("non-finite torque for joint `{}`", p.model.joint(*joint).name)
+            }
+            StepError::ForeignCommand => {
+                "the command buffer belongs to another controller".to_string()
             }
         }
     }

@@ -57,12 +57,14 @@ mod block;
 mod error;
 mod formulation;
 mod load;
+mod reference;
 mod state;
 mod task;
 mod workspace;
 
 pub use error::{Block, RowRef, StateField, StepError};
 pub use formulation::NullspaceReport;
+pub use reference::{Orientation, Pose, Position, SetError, Target};
 
 use crate::dynamics;
 use crate::program::{Program, PROGRAM_VERSION};
@@ -72,7 +74,9 @@ use block::contact::ContactRows;
 use block::RowMap;
 use formulation::{Formulation, Tick};
 use load::Loads;
+use reference::TargetKind;
 use state::State;
+use std::sync::atomic::{AtomicU64, Ordering};
 use workspace::Workspace;
 
 /// Joint damping of the safe command (N m s/rad).
@@ -82,28 +86,75 @@ pub const HARD_TOLERANCE: f64 = 1e-6;
 /// Minimal diagonal added to every level's Hessian so each QP is strictly convex.
 const MIN_REGULARIZATION: f64 = 1e-9;
 
-/// Handle to a task, resolved once by name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct TaskHandle(usize);
+/// Identity of a controller: handles and commands carry their controller's.
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
-/// Handle to a contact, resolved once by name.
+/// Handle to a task, resolved once by name ([`Controller::task`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ContactHandle(usize);
+pub struct TaskHandle {
+    index: usize,
+    owner: u64,
+}
 
-/// What one tick produced.
+/// Handle to a contact, resolved once by name ([`Controller::contact`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ContactHandle {
+    index: usize,
+    owner: u64,
+}
+
+/// Handle to a controlled joint, resolved once by name ([`Controller::joint`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct JointHandle {
+    index: usize,
+    owner: u64,
+}
+
+impl JointHandle {
+    /// The joint's index in the `q`/`v` joint order (and in [`Command::tau`]).
+    pub fn index(&self) -> usize {
+        self.index
+    }
+}
+
+/// What one tick produced, sized for one controller ([`Controller::command`]). The outputs are
+/// readable, not resizable; [`Controller::step`] refuses a command of another controller.
 #[derive(Clone, Debug)]
 pub struct Command {
-    /// Joint torques (nj), the command to send.
-    pub tau: Vec<f64>,
+    tau: Vec<f64>,
+    vdot: Vec<f64>,
+    forces: Vec<f64>,
+    load_ratio: Option<f64>,
+    safe: bool,
+    owner: u64,
+}
+
+impl Command {
+    /// Joint torques (nj, the `q`/`v` joint order): the command to send.
+    pub fn tau(&self) -> &[f64] {
+        &self.tau
+    }
+
     /// Accelerations `v̇` of the solution (nv).
-    pub vdot: Vec<f64>,
-    /// Contact force variables of the solution, contact after contact.
-    pub forces: Vec<f64>,
+    pub fn vdot(&self) -> &[f64] {
+        &self.vdot
+    }
+
+    /// Contact force variables of the solution, contact after contact (normal frames).
+    pub fn forces(&self) -> &[f64] {
+        &self.forces
+    }
+
     /// The epigraph variable `t` of the minimax load term (`max_j |τ_j|/τmct,j` at the
     /// optimum), when the program has one and the tick succeeded.
-    pub load_ratio: Option<f64>,
-    /// Whether `tau` is the safe command (the tick failed).
-    pub safe: bool,
+    pub fn load_ratio(&self) -> Option<f64> {
+        self.load_ratio
+    }
+
+    /// Whether [`Command::tau`] is the safe command (the tick failed).
+    pub fn is_safe(&self) -> bool {
+        self.safe
+    }
 }
 
 /// Statistics of a successful tick.
@@ -140,6 +191,7 @@ pub(crate) struct Plan {
 /// A whole-body controller instantiated from a [`Program`]: the constant program and its layout,
 /// the settable state, the per-tick workspace and the formulation that solves a tick.
 pub struct Controller {
+    id: u64,
     program: Program,
     plan: Plan,
     state: State,
@@ -173,6 +225,26 @@ impl std::fmt::Display for ProgramError {
 }
 
 impl std::error::Error for ProgramError {}
+
+/// Why [`Controller::from_file`] failed.
+#[derive(Debug)]
+pub enum LoadError {
+    /// The file could not be read or is not a program of this format version.
+    Read(wbc_program::json::ReadError),
+    /// The program cannot be instantiated.
+    Program(ProgramError),
+}
+
+impl std::fmt::Display for LoadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LoadError::Read(e) => write!(f, "{e}"),
+            LoadError::Program(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for LoadError {}
 
 impl Controller {
     /// Instantiates `program`, allocating every buffer of every level.
@@ -239,6 +311,7 @@ impl Controller {
         let _ = nj;
         let ws = Workspace::new(program, &plan, loads);
         Ok(Controller {
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             formulation: formulation::select(program, &plan, &ws),
             state: State::new(program),
             ws,
@@ -258,15 +331,24 @@ impl Controller {
         &self.ws.data
     }
 
-    /// The QP of priority level `k` as assembled in the last tick (for tests and diagnostics).
+    /// Loads a compiled `program.json` (written by `wbc-compile -o`) and instantiates it.
+    pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Controller, LoadError> {
+        let program = wbc_program::json::read(path.as_ref()).map_err(LoadError::Read)?;
+        Controller::new(&program).map_err(LoadError::Program)
+    }
+
+    /// The QP of priority level `k` as assembled in the last tick (test hook, feature
+    /// `testing`).
+    #[cfg(feature = "testing")]
     pub fn level_problem(&self, k: usize) -> &QpProblem {
         self.formulation
             .level_problem(k)
             .expect("a QP formulation and an existing level")
     }
 
-    /// Level `k`'s full QP as assembled from the last tick's data, whatever the backend (for
-    /// tests and diagnostics; allocates).
+    /// Level `k`'s full QP as assembled from the last tick's data, whatever the backend (test
+    /// hook, feature `testing`; allocates).
+    #[cfg(feature = "testing")]
     pub fn full_problem(&self, k: usize) -> QpProblem {
         let parts = formulation::full::Parts {
             program: &self.program,
@@ -283,7 +365,7 @@ impl Controller {
         self.plan.n
     }
 
-    /// A command buffer sized for this controller.
+    /// A command buffer sized for this controller (the safe zero command until a tick).
     pub fn command(&self) -> Command {
         let nv = self.program.model.nv();
         Command {
@@ -292,6 +374,7 @@ impl Controller {
             forces: vec![0.0; self.plan.nw_end - nv],
             load_ratio: None,
             safe: true,
+            owner: self.id,
         }
     }
 
@@ -301,7 +384,10 @@ impl Controller {
             .tasks
             .iter()
             .position(|t| t.name == name)
-            .map(TaskHandle)
+            .map(|index| TaskHandle {
+                index,
+                owner: self.id,
+            })
     }
 
     /// The contact named `name`.
@@ -310,83 +396,178 @@ impl Controller {
             .contacts
             .iter()
             .position(|c| c.name == name)
-            .map(ContactHandle)
+            .map(|index| ContactHandle {
+                index,
+                owner: self.id,
+            })
     }
 
-    /// Sets a task's reference: position (CoM/position 3, orientation quaternion `[w x y z]`,
-    /// frame and relative pose 7, posture one angle per joint, angular momentum 3), velocity and
-    /// feedforward acceleration (task dimension each). Returns `false` (and changes nothing) on
-    /// a length mismatch or a non-finite value.
-    pub fn set_reference(&mut self, h: TaskHandle, pos: &[f64], vel: &[f64], acc: &[f64]) -> bool {
-        let t = &mut self.state.tasks[h.0];
-        let ok = pos.len() == t.pos.len()
-            && vel.len() == t.vel.len()
-            && acc.len() == t.acc.len()
-            && pos.iter().chain(vel).chain(acc).all(|x| x.is_finite());
-        if ok {
-            t.pos.copy_from_slice(pos);
-            t.vel.copy_from_slice(vel);
-            t.acc.copy_from_slice(acc);
-            t.has_pos = true;
+    /// The controlled joint named `name` (a URDF joint name).
+    pub fn joint(&self, name: &str) -> Option<JointHandle> {
+        let model = &self.program.model;
+        (0..model.nj())
+            .find(|&k| model.joint(k).name == name)
+            .map(|index| JointHandle {
+                index,
+                owner: self.id,
+            })
+    }
+
+    fn own(&self, owner: u64) -> Result<(), SetError> {
+        if owner == self.id {
+            Ok(())
+        } else {
+            Err(SetError::ForeignHandle)
         }
-        ok
     }
 
-    /// Current position reference of a task.
-    pub fn reference(&self, h: TaskHandle) -> &[f64] {
-        &self.state.tasks[h.0].pos
+    /// The index of an own task handle; panics on a handle of another controller (getters).
+    fn task_index(&self, h: TaskHandle) -> usize {
+        assert!(h.owner == self.id, "task handle of another controller");
+        h.index
     }
 
-    /// Current error `p_ref − p` of a task (full dimension), as of the last tick.
+    /// The index of an own contact handle; panics on a handle of another controller (getters).
+    fn contact_index(&self, h: ContactHandle) -> usize {
+        assert!(h.owner == self.id, "contact handle of another controller");
+        h.index
+    }
+
+    /// Sets a task's reference from the next tick on: its target in the type of its kind
+    /// ([`Target::Position`] for com, position and angular momentum tasks, [`Target::Orientation`]
+    /// for orientation tasks, [`Target::Pose`] for frame and relative pose tasks,
+    /// [`Target::Joints`] for posture tasks), its velocity and its feedforward acceleration (task
+    /// dimension each: 3, 6 for poses, one per joint). Changes nothing on an error.
+    #[must_use = "a rejected reference leaves the previous one"]
+    pub fn set_reference(
+        &mut self,
+        h: TaskHandle,
+        target: Target<'_>,
+        vel: &[f64],
+        acc: &[f64],
+    ) -> Result<(), SetError> {
+        self.own(h.owner)?;
+        let kind = TargetKind::of(&self.program.tasks[h.index].kind);
+        if target.kind() != kind {
+            return Err(SetError::WrongKind);
+        }
+        let t = &mut self.state.tasks[h.index];
+        for s in [vel, acc] {
+            if s.len() != t.vel.len() {
+                return Err(SetError::Length {
+                    expected: t.vel.len(),
+                    got: s.len(),
+                });
+            }
+        }
+        if !target.finite() || !vel.iter().chain(acc).all(|x| x.is_finite()) {
+            return Err(SetError::NonFinite);
+        }
+        let len = t.pos.len();
+        if !target.write(&mut t.pos) {
+            return Err(SetError::Length {
+                expected: len,
+                got: target.joints().map_or(0, <[f64]>::len),
+            });
+        }
+        t.vel.copy_from_slice(vel);
+        t.acc.copy_from_slice(acc);
+        t.has_pos = true;
+        Ok(())
+    }
+
+    /// Current position reference of a task (captured at the first tick unless given).
+    ///
+    /// # Panics
+    /// On a handle of another controller.
+    pub fn reference(&self, h: TaskHandle) -> Target<'_> {
+        let i = self.task_index(h);
+        Target::read(
+            TargetKind::of(&self.program.tasks[i].kind),
+            &self.state.tasks[i].pos,
+        )
+    }
+
+    /// Current error of a task (full dimension), as of the last tick: `p_ref − p`, or the
+    /// orientation error `log(R_ref Rᵀ)` on orientation rows.
+    ///
+    /// # Panics
+    /// On a handle of another controller.
     pub fn task_error(&self, h: TaskHandle) -> &[f64] {
-        self.ws.tasks[h.0].error()
+        self.ws.tasks[self.task_index(h)].error()
     }
 
     /// Activates or releases a contact from the next tick on (no allocation).
-    pub fn set_contact_active(&mut self, h: ContactHandle, active: bool) {
-        self.state.contacts[h.0].active = active;
+    #[must_use = "a foreign handle changes nothing"]
+    pub fn set_contact_active(&mut self, h: ContactHandle, active: bool) -> Result<(), SetError> {
+        self.own(h.owner)?;
+        self.state.contacts[h.index].active = active;
+        Ok(())
     }
 
     /// Changes a contact's normal-force bounds while active (N), e.g. to ramp its load before a
-    /// release or after a touch-down. Returns `false` (and changes nothing) unless
-    /// `0 ≤ fmin ≤ fmax` (`fmax` may be infinite).
-    pub fn set_contact_force_bounds(&mut self, h: ContactHandle, fmin: f64, fmax: f64) -> bool {
-        let ok = fmin.is_finite() && fmin >= 0.0 && fmax >= fmin;
-        if ok {
-            let c = &mut self.state.contacts[h.0];
-            c.fmin = fmin;
-            c.fmax = fmax;
+    /// release or after a touch-down. Requires `0 ≤ fmin ≤ fmax` (`fmax` may be infinite);
+    /// changes nothing on an error.
+    #[must_use = "rejected bounds leave the previous ones"]
+    pub fn set_contact_force_bounds(
+        &mut self,
+        h: ContactHandle,
+        fmin: f64,
+        fmax: f64,
+    ) -> Result<(), SetError> {
+        self.own(h.owner)?;
+        if !(fmin.is_finite() && fmin >= 0.0 && fmax >= fmin) {
+            return Err(SetError::Bounds);
         }
-        ok
+        let c = &mut self.state.contacts[h.index];
+        c.fmin = fmin;
+        c.fmax = fmax;
+        Ok(())
     }
 
-    /// Changes the torque bounds of joint `joint` (N m) from the next tick on. Returns `false`
-    /// (and changes nothing) for an unknown joint or `lower > upper` or NaN.
-    pub fn set_torque_limits(&mut self, joint: usize, lower: f64, upper: f64) -> bool {
-        let s = &mut self.state;
-        let ok = joint < s.torque_lower.len() && lower <= upper;
-        if ok {
-            s.torque_lower[joint] = lower;
-            s.torque_upper[joint] = upper;
+    /// Changes the torque bounds of a joint (N m) from the next tick on. Requires
+    /// `lower ≤ upper` (no NaN); changes nothing on an error.
+    #[must_use = "rejected limits leave the previous ones"]
+    pub fn set_torque_limits(
+        &mut self,
+        joint: JointHandle,
+        lower: f64,
+        upper: f64,
+    ) -> Result<(), SetError> {
+        self.own(joint.owner)?;
+        if lower.is_nan() || upper.is_nan() || lower > upper {
+            return Err(SetError::Bounds);
         }
-        ok
+        self.state.torque_lower[joint.index] = lower;
+        self.state.torque_upper[joint.index] = upper;
+        Ok(())
     }
 
     /// Whether a contact is active.
+    ///
+    /// # Panics
+    /// On a handle of another controller.
     pub fn contact_active(&self, h: ContactHandle) -> bool {
-        self.state.contacts[h.0].active
+        self.state.contacts[self.contact_index(h)].active
     }
 
     /// Force variables of a contact in `cmd` (normal frame).
+    ///
+    /// # Panics
+    /// On a handle or command of another controller.
     pub fn contact_forces<'c>(&self, h: ContactHandle, cmd: &'c Command) -> &'c [f64] {
-        let c = &self.plan.contacts[h.0];
+        assert!(cmd.owner == self.id, "command of another controller");
+        let c = &self.plan.contacts[self.contact_index(h)];
         let nv = self.program.model.nv();
         &cmd.forces[c.offset - nv..c.offset - nv + c.d]
     }
 
     /// Net wrench `(f, n)` of a contact in its contact frame from `cmd`.
+    ///
+    /// # Panics
+    /// On a handle or command of another controller.
     pub fn contact_wrench(&self, h: ContactHandle, cmd: &Command) -> [f64; 6] {
-        let c = &self.plan.contacts[h.0];
+        let c = &self.plan.contacts[self.contact_index(h)];
         let w = self.contact_forces(h, cmd);
         let mut out = [0.0; 6];
         for (k, wk) in w.iter().enumerate() {
@@ -419,8 +600,17 @@ impl Controller {
         e.describe(&self.program)
     }
 
-    /// Runs one control tick at state `(q, v)` and writes the torques into `cmd`.
+    /// Runs one control tick at state `(q, v)` and writes the torques into `cmd`. Never panics:
+    /// a wrong-length state, a non-finite value or a command of another controller is an error
+    /// (with the zero torque written where the buffers allow), and so is any failure of the
+    /// tick (with the safe command written).
+    #[must_use = "on an error the command holds the safe command"]
     pub fn step(&mut self, q: &[f64], v: &[f64], cmd: &mut Command) -> Result<TickInfo, StepError> {
+        if cmd.owner != self.id {
+            // Buffers sized for another program: zero what is there, leave the sizes.
+            self.zero_command(cmd);
+            return Err(StepError::ForeignCommand);
+        }
         let result = self.tick(q, v, cmd);
         if let Some(m) = &mut self.state.thermal {
             // Lengths match by construction; a failure leaves the estimate unchanged.
@@ -432,7 +622,7 @@ impl Controller {
     fn tick(&mut self, q: &[f64], v: &[f64], cmd: &mut Command) -> Result<TickInfo, StepError> {
         let model = &self.program.model;
         let (nq, nv) = (model.nq(), model.nv());
-        if q.len() != nq || v.len() != nv || cmd.tau.len() != model.nj() {
+        if q.len() != nq || v.len() != nv {
             self.zero_command(cmd);
             return Err(StepError::StateSize {
                 expected_q: nq,

@@ -9,7 +9,8 @@ use crate::thermal::ThermalModel;
 /// A task's reference (all lengths fixed at construction).
 #[derive(Clone, Debug)]
 pub(crate) struct TaskRef {
-    /// Position reference (3, 4 = quaternion, 7 = position + quaternion, or one per joint).
+    /// Position reference (3, 4 = quaternion `[x y z w]`, 7 = position + quaternion, or one per
+    /// joint).
     pub pos: Vec<f64>,
     /// Velocity reference (task dimension).
     pub vel: Vec<f64>,

@@ -142,15 +142,16 @@ pub(crate) fn frame_support(model: &Model, frame: usize) -> Vec<usize> {
     cols
 }
 
-/// The quaternion `[w x y z]` of a rotation matrix (the convention of the references).
+/// The quaternion `[x y z w]` of a rotation matrix (the convention of `q`, of the program's
+/// references and of [`super::Orientation`]).
 pub(crate) fn quat_of(r: &M3) -> [f64; 4] {
     let q = UnitQuaternion::from_matrix(r);
-    [q.w, q.i, q.j, q.k]
+    [q.i, q.j, q.k, q.w]
 }
 
-/// The rotation matrix of a reference quaternion `[w x y z]` (normalised first).
+/// The rotation matrix of a reference quaternion `[x y z w]` (normalised first).
 pub(crate) fn rot_of(q: &[f64]) -> M3 {
-    let uq = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]));
+    let uq = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2]));
     *uq.to_rotation_matrix().matrix()
 }
 
