@@ -131,6 +131,7 @@ pub fn standing_program(
         },
         model,
         thermal: None,
+        walking: None,
     }
 }
 
