@@ -116,7 +116,8 @@ fn talos_balance_layout() {
     );
     assert_eq!(p.limits.torque_upper[left_leg - 6 + 3], 300.0); // knee effort from the URDF
     assert_eq!(p.tasks[0].reference, vec![0.0, 0.0, 0.88]);
-    assert_eq!(p.tasks[1].reference, vec![1.0, 0.0, 0.0, 0.0]);
+    // Quaternions are stored [x y z w] (the order of q): the identity.
+    assert_eq!(p.tasks[1].reference, vec![0.0, 0.0, 0.0, 1.0]);
     assert_eq!(p.tasks[1].weight, vec![1.0, 1.0, 0.1]);
     assert!((p.tasks[0].kd[0] - 2.0 * 10f64.sqrt()).abs() < 1e-12);
     assert!(p.contacts[0].fmax.is_infinite());
