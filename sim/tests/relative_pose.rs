@@ -6,6 +6,9 @@
 mod common;
 
 use common::passes;
+use wbc_sim::metrics;
+use wbc_sim::run::run;
+use wbc_sim::scenario::Scenario;
 
 #[test]
 fn talos_bimanual_hold() {
@@ -24,4 +27,21 @@ fn talos_bimanual_hold() {
         m.relative_orientation_max.to_degrees()
     );
     assert!(m.relative_position_max.is_finite() && m.relative_orientation_max.is_finite());
+}
+
+/// The whole 8 s scenario (not shortened): `cargo test -p wbc-sim --test relative_pose -- --ignored`.
+#[test]
+#[ignore = "8 s of closed loop; the shortened run above is the CI check"]
+fn talos_bimanual_hold_full_length() {
+    let scenario = Scenario::load(common::scenario_file("talos_bimanual_hold")).expect("scenario");
+    let program = scenario.build_program().expect("program");
+    let rec = run(&scenario, &program).expect("closed loop");
+    let m = metrics::compute(&rec);
+    println!("{}", metrics::table(&rec, &m));
+    let failed: Vec<_> = metrics::check(&m, &scenario.criteria)
+        .into_iter()
+        .filter(|c| !c.pass)
+        .map(|c| format!("{}: {} (bound {})", c.name, c.value, c.bound))
+        .collect();
+    assert!(failed.is_empty(), "{failed:?}");
 }

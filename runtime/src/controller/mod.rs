@@ -68,7 +68,6 @@ pub use reference::{Orientation, Pose, Position, SetError, Target};
 
 use crate::dynamics;
 use crate::program::{Program, PROGRAM_VERSION};
-use crate::qp::QpProblem;
 use crate::thermal::ThermalModel;
 use block::contact::ContactRows;
 use block::RowMap;
@@ -340,7 +339,7 @@ impl Controller {
     /// The QP of priority level `k` as assembled in the last tick (test hook, feature
     /// `testing`).
     #[cfg(feature = "testing")]
-    pub fn level_problem(&self, k: usize) -> &QpProblem {
+    pub fn level_problem(&self, k: usize) -> &crate::qp::QpProblem {
         self.formulation
             .level_problem(k)
             .expect("a QP formulation and an existing level")
@@ -349,7 +348,7 @@ impl Controller {
     /// Level `k`'s full QP as assembled from the last tick's data, whatever the backend (test
     /// hook, feature `testing`; allocates).
     #[cfg(feature = "testing")]
-    pub fn full_problem(&self, k: usize) -> QpProblem {
+    pub fn full_problem(&self, k: usize) -> crate::qp::QpProblem {
         let parts = formulation::full::Parts {
             program: &self.program,
             plan: &self.plan,

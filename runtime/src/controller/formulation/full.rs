@@ -89,6 +89,7 @@ fn assemble(
 
 /// Level `k`'s full QP rebuilt from the last tick's data, whatever the formulation (for tests
 /// and diagnostics; allocates).
+#[cfg_attr(not(feature = "testing"), allow(dead_code))]
 pub(crate) fn rebuild(
     tick: Parts<'_>,
     inherited: &[RowSrc],

@@ -46,12 +46,15 @@ pub(crate) trait Formulation: Send {
     /// in solvers; the controller fills the other times.
     fn step(&mut self, tick: Tick<'_>, cmd: &mut Command) -> Result<TickInfo, StepError>;
 
-    /// The QP of level `k` as last assembled (QP formulations).
+    /// The QP of level `k` as last assembled (QP formulations; test hook).
+    #[cfg_attr(not(feature = "testing"), allow(dead_code))]
     fn level_problem(&self, _k: usize) -> Option<&QpProblem> {
         None
     }
 
-    /// Level `k`'s full QP over `x` rebuilt from the last tick (QP formulations; allocates).
+    /// Level `k`'s full QP over `x` rebuilt from the last tick (QP formulations; allocates;
+    /// test hook).
+    #[cfg_attr(not(feature = "testing"), allow(dead_code))]
     fn full_problem(&self, _parts: full::Parts<'_>, _k: usize) -> Option<QpProblem> {
         None
     }
