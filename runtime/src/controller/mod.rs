@@ -336,18 +336,18 @@ impl Controller {
         Controller::new(&program).map_err(LoadError::Program)
     }
 
-    /// The QP of priority level `k` as assembled in the last tick (test hook, feature
-    /// `testing`).
-    #[cfg(feature = "testing")]
+    /// The QP of priority level `k` as assembled in the last tick (QP introspection for tests
+    /// and `wbc::check`, feature `diagnostics`).
+    #[cfg(feature = "diagnostics")]
     pub fn level_problem(&self, k: usize) -> &crate::qp::QpProblem {
         self.formulation
             .level_problem(k)
             .expect("a QP formulation and an existing level")
     }
 
-    /// Level `k`'s full QP as assembled from the last tick's data, whatever the backend (test
-    /// hook, feature `testing`; allocates).
-    #[cfg(feature = "testing")]
+    /// Level `k`'s full QP as assembled from the last tick's data, whatever the backend (QP
+    /// introspection for tests and `wbc::check`, feature `diagnostics`; allocates).
+    #[cfg(feature = "diagnostics")]
     pub fn full_problem(&self, k: usize) -> crate::qp::QpProblem {
         let parts = formulation::full::Parts {
             program: &self.program,
@@ -362,6 +362,14 @@ impl Controller {
     /// Number of QP variables.
     pub fn n(&self) -> usize {
         self.plan.n
+    }
+
+    /// `(full n, solved n)`: the variables of `x = [v̇; w(; t)]`, and those of the QP each
+    /// level's backend solves — `n` minus the hard equality rows when the dense backend
+    /// condenses them (see the module docs), `n` otherwise. What `wbc-compile --explain` prints.
+    pub fn qp_size(&self) -> (usize, usize) {
+        let n = self.plan.n;
+        (n, self.formulation.level_problem(0).map_or(n, |qp| qp.n()))
     }
 
     /// A command buffer sized for this controller (the safe zero command until a tick).
