@@ -641,12 +641,19 @@ impl Compiler<'_, '_> {
             K::Frame => TaskKind::Frame { frame: frame? },
             K::Position => TaskKind::Position { frame: frame? },
             K::Orientation => TaskKind::Orientation { frame: frame? },
+            K::RelativePose => {
+                let relative_to = self.r.frame(t.relative_to.as_ref()?, &what);
+                TaskKind::RelativePose {
+                    frame: frame?,
+                    relative_to: relative_to?,
+                }
+            }
             K::Posture => TaskKind::Posture {
                 joints: self.posture_joints(t, controlled, &what)?,
             },
         };
         let dim = match &kind {
-            TaskKind::Frame { .. } => 6,
+            TaskKind::Frame { .. } | TaskKind::RelativePose { .. } => 6,
             TaskKind::Posture { joints } => joints.len(),
             _ => 3,
         };
@@ -727,10 +734,11 @@ impl Compiler<'_, '_> {
                 rpy => rpy.to_quaternion_wxyz(),
             };
             let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+            // The spec's `[w x y z]` into the program's `[x y z w]` (the order of `q`).
             if n > 0.0 && n.is_finite() {
-                q.iter().map(|x| x / n).collect()
+                [q[1], q[2], q[3], q[0]].iter().map(|x| x / n).collect()
             } else {
-                vec![1.0, 0.0, 0.0, 0.0]
+                vec![0.0, 0.0, 0.0, 1.0]
             }
         });
         Some(match kind {
@@ -740,7 +748,7 @@ impl Compiler<'_, '_> {
                 .angular_momentum
                 .as_ref()
                 .map_or(vec![0.0; 3], |a| a.value.to_vec()),
-            TaskKind::Frame { .. } => match (pos, quat) {
+            TaskKind::Frame { .. } | TaskKind::RelativePose { .. } => match (pos, quat) {
                 (Some(mut p), Some(q)) => {
                     p.extend(q);
                     p

@@ -6,6 +6,7 @@
 pub mod alloc;
 
 use wbc_compiler::robots::Robot;
+use wbc_runtime::controller::{Position, Target};
 use wbc_runtime::model::Model;
 use wbc_runtime::program::Program;
 
@@ -51,10 +52,11 @@ pub fn sway_com(
     let (s, co) = (w * t).sin_cos();
     c.set_reference(
         com,
-        &[c0[0], c0[1] + amp * s, c0[2]],
+        Target::Position(Position([c0[0], c0[1] + amp * s, c0[2]])),
         &[0.0, amp * w * co, 0.0],
         &[0.0, -amp * w * w * s, 0.0],
-    );
+    )
+    .unwrap();
 }
 
 /// The controller's own model as the plant: `v += v̇ dt` (unless the command is the safe one),
@@ -67,8 +69,8 @@ pub fn euler_plant(
     v: &mut [f64],
     qn: &mut [f64],
 ) {
-    if !cmd.safe {
-        for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+    if !cmd.is_safe() {
+        for (vi, ai) in v.iter_mut().zip(cmd.vdot()) {
             *vi += ai * dt;
         }
     }
