@@ -10,8 +10,11 @@
 //!   [`pads`]: the self-collision pads of `between` contacts and their contact pairs.
 //! * [`scenario`]: scenario files (TOML): the task file they compile, references, pushes,
 //!   contact schedule, walk, handover, criteria.
-//! * [`run`]: the closed loop and its recording; [`metrics`]: metrics and pass criteria;
-//!   [`report`]: CSV and SVG plots; [`push`]: push-recovery search.
+//! * [`run`]: the closed loop, which sequences [`plant`] (the MuJoCo model and data: state,
+//!   torques, pushes, substeps, sensors), [`schedule`] (contact events and force ramps,
+//!   reference plans, the walker, the handover) and [`recorder`] (samples, failures, falls, the
+//!   recording); [`metrics`]: metrics and pass criteria; [`report`]: CSV and SVG plots;
+//!   [`push`]: push-recovery search.
 //! * [`joint_load`]: applied torques, load ratios `|τ|/τmct` and pad forces of a hold.
 //! * walking: the `[walk]` section is a [`wbc_gait::walker::WalkSpec`], driven by
 //!   [`wbc_gait::walker::Walker`].
@@ -28,12 +31,15 @@ pub mod joint_load;
 pub mod load;
 pub mod metrics;
 pub mod pads;
+pub mod plant;
 pub mod probe;
 pub mod push;
+pub mod recorder;
 pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod scene;
+pub mod schedule;
 pub mod table;
 
 pub use mujoco_rs;

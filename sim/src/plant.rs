@@ -1,0 +1,456 @@
+//! The plant of the closed loop: the MuJoCo model of a [`Scene`] and its data, seen through
+//! our `(q, v)` convention. It reads out the state, turns joint torques into actuator controls,
+//! applies external pushes, steps MuJoCo through the controller period (with the simulator's
+//! own motor thermal model), and measures what the run judges: per contact the force, centre of
+//! pressure and sole placement, the support polygon, the base height and stray contacts.
+//!
+//! A different plant (another MJCF, real actuators) would replace this module; the controller,
+//! the schedule and the recorder only see its methods.
+
+use mujoco_rs::prelude::*;
+use nalgebra::{Matrix3, Vector3};
+use wbc_runtime::program::{ContactProgram, Program};
+use wbc_runtime::spatial::V3;
+use wbc_runtime::thermal::ThermalModel;
+
+use crate::convention::Convention;
+use crate::recorder::FootSample;
+use crate::run::RunError;
+use crate::scenario::{Push, ScenarioError};
+use crate::scene::{polygon_margin, Scene};
+
+/// Measured normal force below which a foot's CoP and friction use are not evaluated (N).
+pub const FORCE_FLOOR: f64 = 10.0;
+
+/// The MuJoCo plant of a run.
+pub struct Plant<'a> {
+    scene: &'a Scene,
+    conv: Convention,
+    data: MjData<&'a MjModel>,
+    /// The program's contacts (the simulated feet, in order).
+    contacts: &'a [ContactProgram],
+    /// MuJoCo substeps per controller period, and their length (s).
+    substeps: usize,
+    timestep: f64,
+    /// The simulator's motor thermal model, if the program has thermal data.
+    heat: Option<ThermalModel>,
+    /// External pushes with their MuJoCo body, and the bodies pushed (sorted, unique).
+    pushes: Vec<(usize, Push)>,
+    pushed: Vec<usize>,
+    ctrl: Vec<f64>,
+    /// Applied joint torques of the last substep (our joint order), for the thermal model.
+    applied: Vec<f64>,
+    sole_start: Vec<(Matrix3<f64>, Vector3<f64>)>,
+}
+
+/// What the plant measures after a controller period (its last substep).
+#[derive(Clone, Debug)]
+pub struct Sensors<'a> {
+    /// Per contact (program order): the measured fields of its sample (`active`, `planned` and
+    /// `slip` are left at their defaults).
+    pub feet: Vec<FootSample>,
+    /// Measured CoP of all floor contacts together, world (x, y); NaN without force.
+    pub cop_total: [f64; 2],
+    /// Signed distance of `cop_total` to the support polygon's edge (m); NaN without force.
+    pub support_margin: f64,
+    /// A non-foot geom touches the floor.
+    pub non_foot_contact: bool,
+    /// A robot geom other than a `[table]` pad touches the table.
+    pub table_contact: bool,
+    /// The body of the first such geom, if any.
+    pub table_intruder: Option<&'a str>,
+    /// Base (root body) height (m).
+    pub base_height: f64,
+}
+
+impl<'a> Plant<'a> {
+    /// The plant of `scene` for `program`, at rest in configuration `q0`; no thermal model and
+    /// no pushes yet ([`Plant::enable_thermal`], [`Plant::set_pushes`]).
+    pub fn new(
+        scene: &'a Scene,
+        program: &'a Program,
+        q0: &[f64],
+        timestep: f64,
+    ) -> Result<Self, RunError> {
+        let mj = &scene.model;
+        let conv = Convention::new(&program.model, mj)?;
+        let mut data = MjData::new(mj);
+        {
+            let mut qpos = vec![0.0; program.model.nq()];
+            conv.qpos_from_q(q0, &mut qpos);
+            data.qpos_mut().copy_from_slice(&qpos);
+            data.qvel_mut().fill(0.0);
+        }
+        data.forward();
+        let mut plant = Plant {
+            scene,
+            conv,
+            data,
+            contacts: &program.contacts,
+            substeps: (program.dt / timestep).round() as usize,
+            timestep,
+            heat: None,
+            pushes: Vec::new(),
+            pushed: Vec::new(),
+            ctrl: vec![0.0; mj.ffi().nu as usize],
+            applied: vec![0.0; program.model.nj()],
+            sole_start: Vec::new(),
+        };
+        plant.sole_start = (0..scene.feet.len()).map(|f| plant.sole(f)).collect();
+        Ok(plant)
+    }
+
+    /// The judged temperatures: our own copy of the program's motor model, stepped at the
+    /// MuJoCo timestep from the applied actuator forces.
+    pub fn enable_thermal(&mut self, program: &Program) -> Result<(), RunError> {
+        self.heat = match &program.thermal {
+            Some(th) => Some(
+                ThermalModel::new(th, self.timestep)
+                    .map_err(|e| RunError::Program(e.to_string()))?,
+            ),
+            None => None,
+        };
+        Ok(())
+    }
+
+    /// Resolves the bodies of `pushes` (the root body when a push names none).
+    pub fn set_pushes(&mut self, pushes: &[Push]) -> Result<(), RunError> {
+        let mj = &self.scene.model;
+        let root = (1..mj.ffi().nbody as usize)
+            .find(|&b| mj.body_parentid()[b] == 0)
+            .expect("a root body");
+        self.pushes = pushes
+            .iter()
+            .map(|p| {
+                let b = match &p.body {
+                    Some(name) => mj.name_to_id(MjtObjBase::mjOBJ_BODY, name).ok_or_else(|| {
+                        ScenarioError::Invalid(format!("push on unknown body `{name}`"))
+                    })?,
+                    None => root,
+                };
+                Ok((b, p.clone()))
+            })
+            .collect::<Result<_, ScenarioError>>()?;
+        self.pushed = {
+            let mut b: Vec<usize> = self.pushes.iter().map(|p| p.0).collect();
+            b.sort_unstable();
+            b.dedup();
+            b
+        };
+        Ok(())
+    }
+
+    /// The scene simulated.
+    pub fn scene(&self) -> &'a Scene {
+        self.scene
+    }
+
+    /// MuJoCo substeps per controller period.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// Sole frame placements (world) at the start: rotation and origin per contact.
+    pub fn sole_start(&self) -> &[(Matrix3<f64>, Vector3<f64>)] {
+        &self.sole_start
+    }
+
+    /// The simulator's thermal model, if the program has thermal data.
+    pub fn thermal(&self) -> Option<&ThermalModel> {
+        self.heat.as_ref()
+    }
+
+    /// Base (root body) height (m).
+    pub fn base_height(&self) -> f64 {
+        self.data.qpos()[2]
+    }
+
+    /// Every MuJoCo position coordinate is finite.
+    pub fn is_finite(&self) -> bool {
+        self.data.qpos().iter().all(|x| x.is_finite())
+    }
+
+    /// The state in our convention.
+    pub fn read_state(&self, q: &mut [f64], v: &mut [f64]) {
+        self.conv.q_from_qpos(self.data.qpos(), q);
+        self.conv.v_from_qvel(q, self.data.qvel(), v);
+    }
+
+    /// Commands joint torques `tau` (our joint order) until the next call.
+    pub fn apply_torques(&mut self, tau: &[f64]) {
+        self.conv.ctrl_from_joint_torques(tau, &mut self.ctrl);
+        self.data.ctrl_mut().copy_from_slice(&self.ctrl);
+    }
+
+    /// Steps MuJoCo through the controller period starting at `t`: the pushes active at each
+    /// substep, then the thermal model from the actuator forces applied.
+    pub fn step(&mut self, t: f64) -> Result<(), RunError> {
+        for sub in 0..self.substeps {
+            let ts = t + sub as f64 * self.timestep;
+            for &b in &self.pushed {
+                let f = push_force(&self.pushes, ts, b);
+                self.data.xfrc_applied_mut()[b] = [f[0], f[1], f[2], 0.0, 0.0, 0.0];
+            }
+            self.data.step();
+            if let Some(h) = &mut self.heat {
+                self.applied.fill(0.0);
+                let nu = self.ctrl.len();
+                for (a, f) in self.data.actuator_force().iter().take(nu).enumerate() {
+                    if let Some(k) = self.conv.actuator_joint(a) {
+                        self.applied[k] += f;
+                    }
+                }
+                h.step(&self.applied)
+                    .map_err(|e| RunError::Program(e.to_string()))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Joint torques MuJoCo applied in the last substep (our joint order, N m).
+    pub fn applied_torques(&self) -> Vec<f64> {
+        let mut a = vec![0.0; self.applied.len()];
+        for (i, f) in self
+            .data
+            .actuator_force()
+            .iter()
+            .take(self.ctrl.len())
+            .enumerate()
+        {
+            if let Some(k) = self.conv.actuator_joint(i) {
+                a[k] += f;
+            }
+        }
+        a
+    }
+
+    /// Sole frame of contact `f` in the world: rotation and origin.
+    pub fn sole(&self, f: usize) -> (Matrix3<f64>, Vector3<f64>) {
+        let foot = &self.scene.feet[f];
+        let r = Matrix3::from_row_slice(&self.data.xmat()[foot.body]);
+        let p = Vector3::from(self.data.xpos()[foot.body]);
+        let rot = r * foot.placement.rot;
+        let o = p + r * foot.placement.trans;
+        (rot, o)
+    }
+
+    fn is_table_foot(&self, f: usize) -> bool {
+        self.scene
+            .table
+            .as_ref()
+            .is_some_and(|t| t.is_table_foot(f))
+    }
+
+    /// The measurements of the last substep.
+    pub fn sense(&self) -> Sensors<'a> {
+        let scene = self.scene;
+        let mj: &'a MjModel = &scene.model;
+        let data = &self.data;
+        let nfeet = scene.feet.len();
+        let mut force = vec![Vector3::zeros(); nfeet];
+        let mut moment_xy = vec![[0.0f64; 2]; nfeet];
+        let mut fz_sum = vec![0.0f64; nfeet];
+        let mut touching = vec![false; nfeet];
+        let mut non_foot = false;
+        let mut table_contact = false;
+        let mut table_intruder = None;
+        let ncon = data.ffi().ncon as usize;
+        for i in 0..ncon {
+            let c = &data.contact()[i];
+            let (g1, g2) = (c.geom1 as usize, c.geom2 as usize);
+            let table_geom = scene.table.as_ref().map(|tb| tb.geom);
+            let (other, on_table) = if g1 == scene.floor {
+                (g2, false)
+            } else if g2 == scene.floor {
+                (g1, false)
+            } else if Some(g1) == table_geom {
+                (g2, true)
+            } else if Some(g2) == table_geom {
+                (g1, true)
+            } else {
+                continue;
+            };
+            let f = if on_table {
+                // Only a pad is a table contact; any other robot geom on the table intrudes.
+                match scene.table.as_ref().and_then(|tb| tb.pad_foot(other)) {
+                    Some(f) => f,
+                    None => {
+                        table_contact = true;
+                        if table_intruder.is_none() {
+                            let body = mj.geom_bodyid()[other] as usize;
+                            table_intruder =
+                                Some(mj.id_to_name(MjtObjBase::mjOBJ_BODY, body).unwrap_or("?"));
+                        }
+                        continue;
+                    }
+                }
+            } else {
+                let weld = mj.body_weldid()[mj.geom_bodyid()[other] as usize] as usize;
+                // A hand resting on a table is not a foot: on the floor it counts as a fall.
+                match (0..nfeet).find(|&f| {
+                    scene.feet[f].weld == weld
+                        && !self.is_table_foot(f)
+                        && !scene.feet[f].self_contact
+                }) {
+                    Some(f) => f,
+                    None => {
+                        non_foot = true;
+                        continue;
+                    }
+                }
+            };
+            touching[f] = true;
+            let local = data.contact_force(i);
+            let fr = &c.frame;
+            let n = Vector3::new(fr[0], fr[1], fr[2]);
+            let t1 = Vector3::new(fr[3], fr[4], fr[5]);
+            let t2 = Vector3::new(fr[6], fr[7], fr[8]);
+            let mut fw = n * local[0] + t1 * local[1] + t2 * local[2];
+            // The normal points from geom1 to geom2; the force is on geom2.
+            if other == g1 {
+                fw = -fw;
+            }
+            force[f] += fw;
+            fz_sum[f] += fw.z;
+            moment_xy[f][0] += fw.z * c.pos[0];
+            moment_xy[f][1] += fw.z * c.pos[1];
+        }
+        // Self-contacts: what MuJoCo carries through their pad pairs.
+        for (f, foot) in scene.feet.iter().enumerate() {
+            if let Some(p) = &foot.pads {
+                (force[f], touching[f]) = crate::pads::pair_force(p, data);
+            }
+        }
+        let mut feet = Vec::with_capacity(nfeet);
+        let mut support_pts: Vec<[f64; 2]> = Vec::with_capacity(8 * nfeet);
+        for f in 0..nfeet {
+            let (rot, o) = self.sole(f);
+            let mu = self.contacts[f].mu;
+            if scene.feet[f].self_contact {
+                let local = rot.transpose() * force[f];
+                let mut x = self_contact_sample(&self.contacts[f], &local, &force[f]);
+                x.touching = touching[f];
+                x.sole = [o.x, o.y, o.z];
+                x.yaw = rot[(1, 0)].atan2(rot[(0, 0)]);
+                feet.push(x);
+                continue;
+            }
+            // A table contact is measured in world axes (the top's normal is world z), without a
+            // CoP: a point contact has none.
+            let table_foot = self.is_table_foot(f);
+            let fl = if table_foot {
+                force[f]
+            } else {
+                rot.transpose() * force[f]
+            };
+            let normal = fl.z;
+            let (cop, cop_world, margin, fuse) = if table_foot {
+                let fu = if normal > FORCE_FLOOR {
+                    (fl.x * fl.x + fl.y * fl.y).sqrt() / (mu * normal)
+                } else {
+                    f64::NAN
+                };
+                ([f64::NAN; 2], [f64::NAN; 2], f64::NAN, fu)
+            } else if normal > FORCE_FLOOR && fz_sum[f] > 0.0 {
+                let cw = [moment_xy[f][0] / fz_sum[f], moment_xy[f][1] / fz_sum[f]];
+                // Contact points lie on the floor; project into the sole frame.
+                let d = Vector3::new(cw[0] - o.x, cw[1] - o.y, -o.z);
+                let l = rot.transpose() * d;
+                let cop = [l.x, l.y];
+                let m = polygon_margin(&scene.feet[f].polygon, cop);
+                let fu = (fl.x * fl.x + fl.y * fl.y).sqrt() / (mu * normal);
+                (cop, cw, m, fu)
+            } else {
+                ([f64::NAN; 2], [f64::NAN; 2], f64::NAN, f64::NAN)
+            };
+            feet.push(FootSample {
+                measured: [force[f].x, force[f].y, force[f].z],
+                normal,
+                cop,
+                cop_world,
+                cop_margin: margin,
+                friction_use: fuse,
+                touching: touching[f],
+                sole: [o.x, o.y, o.z],
+                yaw: rot[(1, 0)].atan2(rot[(0, 0)]),
+                tilt: rot[(2, 2)].clamp(-1.0, 1.0).acos(),
+                ..FootSample::default()
+            });
+            if normal > FORCE_FLOOR && !table_foot {
+                for p in &scene.feet[f].polygon {
+                    let w = rot * Vector3::new(p[0], p[1], 0.0) + o;
+                    support_pts.push([w.x, w.y]);
+                }
+            }
+        }
+        // The support polygon and total CoP are the floor's (table contacts left out).
+        let on_floor = |f: &usize| !self.is_table_foot(*f);
+        let fz_total: f64 = (0..nfeet).filter(on_floor).map(|f| fz_sum[f]).sum();
+        let (cop_total, support_margin) = if fz_total > FORCE_FLOOR {
+            let c = [
+                (0..nfeet)
+                    .filter(on_floor)
+                    .map(|f| moment_xy[f][0])
+                    .sum::<f64>()
+                    / fz_total,
+                (0..nfeet)
+                    .filter(on_floor)
+                    .map(|f| moment_xy[f][1])
+                    .sum::<f64>()
+                    / fz_total,
+            ];
+            let hull = wbc_gait::polygon::convex_hull(&support_pts);
+            (c, wbc_gait::polygon::margin(&hull, c))
+        } else {
+            ([f64::NAN; 2], f64::NAN)
+        };
+        Sensors {
+            feet,
+            cop_total,
+            support_margin,
+            non_foot_contact: non_foot,
+            table_contact,
+            table_intruder,
+            base_height: self.base_height(),
+        }
+    }
+}
+
+/// Pushes active at time `t`: force per MuJoCo body.
+fn push_force(pushes: &[(usize, Push)], t: f64, body: usize) -> [f64; 3] {
+    let mut f = [0.0; 3];
+    for (b, p) in pushes {
+        if *b == body && t >= p.start && t < p.start + p.duration {
+            for (x, y) in f.iter_mut().zip(&p.force) {
+                *x += y;
+            }
+        }
+    }
+    f
+}
+
+/// The sample of a `between` contact from the force its pads carry, `local` in the contact
+/// frame's axes and `world` in world axes (on the first link): the normal force along the
+/// program's normal and the friction use; no CoP, no slip (it is not a sole).
+fn self_contact_sample(
+    c: &ContactProgram,
+    local: &Vector3<f64>,
+    world: &Vector3<f64>,
+) -> FootSample {
+    let n = c.normal.unwrap_or_else(V3::z);
+    let normal = local.dot(&n);
+    let tangential = (local - n * normal).norm();
+    FootSample {
+        measured: [world.x, world.y, world.z],
+        normal,
+        cop: [f64::NAN; 2],
+        cop_world: [f64::NAN; 2],
+        cop_margin: f64::NAN,
+        friction_use: if normal > FORCE_FLOOR {
+            tangential / (c.mu * normal)
+        } else {
+            f64::NAN
+        },
+        ..FootSample::default()
+    }
+}
