@@ -83,7 +83,8 @@ pub struct Sample {
     /// Measured CoP of all feet together, world (x, y); NaN without force.
     pub cop_total: [f64; 2],
     /// Signed distance of `cop_total` to the edge of the support polygon (the convex hull of
-    /// the soles that carry more than [`crate::plant::FORCE_FLOOR`]; m, > 0 inside); NaN without force.
+    /// the soles that carry more than [`crate::plant::FORCE_FLOOR`]; m, > 0 inside); NaN
+    /// without force.
     pub support_margin: f64,
     /// The walker's references (walks only).
     pub walk: Option<WalkTick>,
