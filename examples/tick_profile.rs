@@ -1,6 +1,7 @@
-//! Times 20,000 control ticks of TALOS and G1 standing (dense backend, two wrench-cone feet,
-//! CoM, torso orientation, posture) with a CoM moving sideways; prints median and p99 of the
-//! tick and its split into dynamics, assembly and solve, plus the QP iterations.
+//! Times 20,000 control ticks of TALOS and G1 standing (`examples/talos_tick.toml`,
+//! `examples/g1_tick.toml`: dense backend, two wrench-cone feet, CoM, torso orientation, posture)
+//! with a CoM moving sideways; prints median and p99 of the tick and its split into dynamics,
+//! assembly and solve, plus the QP iterations.
 //!
 //! `cargo run --release --example tick_profile`
 
@@ -9,11 +10,10 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{standing_program, Feet};
+use common::compile_example;
 use std::time::Instant;
 use wbc::compiler::robots::Robot;
-use wbc::runtime::controller::Controller;
-use wbc::runtime::program::{Backend, Cone};
+use wbc::runtime::controller::{Controller, Position, Target};
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -26,14 +26,18 @@ fn main() {
         if only.as_deref().is_some_and(|o| o != robot.name()) {
             continue;
         }
-        let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+        let p = compile_example(&format!("{}_tick", robot.name()));
         let q = robot.standing(&p.model);
         let v = vec![0.0; p.model.nv()];
         let mut c = Controller::new(&p).unwrap();
         let mut cmd = c.command();
         c.step(&q, &v, &mut cmd).unwrap();
         let com = c.task("com").unwrap();
-        let c0 = c.reference(com).to_vec();
+        let c0 = c
+            .reference(com)
+            .position()
+            .expect("a 3D reference")
+            .to_vec();
         let n: usize = std::env::var("WBC_TICKS")
             .ok()
             .and_then(|s| s.parse().ok())
@@ -42,7 +46,13 @@ fn main() {
             (vec![], vec![], vec![], vec![], vec![]);
         for i in 0..n {
             let y = 0.04 * (i as f64 * 1e-3 * std::f64::consts::PI).sin();
-            c.set_reference(com, &[c0[0], c0[1] + y, c0[2]], &[0.0; 3], &[0.0; 3]);
+            c.set_reference(
+                com,
+                Target::Position(Position([c0[0], c0[1] + y, c0[2]])),
+                &[0.0; 3],
+                &[0.0; 3],
+            )
+            .expect("a CoM reference");
             let t = Instant::now();
             let info = c.step(&q, &v, &mut cmd).expect("tick");
             total.push(t.elapsed().as_secs_f64());

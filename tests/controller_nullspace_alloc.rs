@@ -5,21 +5,19 @@
 mod common;
 
 use common::alloc::allocations;
-use common::{standing_program, Feet};
+use common::compile_example;
 use wbc_compiler::robots::Robot;
 use wbc_runtime::configuration::integrate;
 use wbc_runtime::controller::Controller;
-use wbc_runtime::program::{Backend, Cone, Formulation};
 
 #[global_allocator]
 static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 
 #[test]
 fn a_thousand_nullspace_ticks_allocate_nothing() {
-    for feet in [Feet::Wrench, Feet::FourForces] {
+    for file in ["talos_tick_nullspace", "talos_tick_nullspace_four_forces"] {
         let robot = Robot::Talos;
-        let mut p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, true);
-        p.formulation = Formulation::Nullspace;
+        let p = compile_example(file);
         let q0 = robot.standing(&p.model);
         let mut q = q0.clone();
         let mut v = vec![0.0; p.model.nv()];
@@ -29,29 +27,29 @@ fn a_thousand_nullspace_ticks_allocate_nothing() {
         let com = c.task("com").unwrap();
         let right = c.contact("right_foot").unwrap();
         c.step(&q, &v, &mut cmd).unwrap();
-        let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+        let c0: [f64; 3] = c.reference(com).position().unwrap();
         let dt = p.dt;
         let mut ok = 0;
         let before = allocations();
         for i in 0..1_000 {
             common::sway_com(&mut c, com, c0, 0.04, i as f64 * dt);
             match i {
-                400 => c.set_contact_active(right, false),
-                430 => c.set_contact_active(right, true),
+                400 => c.set_contact_active(right, false).unwrap(),
+                430 => c.set_contact_active(right, true).unwrap(),
                 _ => {}
             }
             if c.step(&q, &v, &mut cmd).is_ok() {
                 ok += 1;
             }
             let _ = c.nullspace_report();
-            for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+            for (vi, ai) in v.iter_mut().zip(cmd.vdot()) {
                 *vi += ai * dt;
             }
             integrate(&p.model, &q, &v, dt, &mut qn);
             q.copy_from_slice(&qn);
         }
         let allocs = allocations() - before;
-        println!("{feet:?}: {ok} nullspace ticks, {allocs} allocations");
+        println!("{file}: {ok} nullspace ticks, {allocs} allocations");
         assert_eq!(ok, 1_000);
         assert_eq!(allocs, 0, "allocations in 1,000 nullspace ticks");
         let _ = q0;

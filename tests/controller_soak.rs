@@ -8,13 +8,12 @@
 
 mod common;
 
-use common::{standing_program, Feet};
+use common::compile_example;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use wbc_compiler::robots::Robot;
 use wbc_runtime::configuration::integrate;
-use wbc_runtime::controller::{Controller, StepError};
-use wbc_runtime::program::{Backend, Cone};
+use wbc_runtime::controller::{Controller, Position, StepError, Target};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum Fault {
@@ -34,7 +33,7 @@ fn fault_soak() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(100_000);
     let robot = Robot::Talos;
-    let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+    let p = compile_example("talos_tick");
     let nj = p.model.nj();
     let q0 = robot.standing(&p.model);
     let (mut q, mut v) = (q0.clone(), vec![0.0; p.model.nv()]);
@@ -44,7 +43,7 @@ fn fault_soak() {
     let com = c.task("com").unwrap();
     let right = c.contact("right_foot").unwrap();
     c.step(&q, &v, &mut cmd).unwrap();
-    let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+    let c0: [f64; 3] = c.reference(com).position().unwrap();
     let mut rng = StdRng::seed_from_u64(99);
     let mut counts = std::collections::BTreeMap::<Fault, [usize; 2]>::new();
     let (mut lo, mut hi) = (p.limits.torque_lower.clone(), p.limits.torque_upper.clone());
@@ -54,12 +53,14 @@ fn fault_soak() {
         // Faults last 1–50 ticks; then everything is restored.
         if fault_left == 0 {
             if fault != Fault::None {
-                c.set_contact_active(right, true);
-                c.set_reference(com, &c0, &[0.0; 3], &[0.0; 3]);
+                c.set_contact_active(right, true).unwrap();
+                c.set_reference(com, Target::Position(Position(c0)), &[0.0; 3], &[0.0; 3])
+                    .unwrap();
                 lo.copy_from_slice(&p.limits.torque_lower);
                 hi.copy_from_slice(&p.limits.torque_upper);
                 for j in 0..nj {
-                    c.set_torque_limits(j, lo[j], hi[j]);
+                    c.set_torque_limits(c.joint(&p.model.joint(j).name).unwrap(), lo[j], hi[j])
+                        .unwrap();
                 }
             }
             fault = if rng.random_bool(0.05) {
@@ -78,9 +79,10 @@ fn fault_soak() {
             match fault {
                 Fault::ReferenceOutOfReach => {
                     let far = [c0[0] + 5.0, c0[1] - 3.0, c0[2] + 2.0];
-                    c.set_reference(com, &far, &[0.0; 3], &[0.0; 3]);
+                    c.set_reference(com, Target::Position(Position(far)), &[0.0; 3], &[0.0; 3])
+                        .unwrap();
                 }
-                Fault::ContactLost => c.set_contact_active(right, false),
+                Fault::ContactLost => c.set_contact_active(right, false).unwrap(),
                 Fault::Infeasible | Fault::TightTorque => {
                     let s = if fault == Fault::Infeasible {
                         0.0
@@ -90,7 +92,8 @@ fn fault_soak() {
                     for j in 0..nj {
                         lo[j] = p.limits.torque_lower[j] * s;
                         hi[j] = p.limits.torque_upper[j] * s;
-                        c.set_torque_limits(j, lo[j], hi[j]);
+                        c.set_torque_limits(c.joint(&p.model.joint(j).name).unwrap(), lo[j], hi[j])
+                            .unwrap();
                     }
                 }
                 _ => {}
@@ -110,14 +113,14 @@ fn fault_soak() {
         let e = counts.entry(fault).or_default();
         // The command is finite and within the limits in force, success or not.
         assert!(
-            cmd.tau.iter().all(|t| t.is_finite()),
+            cmd.tau().iter().all(|t| t.is_finite()),
             "tick {i}: non-finite torque"
         );
         for j in 0..nj {
             assert!(
-                cmd.tau[j] >= lo[j] - 1e-6 && cmd.tau[j] <= hi[j] + 1e-6,
+                cmd.tau()[j] >= lo[j] - 1e-6 && cmd.tau()[j] <= hi[j] + 1e-6,
                 "tick {i} {fault:?}: τ[{j}] = {} outside [{}, {}]",
-                cmd.tau[j],
+                cmd.tau()[j],
                 lo[j],
                 hi[j]
             );
@@ -125,12 +128,12 @@ fn fault_soak() {
         match r {
             Ok(_) => {
                 e[0] += 1;
-                assert!(!cmd.safe);
+                assert!(!cmd.is_safe());
                 assert!(!matches!(fault, Fault::NanState | Fault::InfState));
             }
             Err(err) => {
                 e[1] += 1;
-                assert!(cmd.safe, "tick {i}: failure without the safe command");
+                assert!(cmd.is_safe(), "tick {i}: failure without the safe command");
                 if matches!(fault, Fault::NanState | Fault::InfState) {
                     assert!(matches!(err, StepError::NonFiniteState { .. }), "{err:?}");
                 }
@@ -147,8 +150,8 @@ fn fault_soak() {
             });
         }
         // Plant: the controller's own model; reset to standing when it wandered off.
-        if !cmd.safe {
-            for (vi, ai) in v.iter_mut().zip(&cmd.vdot) {
+        if !cmd.is_safe() {
+            for (vi, ai) in v.iter_mut().zip(cmd.vdot()) {
                 *vi += ai * p.dt;
             }
         } else {

@@ -5,13 +5,16 @@
 
 mod common;
 
-use common::{standing_program, Feet};
+use common::compile_example;
 use wbc_compiler::robots::Robot;
-use wbc_runtime::controller::Controller;
-use wbc_runtime::program::{Backend, Cone};
+use wbc_runtime::controller::{Controller, Position, Target};
+use wbc_runtime::program::Backend;
 
-fn standing_tick(robot: Robot, feet: Feet, cone: Cone, backend: Backend) {
-    let p = standing_program(robot, feet, cone, backend, false);
+/// One tick at the standing pose with `examples/<file>.toml` solved by `backend` (the backend is
+/// what this test varies: each must balance the same compiled program).
+fn standing_tick(robot: Robot, file: &str, backend: Backend) {
+    let mut p = compile_example(file);
+    p.solver.backend = backend;
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
@@ -25,76 +28,88 @@ fn standing_tick(robot: Robot, feet: Feet, cone: Cone, backend: Backend) {
         .map(|n| c.contact_wrench(c.contact(n).unwrap(), &cmd)[2])
         .sum();
     let weight = p.model.mass() * 9.81;
-    println!("{} {feet:?} {cone:?} {backend:?}: Σfz = {fz:.3} N, weight {weight:.3} N, {} iterations, worst violation {:.1e}", robot.name(), info.iterations, info.worst_violation);
+    println!("{file} {backend:?}: Σfz = {fz:.3} N, weight {weight:.3} N, {} iterations, worst violation {:.1e}", info.iterations, info.worst_violation);
     assert!(
         (fz - weight).abs() < 0.05 * weight,
         "Σfz {fz} vs weight {weight}"
     );
-    assert!(cmd.tau.iter().all(|t| t.is_finite()));
+    assert!(cmd.tau().iter().all(|t| t.is_finite()));
 }
 
 #[test]
 fn standing_tick_balances_gravity() {
     for robot in Robot::ALL {
-        for feet in [Feet::Wrench, Feet::FourForces] {
+        let name = robot.name();
+        for file in [format!("{name}_tick"), format!("{name}_tick_four_forces")] {
             for backend in [Backend::Dense, Backend::Clarabel] {
-                standing_tick(robot, feet, Cone::Pyramid, backend);
+                standing_tick(robot, &file, backend);
             }
         }
-        standing_tick(robot, Feet::Wrench, Cone::Exact, Backend::Clarabel);
+        // Second-order friction cones: clarabel only.
+        standing_tick(robot, &format!("{name}_tick_exact_cone"), Backend::Clarabel);
     }
 }
 
-/// One tick with the CoM target moved by `shift` (far enough, the CoP rows become active).
-fn shifted_tick(feet: Feet, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec<f64>, f64, usize) {
+/// One tick of `examples/<file>.toml` (its regularisation and tolerance chosen for the
+/// interior-point oracle) with the CoM target moved by `shift` (far enough, the CoP rows become
+/// active), solved by `backend`: the backend is what the comparison varies.
+fn shifted_tick(file: &str, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec<f64>, f64, usize) {
     let robot = Robot::Talos;
-    let mut p = standing_program(robot, feet, Cone::Pyramid, backend, false);
-    // Better-conditioned regularisation than the defaults (1e-6, 1e-8), under which the
-    // internal-force directions are nearly flat for an interior-point method.
-    p.limits.reg_acceleration = 1e-3;
-    p.limits.reg_wrench = 1e-4;
-    // The interior-point oracle run to 1e-13 (gap and feasibility): at its default 1e-8 it stops
-    // ~1e-3 rad/s² away along the weakly weighted gripper accelerations.
-    p.solver.tolerance = 1e-13;
+    let mut p = compile_example(file);
+    p.solver.backend = backend;
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
     let mut cmd = c.command();
     c.step(&q, &v, &mut cmd).unwrap();
     let com = c.task("com").unwrap();
-    let r = c.reference(com).to_vec();
+    let r = c
+        .reference(com)
+        .position()
+        .expect("a 3D reference")
+        .to_vec();
     c.set_reference(
         com,
-        &[r[0] + shift[0], r[1] + shift[1], r[2] + shift[2]],
+        Target::Position(Position([
+            r[0] + shift[0],
+            r[1] + shift[1],
+            r[2] + shift[2],
+        ])),
         &[0.0; 3],
         &[0.0; 3],
-    );
+    )
+    .unwrap();
     let info = c
         .step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
-    let mut x = cmd.vdot.clone();
-    x.extend(&cmd.forces);
+    let mut x = cmd.vdot().to_vec();
+    x.extend(cmd.forces());
     let objective = c.full_problem(0).objective(&x);
-    (cmd.vdot.clone(), cmd.forces.clone(), objective, info.active)
+    (
+        cmd.vdot().to_vec(),
+        cmd.forces().to_vec(),
+        objective,
+        info.active,
+    )
 }
 
 #[test]
 fn dense_backend_matches_clarabel_with_and_without_active_inequalities() {
-    for feet in [Feet::Wrench, Feet::FourForces] {
+    for file in ["talos_backends", "talos_backends_four_forces"] {
         for (case, shift) in [
             ("nominal", [0.0, 0.0, 0.0]),
             ("CoM far out", [0.0, 0.6, -0.1]),
         ] {
-            let (ad, fd, od, active) = shifted_tick(feet, Backend::Dense, shift);
-            let (ac, fc, oc, _) = shifted_tick(feet, Backend::Clarabel, shift);
+            let (ad, fd, od, active) = shifted_tick(file, Backend::Dense, shift);
+            let (ac, fc, oc, _) = shifted_tick(file, Backend::Clarabel, shift);
             let (dw, da) = (max_diff(&fd, &fc), max_diff(&ad, &ac));
             let scale = fd.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
             println!(
-                "TALOS {feet:?} {case}: {active} active inequalities; max |Δw| = {dw:.2e} N (scale {scale:.0} N), max |Δv̇| = {da:.2e}, objective dense {od:.12e} clarabel {oc:.12e}"
+                "{file} {case}: {active} active inequalities; max |Δw| = {dw:.2e} N (scale {scale:.0} N), max |Δv̇| = {da:.2e}, objective dense {od:.12e} clarabel {oc:.12e}"
             );
             // The same QP, the same optimum: every primal variable (N, N m, m/s², rad/s²) to 1e-6.
-            assert!(dw <= 1e-6, "{feet:?} {case}: forces differ by {dw}");
-            assert!(da <= 1e-6, "{feet:?} {case}: accelerations differ by {da}");
+            assert!(dw <= 1e-6, "{file} {case}: forces differ by {dw}");
+            assert!(da <= 1e-6, "{file} {case}: accelerations differ by {da}");
             assert!(
                 od <= oc + 1e-12 * oc.abs().max(1.0),
                 "dense objective above clarabel's"
@@ -137,7 +152,10 @@ fn strict_priorities_keep_the_higher_level_optimum() {
     // limits bound it); level 1: torso + posture pulling the other way.
     for backend in [Backend::Dense, Backend::Clarabel] {
         let robot = Robot::Talos;
-        let strict = standing_program(robot, Feet::Wrench, Cone::Pyramid, backend, true);
+        // The same compiled program on each backend (the test runs both).
+        let mut strict = compile_example("talos_tick_strict");
+        strict.solver.backend = backend;
+        // What the test compares: the higher level alone against it with the lower level below.
         let mut alone = strict.clone();
         alone.levels.truncate(1);
         let q = robot.standing(&strict.model);
@@ -148,20 +166,27 @@ fn strict_priorities_keep_the_higher_level_optimum() {
             let mut cmd = c.command();
             // A first tick captures the initial references, then move the CoM target.
             c.step(&q, &v, &mut cmd).unwrap();
-            let r = c.reference(com).to_vec();
+            let r = c
+                .reference(com)
+                .position()
+                .expect("a 3D reference")
+                .to_vec();
             c.set_reference(
                 com,
-                &[r[0] + 0.3, r[1] + 0.4, r[2] - 0.2],
+                Target::Position(Position([r[0] + 0.3, r[1] + 0.4, r[2] - 0.2])),
                 &[0.0; 3],
                 &[0.0; 3],
-            );
+            )
+            .unwrap();
             if let Some(p) = c.task("posture") {
-                let mut pr = c.reference(p).to_vec();
+                let mut pr = c.reference(p).joints().expect("a posture").to_vec();
                 for x in pr.iter_mut() {
                     *x += 0.5;
                 }
                 let n = pr.len();
-                assert!(c.set_reference(p, &pr, &vec![0.0; n], &vec![0.0; n]));
+                assert!(c
+                    .set_reference(p, Target::Joints(&pr), &vec![0.0; n], &vec![0.0; n])
+                    .is_ok());
             }
             let info = c
                 .step(&q, &v, &mut cmd)
@@ -174,8 +199,8 @@ fn strict_priorities_keep_the_higher_level_optimum() {
         // Desired CoM acceleration a* = kp e − kd v (+0 feedforward), same in both runs.
         let e = c1.task_error(c1.task("com").unwrap());
         let target = [10.0 * e[0], 10.0 * e[1], 10.0 * e[2]];
-        let r1 = com_residual(&c1, &cmd1.vdot, &target);
-        let r2 = com_residual(&c2, &cmd2.vdot, &target);
+        let r1 = com_residual(&c1, cmd1.vdot(), &target);
+        let r2 = com_residual(&c2, cmd2.vdot(), &target);
         println!("{backend:?}: CoM residual alone {r1:.6e}, under the lower level {r2:.6e}, |Δv̇_com| = {:.1e}", (r1 - r2).abs());
         assert!(
             r1 > 1e-3,
@@ -186,14 +211,14 @@ fn strict_priorities_keep_the_higher_level_optimum() {
             "higher level degraded: {r1} vs {r2}"
         );
         // The lower level did something with what is left: the posture moved toward its target.
-        assert!(max_diff(&cmd1.vdot, &cmd2.vdot) > 1e-6);
+        assert!(max_diff(cmd1.vdot(), cmd2.vdot()) > 1e-6);
     }
 }
 
 #[test]
 fn contacts_switch_without_rebuilding() {
     let robot = Robot::Talos;
-    let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+    let p = compile_example("talos_tick");
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
@@ -201,14 +226,14 @@ fn contacts_switch_without_rebuilding() {
     let right = c.contact("right_foot").unwrap();
     c.step(&q, &v, &mut cmd).unwrap();
     assert!(c.contact_wrench(right, &cmd)[2] > 100.0);
-    c.set_contact_active(right, false);
+    c.set_contact_active(right, false).unwrap();
     c.step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
     assert!(
         c.contact_forces(right, &cmd).iter().all(|f| f.abs() < 1e-8),
         "released foot carries no force"
     );
-    c.set_contact_active(right, true);
+    c.set_contact_active(right, true).unwrap();
     c.step(&q, &v, &mut cmd).unwrap();
     assert!(c.contact_wrench(right, &cmd)[2] > 100.0);
 }
@@ -216,7 +241,7 @@ fn contacts_switch_without_rebuilding() {
 #[test]
 fn failures_name_the_culprit_and_return_the_safe_command() {
     let robot = Robot::Talos;
-    let p = standing_program(robot, Feet::Wrench, Cone::Pyramid, Backend::Dense, false);
+    let p = compile_example("talos_tick");
     let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
@@ -230,12 +255,14 @@ fn failures_name_the_culprit_and_return_the_safe_command() {
         e,
         wbc_runtime::controller::StepError::NonFiniteState { index: 9, .. }
     ));
-    assert!(cmd.safe && cmd.tau.iter().all(|t| *t == 0.0));
+    assert!(cmd.is_safe() && cmd.tau().iter().all(|t| *t == 0.0));
     // No torque at all: the passive robot held at its feet needs contact wrenches outside the
     // cones, so the QP is infeasible; the safe command is clamped to the (zero) limits.
     let nj = p.model.nj();
     for j in 0..nj {
-        assert!(c.set_torque_limits(j, 0.0, 0.0));
+        assert!(c
+            .set_torque_limits(c.joint(&p.model.joint(j).name).unwrap(), 0.0, 0.0)
+            .is_ok());
     }
     let e = c.step(&q, &v, &mut cmd).unwrap_err();
     let msg = c.describe(&e);
@@ -247,13 +274,19 @@ fn failures_name_the_culprit_and_return_the_safe_command() {
         ),
         "{msg}"
     );
-    assert!(cmd.safe && cmd.tau.iter().all(|t| *t == 0.0));
+    assert!(cmd.is_safe() && cmd.tau().iter().all(|t| *t == 0.0));
     // Limits restored: the next tick succeeds.
     for j in 0..nj {
-        assert!(c.set_torque_limits(j, p.limits.torque_lower[j], p.limits.torque_upper[j]));
+        assert!(c
+            .set_torque_limits(
+                c.joint(&p.model.joint(j).name).unwrap(),
+                p.limits.torque_lower[j],
+                p.limits.torque_upper[j]
+            )
+            .is_ok());
     }
     c.step(&q, &v, &mut cmd).unwrap();
-    assert!(!cmd.safe);
+    assert!(!cmd.is_safe());
 }
 
 /// The dense backend solves each level in the null space of the hard equalities; the result is
@@ -263,32 +296,45 @@ fn failures_name_the_culprit_and_return_the_safe_command() {
 fn condensed_levels_solve_the_full_qps() {
     use wbc_runtime::qp::{DenseBackend, DenseOptions, QpBackend};
     for robot in Robot::ALL {
-        for feet in [Feet::Wrench, Feet::FourForces] {
-            let p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, true);
+        let name = robot.name();
+        for file in [
+            format!("{name}_tick_strict"),
+            format!("{name}_tick_strict_four_forces"),
+        ] {
+            let p = compile_example(&file);
             let q = robot.standing(&p.model);
             let v = vec![0.0; p.model.nv()];
             let mut c = Controller::new(&p).unwrap();
             let mut cmd = c.command();
             c.step(&q, &v, &mut cmd).unwrap();
             let com = c.task("com").unwrap();
-            let r = c.reference(com).to_vec();
+            let r = c
+                .reference(com)
+                .position()
+                .expect("a 3D reference")
+                .to_vec();
             for (case, shift, release) in [
                 ("CoM far out", [0.0, 0.3, -0.05], false),
                 ("right foot released", [0.0, 0.0, 0.0], true),
             ] {
                 c.set_reference(
                     com,
-                    &[r[0] + shift[0], r[1] + shift[1], r[2] + shift[2]],
+                    Target::Position(Position([
+                        r[0] + shift[0],
+                        r[1] + shift[1],
+                        r[2] + shift[2],
+                    ])),
                     &[0.0; 3],
                     &[0.0; 3],
-                );
+                )
+                .unwrap();
                 let right = c.contact("right_foot").unwrap();
-                c.set_contact_active(right, !release);
+                c.set_contact_active(right, !release).unwrap();
                 let info = c
                     .step(&q, &v, &mut cmd)
                     .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
-                let mut x = cmd.vdot.clone();
-                x.extend(&cmd.forces);
+                let mut x = cmd.vdot().to_vec();
+                x.extend(cmd.forces());
                 let last = info.levels - 1;
                 let full = c.full_problem(last);
                 let mut b = DenseBackend::for_problem(&full, DenseOptions::default());
@@ -297,15 +343,14 @@ fn condensed_levels_solve_the_full_qps() {
                 let d = max_diff(&x, &xf);
                 let scale = xf.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
                 println!(
-                    "{} {feet:?} {case}: {} active, max |x_condensed − x_full| = {d:.2e} (scale {scale:.0})",
-                    robot.name(),
+                    "{file} {case}: {} active, max |x_condensed − x_full| = {d:.2e} (scale {scale:.0})",
                     info.active
                 );
                 assert!(
                     d <= 1e-7 * scale,
                     "{case}: condensed and full differ by {d}"
                 );
-                c.set_contact_active(right, true);
+                c.set_contact_active(right, true).unwrap();
             }
         }
     }

@@ -7,20 +7,27 @@
 
 use wbc_compiler::compile::compile_file;
 use wbc_compiler::robots::Robot;
-use wbc_runtime::controller::{Command, Controller};
+use wbc_runtime::controller::{Command, Controller, Position, Target};
 use wbc_runtime::program::{Backend, Program};
 use wbc_runtime::qp::{DenseBackend, DenseOptions, QpBackend};
 use wbc_spec::SourceMap;
 
-fn thermal_program() -> Program {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/talos_thermal.toml");
+/// The program of `examples/<name>.toml`.
+fn compile(name: &str) -> Program {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/{name}.toml"));
     let mut sources = SourceMap::new();
     compile_file(path, &mut sources)
         .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
         .0
 }
 
-/// The same program without the load terms in its stack (motor data kept).
+fn thermal_program() -> Program {
+    compile("talos_thermal")
+}
+
+/// The same program without the load terms in its stack (motor data kept): with and without
+/// them is the comparison the tests make, so the compiled program is edited here.
 fn without_terms(p: &Program) -> Program {
     let mut p = p.clone();
     let th = p.thermal.as_mut().unwrap();
@@ -47,13 +54,22 @@ fn tick(p: &Program, shift: [f64; 3]) -> (Controller, Command) {
     c.step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
     let com = c.task("com").unwrap();
-    let r = c.reference(com).to_vec();
+    let r = c
+        .reference(com)
+        .position()
+        .expect("a 3D reference")
+        .to_vec();
     c.set_reference(
         com,
-        &[r[0] + shift[0], r[1] + shift[1], r[2] + shift[2]],
+        Target::Position(Position([
+            r[0] + shift[0],
+            r[1] + shift[1],
+            r[2] + shift[2],
+        ])),
         &[0.0; 3],
         &[0.0; 3],
-    );
+    )
+    .unwrap();
     c.step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
     (c, cmd)
@@ -77,11 +93,11 @@ fn epigraph_is_the_max_load_ratio_and_lowers_it() {
         }
         for shift in SHIFTS {
             let (_, cmd) = tick(&p, shift);
-            let t = cmd.load_ratio.expect("minimax term in the program");
-            let (max, j) = max_ratio(&p, &cmd.tau);
+            let t = cmd.load_ratio().expect("minimax term in the program");
+            let (max, j) = max_ratio(&p, cmd.tau());
             let (_, cmd0) = tick(&without_terms(&p), shift);
-            assert!(cmd0.load_ratio.is_none());
-            let (max0, j0) = max_ratio(&p, &cmd0.tau);
+            assert!(cmd0.load_ratio().is_none());
+            let (max0, j0) = max_ratio(&p, cmd0.tau());
             println!(
                 "{backend:?} shift {shift:?}: t = {t:.6}, max |τ|/τmct = {max:.6} at `{}`; without the terms {max0:.6} at `{}`",
                 p.model.joint(j).name,
@@ -108,19 +124,17 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn solution(cmd: &Command) -> Vec<f64> {
-    let mut x = cmd.vdot.clone();
-    x.extend(&cmd.forces);
-    x.extend(cmd.load_ratio);
+    let mut x = cmd.vdot().to_vec();
+    x.extend(cmd.forces());
+    x.extend(cmd.load_ratio());
     x
 }
 
 #[test]
 fn backends_and_qp_forms_agree_with_load_terms() {
-    let mut p = thermal_program();
-    // Better-conditioned regularisation for the interior-point oracle (as controller_talos.rs).
-    p.limits.reg_acceleration = 1e-3;
-    p.limits.reg_wrench = 1e-4;
-    p.solver.tolerance = 1e-13;
+    // Better-conditioned regularisation and a tight tolerance for the interior-point oracle (as
+    // controller_talos.rs).
+    let p = compile("talos_thermal_backends");
     for shift in SHIFTS {
         let (c, cmd) = tick(&p, shift);
         let x = solution(&cmd);
@@ -149,8 +163,7 @@ fn backends_and_qp_forms_agree_with_load_terms() {
 #[test]
 fn a_hot_motor_is_unloaded() {
     // The weighted term alone, so each joint's own margin scales its own weight.
-    let mut p = thermal_program();
-    p.thermal.as_mut().unwrap().minimax = None;
+    let p = compile("talos_thermal_weighted");
     let knee = p.model.joint_index("leg_left_4_joint").unwrap();
     let q = Robot::Talos.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
@@ -173,7 +186,7 @@ fn a_hot_motor_is_unloaded() {
                 .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
         }
         let margin = c.thermal().unwrap().margins()[knee];
-        (cmd.tau[knee], margin)
+        (cmd.tau()[knee], margin)
     };
     let (cold, m_cold) = run(false);
     let (hot, m_hot) = run(true);
@@ -194,52 +207,22 @@ fn the_estimate_heats_with_the_commanded_torques() {
     let th = c.thermal().unwrap();
     let knee = p.model.joint_index("leg_left_4_joint").unwrap();
     let t_air = 25.0;
-    assert!(cmd.tau[knee].abs() > 10.0);
+    assert!(cmd.tau()[knee].abs() > 10.0);
     assert!(th.core_temperatures()[knee] > t_air);
     // Arms have no motor data in this spec.
     let arm = p.model.joint_index("arm_left_1_joint").unwrap();
     assert!(th.core_temperatures()[arm].is_nan());
 }
 
-/// `examples/talos_hand_support.toml` (two feet and the right hand on a support) with the motor
-/// data of `examples/talos_thermal.toml` and the load terms in the last level.
+/// `examples/talos_hand_support_thermal.toml` (two feet and the right hand on a support, the motor
+/// data of `examples/talos_thermal.toml`, the load terms in the last level), or without the load
+/// terms `examples/talos_hand_support_motors.toml`.
 fn hand_support_program(with_terms: bool) -> Program {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let hand = std::fs::read_to_string(dir.join("talos_hand_support.toml")).unwrap();
-    let thermal = std::fs::read_to_string(dir.join("talos_thermal.toml")).unwrap();
-    let stack = if with_terms {
-        "com + 0.5*torso + left_hand / posture / thermal.minimax + 0.01*thermal.weighted"
+    compile(if with_terms {
+        "talos_hand_support_thermal"
     } else {
-        "com + 0.5*torso + left_hand / posture"
-    };
-    let mut text: String = hand
-        .lines()
-        .map(|l| {
-            if l.starts_with("stack =") {
-                format!("stack = \"{stack}\"\n")
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
-    let section = &thermal[thermal.find("[thermal]").unwrap()..];
-    let section = if with_terms {
-        section.to_string()
-    } else {
-        // Motor data only: without the terms in the stack, their sections would place them.
-        section[..section.find("[thermal.minimax]").unwrap()].to_string()
-    };
-    text.push_str(&section);
-    let mut sources = SourceMap::new();
-    let name = dir.join("hand_thermal.toml");
-    wbc_compiler::compile::compile_source(
-        &text,
-        name.to_str().unwrap(),
-        &mut sources,
-        &mut wbc_compiler::compile::UrdfCache::new(),
-    )
-    .unwrap_or_else(|d| panic!("{}", d.render(&sources)))
-    .0
+        "talos_hand_support_motors"
+    })
 }
 
 #[test]
@@ -249,10 +232,10 @@ fn a_hand_support_takes_load_off_the_legs() {
         let p = hand_support_program(with);
         let (c, cmd) = tick(&p, [0.0; 3]);
         let hand = c.contact_wrench(c.contact("right_hand").unwrap(), &cmd);
-        let (max, j) = max_ratio(&p, &cmd.tau);
+        let (max, j) = max_ratio(&p, cmd.tau());
         let knees: Vec<f64> = ["leg_left_4_joint", "leg_right_4_joint"]
             .iter()
-            .map(|n| cmd.tau[p.model.joint_index(n).unwrap()])
+            .map(|n| cmd.tau()[p.model.joint_index(n).unwrap()])
             .collect();
         println!(
             "load terms {with}: hand force {:.1} N (normal {:.1}), max ratio {max:.3} at `{}`, knees {:.1} / {:.1} N m",

@@ -7,19 +7,18 @@
 mod common;
 
 use common::alloc::{allocations, trace_next};
-use common::{standing_program, Feet};
+use common::compile_example;
 use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::Controller;
-use wbc_runtime::program::{Backend, Cone};
 
 #[global_allocator]
 static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 
 #[test]
 fn ten_thousand_ticks_allocate_nothing() {
-    for feet in [Feet::Wrench, Feet::FourForces] {
+    for file in ["talos_tick", "talos_tick_four_forces"] {
         let robot = Robot::Talos;
-        let p = standing_program(robot, feet, Cone::Pyramid, Backend::Dense, false);
+        let p = compile_example(file);
         let nj = p.model.nj();
         let q0 = robot.standing(&p.model);
         let mut q = q0.clone();
@@ -30,23 +29,29 @@ fn ten_thousand_ticks_allocate_nothing() {
         let com = c.task("com").unwrap();
         let right = c.contact("right_foot").unwrap();
         c.step(&q, &v, &mut cmd).unwrap();
-        let c0: [f64; 3] = c.reference(com).try_into().unwrap();
+        let c0: [f64; 3] = c.reference(com).position().unwrap();
         let (mut ok, mut failed) = (0, 0);
         let dt = p.dt;
         let before = allocations();
         for i in 0..10_000 {
             common::sway_com(&mut c, com, c0, 0.04, i as f64 * dt);
             match i {
-                4000 => c.set_contact_active(right, false),
-                4030 => c.set_contact_active(right, true),
+                4000 => c.set_contact_active(right, false).unwrap(),
+                4030 => c.set_contact_active(right, true).unwrap(),
                 7000 => {
                     for j in 0..nj {
-                        c.set_torque_limits(j, 0.0, 0.0);
+                        c.set_torque_limits(c.joint(&p.model.joint(j).name).unwrap(), 0.0, 0.0)
+                            .unwrap();
                     }
                 }
                 7001 => {
                     for j in 0..nj {
-                        c.set_torque_limits(j, p.limits.torque_lower[j], p.limits.torque_upper[j]);
+                        c.set_torque_limits(
+                            c.joint(&p.model.joint(j).name).unwrap(),
+                            p.limits.torque_lower[j],
+                            p.limits.torque_upper[j],
+                        )
+                        .unwrap();
                     }
                 }
                 _ => {}
@@ -66,7 +71,9 @@ fn ten_thousand_ticks_allocate_nothing() {
             }
         }
         let allocs = allocations() - before;
-        println!("{feet:?}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations");
+        println!(
+            "{file}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations"
+        );
         assert!(failed >= 1, "the infeasible tick must fail");
         assert!(ok >= 9_900, "only {ok} ticks solved");
         assert_eq!(allocs, 0, "allocations in 10,000 ticks");

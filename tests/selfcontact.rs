@@ -191,6 +191,8 @@ fn generalized_force_is_equal_and_opposite() {
     }
 }
 
+/// `examples/talos_squat_pads.toml` (the pads start released) solved by `backend`: the tests
+/// cover the condensed dense and the clarabel paths with the same program.
 fn squat_program(backend: Backend) -> Program {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/talos_squat_pads.toml");
@@ -198,9 +200,6 @@ fn squat_program(backend: Backend) -> Program {
     let (mut p, _) =
         compile_file(path, &mut sources).unwrap_or_else(|d| panic!("{}", d.render(&sources)));
     p.solver.backend = backend;
-    for c in &mut p.contacts {
-        c.active = true;
-    }
     p
 }
 
@@ -225,6 +224,11 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
         let (nv, nj, bnv) = (model.nv(), model.nj(), model.base_nv());
         let (q, v) = squat_state(model);
         let mut c = Controller::new(&p).unwrap();
+        // Every contact active: the feet from the start, the pads activated as a scenario does.
+        for ct in &p.contacts {
+            c.set_contact_active(c.contact(&ct.name).unwrap(), true)
+                .unwrap();
+        }
         let mut cmd = c.command();
         let info = c
             .step(&q, &v, &mut cmd)
@@ -233,7 +237,7 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
         let data = c.data();
         // M v̇ + n = Sᵀ τ + Σ J_cᵀ G w, a self-contact's G w acting on a and −G w on b.
         let mut rhs = vec![0.0; nv];
-        rhs[bnv..bnv + nj].copy_from_slice(&cmd.tau);
+        rhs[bnv..bnv + nj].copy_from_slice(cmd.tau());
         let mut rhs_wrong = rhs.clone();
         let mut jac = vec![0.0; 6 * nv];
         let mut pad_force = 0.0_f64;
@@ -263,7 +267,7 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
         let mut worst_wrong = 0.0_f64;
         for r in 0..nv {
             let lhs: f64 =
-                (0..nv).map(|k| data.m(r, k) * cmd.vdot[k]).sum::<f64>() + data.nonlinear[r];
+                (0..nv).map(|k| data.m(r, k) * cmd.vdot()[k]).sum::<f64>() + data.nonlinear[r];
             worst = worst.max((lhs - rhs[r]).abs());
             worst_wrong = worst_wrong.max((lhs - rhs_wrong[r]).abs());
         }
@@ -285,7 +289,7 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
             let acc: f64 = (0..3)
                 .map(|r| {
                     jac[6 * knee + r]
-                        * ((0..nv).map(|k| jac[6 * k + r] * cmd.vdot[k]).sum::<f64>() + d.lin[r])
+                        * ((0..nv).map(|k| jac[6 * k + r] * cmd.vdot()[k]).sum::<f64>() + d.lin[r])
                 })
                 .sum();
             assert!(acc.abs() < 1e-6, "{backend:?}: {}", acc);
@@ -296,9 +300,11 @@ fn controller_applies_self_contact_wrenches_equal_and_opposite() {
 #[test]
 fn released_self_contacts_carry_nothing_and_nullspace_refuses_them() {
     let mut p = squat_program(Backend::Dense);
-    for c in &mut p.contacts {
-        c.active = c.other_frame.is_none();
-    }
+    // The task file starts with the feet active and the pads released.
+    assert!(p
+        .contacts
+        .iter()
+        .all(|c| c.active == c.other_frame.is_none()));
     let (q, v) = squat_state(&p.model);
     let mut c = Controller::new(&p).unwrap();
     let mut cmd = c.command();

@@ -22,8 +22,29 @@ pub const PARTIAL_REFERENCE: &str = "E107";
 pub const SOLE_NOT_PLANAR: &str = "E108";
 /// Thermal load terms, but no controlled joint has motor data.
 pub const NO_THERMAL_JOINT: &str = "E109";
+/// `robot.controlled_joints` leaves joints locked, which the runtime does not execute.
+pub const LOCKED_JOINTS: &str = "E110";
+/// A joint-load term (`thermal.minimax`, `thermal.weighted`) with `formulation = "nullspace"`.
+pub const NULLSPACE_LOAD_TERM: &str = "E111";
+/// A self-contact (`between`) with `formulation = "nullspace"`.
+pub const NULLSPACE_SELF_CONTACT: &str = "E112";
+/// No priority level (no task and no load term): the runtime's tick has nothing to solve.
+pub const NO_LEVEL: &str = "E114";
+/// The runtime's `Controller::new` refuses the compiled program (a gap in these checks).
+pub const RUNTIME_REFUSES: &str = "E113";
+
+/// At rest the active ground contacts carry exactly the weight: their `fmin` push more, or
+/// their `fmax` allow less.
+pub const FORCE_BOUNDS_VS_WEIGHT: &str = "E120";
+/// A torque limit below the gravity torque the joint must supply at the initial posture.
+pub const TORQUE_BELOW_GRAVITY: &str = "E121";
+/// The initial posture (a posture reference) outside the enforced joint position limits.
+pub const POSTURE_OUTSIDE_LIMITS: &str = "E122";
+/// The dry first tick fails: a level's QP is infeasible (or its solution breaks a hard
+/// constraint) at the initial state.
+pub const DRY_TICK: &str = "E123";
 /// A `[[frame]]` whose name the URDF already has.
-pub const FRAME_EXISTS: &str = "E120";
+pub const FRAME_EXISTS: &str = "E130";
 
 /// A priority level asks more rows than it has DoF left.
 pub const DOF_BUDGET: &str = "W101";
@@ -44,6 +65,15 @@ pub const ALL: &[&str] = &[
     PARTIAL_REFERENCE,
     SOLE_NOT_PLANAR,
     NO_THERMAL_JOINT,
+    LOCKED_JOINTS,
+    NULLSPACE_LOAD_TERM,
+    NULLSPACE_SELF_CONTACT,
+    NO_LEVEL,
+    RUNTIME_REFUSES,
+    FORCE_BOUNDS_VS_WEIGHT,
+    TORQUE_BELOW_GRAVITY,
+    POSTURE_OUTSIDE_LIMITS,
+    DRY_TICK,
     FRAME_EXISTS,
     DOF_BUDGET,
     LOCKED_ONLY,

@@ -80,6 +80,9 @@ pub struct Sample {
     pub non_foot_contact: bool,
     /// Position error of the swing-foot frame task (m); NaN without one.
     pub swing_error: f64,
+    /// Error of the program's first `relative_pose` task at the tick's state: position (m) and
+    /// orientation (rad), in its reference frame; NaN without one.
+    pub relative_pose_error: [f64; 2],
     /// Measured CoP of all feet together, world (x, y); NaN without force.
     pub cop_total: [f64; 2],
     /// Signed distance of `cop_total` to the edge of the support polygon (the convex hull of
@@ -383,6 +386,7 @@ impl<'a> Recorder<'a> {
                 base_height,
                 non_foot_contact: non_foot,
                 swing_error: tick.refs.swing_error,
+                relative_pose_error: tick.refs.relative_pose_error,
                 cop_total: sensors.cop_total,
                 support_margin: sensors.support_margin,
                 walk: tick.refs.walk,

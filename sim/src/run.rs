@@ -83,14 +83,14 @@ pub fn run_with_pushes(
         let solve = (start.elapsed().as_secs_f64(), thread_cpu_time() - cpu0);
         schedule.read_back(&controller, &cmd, &mut refs);
         // The torques through one controller period of the plant, then the record.
-        plant.apply_torques(&cmd.tau);
+        plant.apply_torques(cmd.tau());
         plant.step(t)?;
         let tick = Tick {
             index,
             t,
             controller: &controller,
             result: &result,
-            tau: &cmd.tau,
+            tau: cmd.tau(),
             solve,
             refs,
         };

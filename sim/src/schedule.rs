@@ -5,7 +5,9 @@
 //! controller's step, what it made of the simulated feet (their wrenches and states).
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use wbc_runtime::controller::{Command, ContactHandle, Controller, TaskHandle};
+use wbc_runtime::controller::{
+    Command, ContactHandle, Controller, Orientation, Pose, Position, Target, TaskHandle,
+};
 use wbc_runtime::dynamics::{compute_all, frame_placement, Data};
 use wbc_runtime::program::{Program, TaskKind};
 use wbc_runtime::spatial::{Se3, V3};
@@ -48,9 +50,10 @@ pub struct Schedule<'a> {
     handover: Option<Handover>,
     /// `[handover]`: the switch time and the second program's summary, once it happened.
     handed_over: Option<(f64, String)>,
-    /// The running controller's swing-foot frame task and CoM task.
+    /// The running controller's swing-foot frame task, CoM task and first relative pose task.
     swing: Option<TaskHandle>,
     com_task: Option<TaskHandle>,
+    relative_task: Option<TaskHandle>,
     /// Time of the last waypoint of the swing-foot reference (s), if any.
     swing_settled: Option<f64>,
     /// Per simulated foot: the running controller's contact and the rigid transform from its
@@ -67,6 +70,9 @@ pub struct Refs {
     pub walk: Option<WalkTick>,
     /// Position error of the swing-foot frame task (m); NaN without one (read back).
     pub swing_error: f64,
+    /// Error of the program's first `relative_pose` task: position (m) and orientation (rad);
+    /// NaN without one (read back).
+    pub relative_pose_error: [f64; 2],
     /// Per simulated foot: the controller's wrench in the foot's contact frame (read back).
     pub planned: Vec<[f64; 6]>,
     /// Per simulated foot: active in the controller (read back).
@@ -127,6 +133,7 @@ impl<'a> Schedule<'a> {
             .iter()
             .find(|t| t.kind == TaskKind::Com)
             .and_then(|t| controller.task(&t.name));
+        let relative_task = relative_task_of(program, controller);
         let mut events = scenario.contact_event.clone();
         events.sort_by(|a, b| a.t.total_cmp(&b.t));
         let foot_contacts = contacts.iter().map(|&h| Some((h, Se3::IDENTITY))).collect();
@@ -151,6 +158,7 @@ impl<'a> Schedule<'a> {
             handed_over: None,
             swing,
             com_task,
+            relative_task,
             swing_settled,
             foot_contacts,
         })
@@ -242,6 +250,7 @@ impl<'a> Schedule<'a> {
             com_ref,
             walk,
             swing_error: f64::NAN,
+            relative_pose_error: [f64::NAN; 2],
             planned: Vec::new(),
             active: Vec::new(),
         })
@@ -253,12 +262,17 @@ impl<'a> Schedule<'a> {
     pub fn read_back(&self, controller: &Controller, cmd: &Command, refs: &mut Refs) {
         if refs.com_ref[0].is_nan() {
             if let Some(h) = self.com_task {
-                refs.com_ref.copy_from_slice(controller.reference(h));
+                refs.com_ref = controller.reference(h).position().expect("a CoM task");
             }
         }
         refs.swing_error = self.swing.map_or(f64::NAN, |h| {
             let e = controller.task_error(h);
             (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
+        });
+        refs.relative_pose_error = self.relative_task.map_or([f64::NAN; 2], |h| {
+            let e = controller.task_error(h);
+            let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            [norm(&e[..3]), norm(&e[3..6])]
         });
         refs.planned = self
             .foot_contacts
@@ -303,6 +317,7 @@ impl<'a> Schedule<'a> {
         *cmd = controller.command();
         self.foot_contacts = h.feet;
         self.ramps.iter_mut().for_each(|r| *r = None);
+        self.relative_task = relative_task_of(&h.program, controller);
         self.swing = h
             .program
             .tasks
@@ -331,13 +346,16 @@ impl<'a> Schedule<'a> {
                 .position(|c| c.name == e.contact)
                 .expect("checked");
             if let Some(a) = e.active {
-                controller.set_contact_active(self.contacts[ci], a);
+                controller
+                    .set_contact_active(self.contacts[ci], a)
+                    .expect("a contact of this controller");
                 if a {
                     self.fmax_now[ci] = program.contacts[ci].fmax;
                     self.fmin_now[ci] = program.contacts[ci].fmin;
                     self.ramps[ci] = None;
                     self.fmin_ramps[ci] = None;
-                    controller.set_contact_force_bounds(
+                    // Bounds the controller rejects leave the previous ones (ignored, as before).
+                    let _ = controller.set_contact_force_bounds(
                         self.contacts[ci],
                         self.fmin_now[ci],
                         self.fmax_now[ci],
@@ -392,7 +410,8 @@ impl<'a> Schedule<'a> {
             }
             if changed {
                 // A press never asks for more than the maximum (an unloading ramp wins).
-                controller.set_contact_force_bounds(
+                // Bounds the controller rejects leave the previous ones (ignored, as before).
+                let _ = controller.set_contact_force_bounds(
                     self.contacts[ci],
                     self.fmin_now[ci].min(self.fmax_now[ci]),
                     self.fmax_now[ci],
@@ -400,6 +419,15 @@ impl<'a> Schedule<'a> {
             }
         }
     }
+}
+
+/// The first `relative_pose` task of `program` in its controller `c`.
+fn relative_task_of(program: &Program, c: &Controller) -> Option<TaskHandle> {
+    program
+        .tasks
+        .iter()
+        .find(|t| matches!(t.kind, TaskKind::RelativePose { .. }))
+        .and_then(|t| c.task(&t.name))
 }
 
 /// A reference plan of one task, evaluated per tick.
@@ -532,10 +560,12 @@ impl Plan {
     fn apply(&self, c: &mut Controller, t: f64, pos: &mut [f64], vel: &mut [f64], acc: &mut [f64]) {
         if let PlanKind::Rotations(knots) = &self.kind {
             let (q, w, a) = Self::rotation(knots, t);
-            pos[..4].copy_from_slice(&[q.w, q.i, q.j, q.k]);
+            pos[..4].copy_from_slice(&[q.i, q.j, q.k, q.w]);
             vel[..3].copy_from_slice(w.as_slice());
             acc[..3].copy_from_slice(a.as_slice());
-            c.set_reference(self.handle, &pos[..4], &vel[..3], &acc[..3]);
+            let o = Orientation::from_xyzw([q.i, q.j, q.k, q.w]).expect("unit quaternion");
+            c.set_reference(self.handle, Target::Orientation(o), &vel[..3], &acc[..3])
+                .expect("an orientation reference of the task's size");
             return;
         }
         let (p, v, a) = self.offset(t);
@@ -547,12 +577,13 @@ impl Plan {
         }
         vel[..3].copy_from_slice(&v);
         acc[..3].copy_from_slice(&a);
-        c.set_reference(
-            self.handle,
-            &pos[..self.len],
-            &vel[..self.dim],
-            &acc[..self.dim],
-        );
+        let p = &pos[..self.len];
+        let target = match Pose::from_slice(p) {
+            Some(pose) if self.len == 7 => Target::Pose(pose),
+            _ => Target::Position(Position::from_slice(p).expect("a 3D reference")),
+        };
+        c.set_reference(self.handle, target, &vel[..self.dim], &acc[..self.dim])
+            .expect("a reference of the task's kind and size");
     }
 }
 
@@ -586,7 +617,7 @@ fn plans(
                 let x = frame_placement(model, data, *frame);
                 let q = x.quaternion();
                 let mut b = x.trans.as_slice().to_vec();
-                b.extend([q.w, q.i, q.j, q.k]);
+                b.extend([q.i, q.j, q.k, q.w]);
                 (b, 7, 6, false)
             }
             TaskKind::Orientation { frame } => {
@@ -619,7 +650,7 @@ fn plans(
                     handle,
                     len: 4,
                     dim: 3,
-                    base: vec![q0.w, q0.i, q0.j, q0.k],
+                    base: vec![q0.i, q0.j, q0.k, q0.w],
                     kind: PlanKind::Rotations(knots),
                     is_com: false,
                 });

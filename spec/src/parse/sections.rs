@@ -330,12 +330,19 @@ fn check_walking(cx: &mut Cx<'_>, w: &Walking, tasks: &[Task], contacts: &[Conta
     };
     let role = |cx: &mut Cx<'_>, at: &Spanned<String>, kind: TaskKind, what: &str| match task_of(at)
     {
-        None => bad(
-            cx,
-            at,
-            format!("[walking] {what}: no task is named \"{}\"", at.value),
-            format!("{} tasks of this spec: {}", art(kind), names(Some(kind))),
-        ),
+        None => {
+            let all: Vec<String> = tasks.iter().map(|t| t.name.value.clone()).collect();
+            let hint = match did_you_mean(&at.value, &all) {
+                Some(s) => format!("did you mean `{s}`?"),
+                None => format!("`{kind}` tasks of this spec: {}", names(Some(kind))),
+            };
+            bad(
+                cx,
+                at,
+                format!("[walking] {what}: no task is named \"{}\"", at.value),
+                hint,
+            )
+        }
         Some(t) if t.kind.value != kind => bad(
             cx,
             at,
@@ -345,7 +352,7 @@ fn check_walking(cx: &mut Cx<'_>, w: &Walking, tasks: &[Task], contacts: &[Conta
                 art(t.kind.value),
                 art(kind)
             ),
-            format!("{} tasks of this spec: {}", art(kind), names(Some(kind))),
+            format!("`{kind}` tasks of this spec: {}", names(Some(kind))),
         ),
         Some(_) => {}
     };
@@ -1040,7 +1047,7 @@ fn reference(cx: &mut Cx<'_>, t: &Tab<'_, '_>, kind: Option<TaskKind>) -> Refere
     let applies = |ks: &[TaskKind]| kind.is_none_or(|k| ks.contains(&k));
     let why = kind.map(|k| format!("by {k} tasks")).unwrap_or_default();
     let mut r = Reference::default();
-    if applies(&[Com, Frame, Position]) {
+    if applies(&[Com, Frame, Position, RelativePose]) {
         r.position = t.get("position").and_then(|v| {
             numbers::<3>(cx, v, "task.reference.position", Check::Finite)
                 .map(|p| Spanned::new(p, cx.vspan(v)))
@@ -1048,7 +1055,7 @@ fn reference(cx: &mut Cx<'_>, t: &Tab<'_, '_>, kind: Option<TaskKind>) -> Refere
     } else {
         t.reject(cx, "position", &why);
     }
-    if applies(&[Frame, Orientation]) {
+    if applies(&[Frame, Orientation, RelativePose]) {
         let rpy = t.get("rpy").and_then(|v| {
             numbers::<3>(cx, v, "task.reference.rpy", Check::Finite)
                 .map(|a| Spanned::new(crate::model::Orientation::Rpy(a), cx.vspan(v)))
@@ -1174,6 +1181,24 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         t.reject(cx, "frame", &why);
         None
     };
+    let relative_to = if k.is_none_or(|k| k == TaskKind::RelativePose) {
+        match t.get("relative_to") {
+            Some(v) => frame_name(cx, v, "task.relative_to"),
+            None => {
+                if k.is_some() {
+                    t.missing(
+                        cx,
+                        "relative_to",
+                        "a relative_pose task needs the reference frame, e.g. `relative_to = \"gripper_left_base_link\"`",
+                    );
+                }
+                None
+            }
+        }
+    } else {
+        t.reject(cx, "relative_to", &why);
+        None
+    };
     let joints = if k.is_none_or(|k| k == TaskKind::Posture) {
         t.get("joints").and_then(|v| globs(cx, v, "task.joints"))
     } else {
@@ -1222,6 +1247,7 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         kp,
         kd,
         frame,
+        relative_to,
         joints,
         mask,
         reference,
