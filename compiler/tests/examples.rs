@@ -326,9 +326,11 @@ fn explained_solved_sizes_match_the_runtime() {
         let sizes = layout::solved_sizes(&p);
         let name = path.display();
         assert_eq!(sizes.len(), p.levels.len(), "{name}");
-        if p.formulation == wbc_program::program::Formulation::InverseDynamics {
-            assert_eq!(c.qp_size(), (sizes[0].full_n, sizes[0].n), "{name}");
+        if p.formulation != wbc_program::program::Formulation::InverseDynamics {
+            // The nullspace formulation solves no QP: its controller has no level problems.
+            continue;
         }
+        assert_eq!(c.qp_size(), (sizes[0].full_n, sizes[0].n), "{name}");
         for (k, s) in sizes.iter().enumerate() {
             let qp = c.level_problem(k);
             assert_eq!(
