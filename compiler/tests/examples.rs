@@ -327,7 +327,7 @@ fn explained_solved_sizes_match_the_runtime() {
         let name = path.display();
         assert_eq!(sizes.len(), p.levels.len(), "{name}");
         if p.formulation != wbc_program::program::Formulation::InverseDynamics {
-            // The nullspace baseline solves no QP: there are no level problems to compare.
+            // The nullspace formulation solves no QP: its controller has no level problems.
             continue;
         }
         assert_eq!(c.qp_size(), (sizes[0].full_n, sizes[0].n), "{name}");
