@@ -195,3 +195,13 @@ fn a_controller_loads_a_program_file() {
     c.step(&q, &v, &mut cmd).unwrap();
     assert!(Controller::from_file("/no/such/program.json").is_err());
 }
+
+/// A program without any priority level (the compiler refuses it as E114; a hand-edited
+/// `program.json` could still carry one) is refused by `Controller::new`, not left to `step`.
+#[test]
+fn a_program_without_levels_is_refused() {
+    let mut p = program("talos_balance.toml");
+    p.levels.clear();
+    let e = Controller::new(&p).err().expect("refused");
+    assert!(e.to_string().contains("priority level"), "{e}");
+}

@@ -268,6 +268,12 @@ impl Controller {
                 "self-collision (`between`) contacts with formulation = \"nullspace\" (use \"inverse_dynamics\")",
             ));
         }
+        if program.levels.is_empty() {
+            // The compiler refuses it (E114); a hand-edited program.json must not reach `step`.
+            return Err(ProgramError::Unsupported(
+                "a program without any priority level (no task and no load term)",
+            ));
+        }
         let model = &program.model;
         let nv = model.nv();
         let nj = model.nj();
