@@ -238,4 +238,27 @@ impl Model {
         let f = &self.frames[frame];
         self.body_placements(q)[f.body].compose(&f.placement)
     }
+    /// Velocity columns of the joints that move exactly one of bodies `a` and `b`, ascending:
+    /// the only columns a relative Jacobian `J_b − J_a` can have non-zero (joints shared by both
+    /// chains cancel). Allocates: for set-up, not the control loop.
+    pub fn relative_path_columns(&self, a: usize, b: usize) -> Vec<usize> {
+        let chain = |mut i: usize| {
+            let mut c = vec![i];
+            while let Some(p) = self.bodies[i].parent {
+                c.push(p);
+                i = p;
+            }
+            c
+        };
+        let (ca, cb) = (chain(a), chain(b));
+        let mut cols: Vec<usize> = ca
+            .iter()
+            .filter(|i| !cb.contains(i))
+            .chain(cb.iter().filter(|i| !ca.contains(i)))
+            .filter(|&&i| i > 0)
+            .map(|&i| self.joint_v_index(i - 1))
+            .collect();
+        cols.sort_unstable();
+        cols
+    }
 }

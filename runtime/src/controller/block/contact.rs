@@ -187,7 +187,7 @@ impl ContactRows {
     /// Makes this a self-contact against body `other`, the contact frame being on body `body`.
     /// Fails when the two bodies share every joint (nothing can move them apart).
     pub fn between(mut self, model: &Model, body: usize, other: usize) -> Result<Self, ()> {
-        let path = path_columns(model, body, other);
+        let path = model.relative_path_columns(body, other);
         if path.is_empty() {
             return Err(());
         }
@@ -394,28 +394,4 @@ fn scratch_col(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
         .try_as_col_major_mut()
         .expect("column-major")
         .as_slice_mut()
-}
-
-/// Velocity columns of the joints on the tree path between bodies `a` and `b` (those of one
-/// body's ancestors that are not the other's), ascending: the only nonzero columns of their
-/// relative Jacobian.
-fn path_columns(model: &Model, a: usize, b: usize) -> Vec<usize> {
-    let chain = |mut i: usize| {
-        let mut c = vec![i];
-        while let Some(p) = model.bodies[i].parent {
-            c.push(p);
-            i = p;
-        }
-        c
-    };
-    let (ca, cb) = (chain(a), chain(b));
-    let mut cols: Vec<usize> = ca
-        .iter()
-        .filter(|i| !cb.contains(i))
-        .chain(cb.iter().filter(|i| !ca.contains(i)))
-        .filter(|&&i| i > 0)
-        .map(|&i| model.joint_v_index(i - 1))
-        .collect();
-    cols.sort_unstable();
-    cols
 }

@@ -26,32 +26,10 @@ impl RelativePose {
     }
 }
 
-/// Velocity columns of the joints moving exactly one of the two bodies, ascending.
-pub(crate) fn path_support(model: &Model, a: usize, b: usize) -> Vec<usize> {
-    let chain = |mut i: usize| {
-        let mut c = vec![i];
-        while let Some(p) = model.bodies[i].parent {
-            c.push(p);
-            i = p;
-        }
-        c
-    };
-    let (ca, cb) = (chain(a), chain(b));
-    let mut cols: Vec<usize> = ca
-        .iter()
-        .filter(|i| !cb.contains(i))
-        .chain(cb.iter().filter(|i| !ca.contains(i)))
-        .filter(|&&i| i > 0)
-        .map(|&i| model.joint_v_index(i - 1))
-        .collect();
-    cols.sort_unstable();
-    cols
-}
-
 impl TaskKindRows for RelativePose {
     fn support(&self, model: &Model) -> Vec<usize> {
         let body = |f: usize| model.frames[f].body;
-        path_support(model, body(self.frame), body(self.relative_to))
+        model.relative_path_columns(body(self.frame), body(self.relative_to))
     }
 
     fn capture(&self, model: &Model, data: &Data, _: &[f64], pos: &mut [f64]) {
