@@ -205,3 +205,17 @@ fn a_program_without_levels_is_refused() {
     let e = Controller::new(&p).err().expect("refused");
     assert!(e.to_string().contains("priority level"), "{e}");
 }
+
+/// The controller executes the compiler's variable layout: a program whose layout disagrees
+/// with its contacts (a hand-edited `program.json`) is refused with the block named.
+#[test]
+fn a_program_whose_layout_disagrees_is_refused() {
+    let mut p = program("talos_balance.toml");
+    p.layout.variables.swap(1, 2);
+    let e = Controller::new(&p).err().expect("refused");
+    assert!(e.to_string().contains("w:right_foot"), "{e}");
+    let mut p = program("talos_balance.toml");
+    p.layout.n += 1;
+    let e = Controller::new(&p).err().expect("refused");
+    assert!(e.to_string().contains("layout"), "{e}");
+}

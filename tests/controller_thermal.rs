@@ -31,8 +31,14 @@ fn thermal_program() -> Program {
 fn without_terms(p: &Program) -> Program {
     let mut p = p.clone();
     let th = p.thermal.as_mut().unwrap();
-    th.minimax = None;
+    let had_minimax = th.minimax.take().is_some();
     th.weighted = None;
+    // The layout follows: without the minimax term there is no epigraph variable (the
+    // controller refuses a layout that does not match its program).
+    if had_minimax {
+        p.layout.variables.retain(|b| b.name != "t:thermal.minimax");
+        p.layout.n -= 1;
+    }
     p
 }
 

@@ -209,6 +209,9 @@ pub enum ProgramError {
     },
     /// A feature the runtime does not execute yet.
     Unsupported(&'static str),
+    /// The program's variable layout is not the one the runtime executes for its contacts and
+    /// load terms (a hand-edited or foreign `program.json`): which block, and what was expected.
+    Layout(String),
 }
 
 impl std::fmt::Display for ProgramError {
@@ -219,6 +222,10 @@ impl std::fmt::Display for ProgramError {
                 "program format version {found}, this runtime reads {PROGRAM_VERSION}"
             ),
             ProgramError::Unsupported(s) => write!(f, "unsupported program feature: {s}"),
+            ProgramError::Layout(s) => write!(
+                f,
+                "the program's layout does not match its contacts: {s}; recompile the task file"
+            ),
         }
     }
 }
@@ -305,6 +312,7 @@ impl Controller {
             .as_ref()
             .is_some_and(|t| t.minimax.is_some());
         let n = offset + usize::from(minimax);
+        check_variables(program, &contacts, n)?;
         let loads = Loads::new(program, n);
         let joint_limits = program.limits.position || program.limits.velocity;
         let plan = Plan {
@@ -719,4 +727,43 @@ impl Controller {
         cmd.load_ratio = None;
         cmd.safe = true;
     }
+}
+
+/// The compiler's variable layout is the one this controller executes: `v̇`, then each
+/// contact's force block in program order at the columns the compiler gave it, then the
+/// epigraph variable of the minimax term. A program whose layout says otherwise is refused
+/// rather than silently re-laid out.
+fn check_variables(
+    program: &Program,
+    contacts: &[ContactRows],
+    n: usize,
+) -> Result<(), ProgramError> {
+    let layout = &program.layout;
+    let nv = program.model.nv();
+    let mut expected: Vec<(String, std::ops::Range<usize>)> = vec![("v̇".into(), 0..nv)];
+    let mut offset = nv;
+    for (c, r) in program.contacts.iter().zip(contacts) {
+        expected.push((format!("w:{}", c.name), offset..offset + r.d));
+        offset += r.d;
+    }
+    if n > offset {
+        expected.push(("t:thermal.minimax".into(), offset..n));
+    }
+    if layout.n != n || layout.variables.len() != expected.len() {
+        return Err(ProgramError::Layout(format!(
+            "{} variables in {} blocks, the runtime lays out {n} in {}",
+            layout.n,
+            layout.variables.len(),
+            expected.len()
+        )));
+    }
+    for (b, (name, cols)) in layout.variables.iter().zip(&expected) {
+        if &b.name != name || &b.cols != cols {
+            return Err(ProgramError::Layout(format!(
+                "block `{}` at columns {:?}, expected `{name}` at {cols:?}",
+                b.name, b.cols
+            )));
+        }
+    }
+    Ok(())
 }
