@@ -42,7 +42,7 @@
 //! (`n − 18` variables on two 6D feet) with no hard equality, its inequality rows `C Z` and its
 //! Hessian `Zᵀ H Z` built from the weighted task rows times `Z`. The active-set solver then spends
 //! its iterations on inequalities only (see `formulation/condensed.rs`). The conic backend solves
-//! the full QP (`formulation/full.rs`); [`Controller::full_problem`] rebuilds it for any
+//! the full QP (`formulation/full.rs`); `Controller::full_problem` (feature `diagnostics`) rebuilds it for any
 //! backend, for tests.
 //!
 //! # Failure and the safe command
