@@ -42,8 +42,8 @@
 //! (`n − 18` variables on two 6D feet) with no hard equality, its inequality rows `C Z` and its
 //! Hessian `Zᵀ H Z` built from the weighted task rows times `Z`. The active-set solver then spends
 //! its iterations on inequalities only (see `formulation/condensed.rs`). The conic backend solves
-//! the full QP (`formulation/full.rs`); `Controller::full_problem` (feature `diagnostics`) rebuilds it for any
-//! backend, for tests.
+//! the full QP (`formulation/full.rs`); `Controller::full_problem` (feature `diagnostics`)
+//! rebuilds it for any backend, for tests and `wbc::check`.
 //!
 //! # Failure and the safe command
 //!
