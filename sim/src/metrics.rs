@@ -448,6 +448,14 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
             "–".into()
         }
     };
+    // Without a relative pose task the values are NaN: shown as "–", like the other absent ones.
+    let deg = |x: f64| {
+        if x.is_finite() {
+            format!("{:.3}°", x.to_degrees())
+        } else {
+            "–".into()
+        }
+    };
     let us = |x: f64| format!("{:.0} µs", x * 1e6);
     let rows: Vec<(&str, String)> = vec![
         ("scenario", rec.scenario.clone()),
@@ -473,11 +481,11 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
         (
             "relative pose error RMS / max: position, orientation",
             format!(
-                "{} / {}, {:.3}° / {:.3}°",
+                "{} / {}, {} / {}",
                 mm(m.relative_position_rms),
                 mm(m.relative_position_max),
-                m.relative_orientation_rms.to_degrees(),
-                m.relative_orientation_max.to_degrees()
+                deg(m.relative_orientation_rms),
+                deg(m.relative_orientation_max)
             ),
         ),
         ("max foot slip", mm(m.max_slip)),
