@@ -16,3 +16,13 @@ pub use backend::{
 pub use clarabel::{ClarabelBackend, ClarabelOptions};
 pub use dense::{DenseBackend, DenseOptions};
 pub use problem::QpProblem;
+
+/// Column `j` of a column-major matrix view as a slice (every matrix of this crate is
+/// column-major; a strided view is a bug, hence the panic).
+#[inline(always)]
+pub(crate) fn col_slice_mut(m: faer::MatMut<'_, f64>, j: usize) -> &mut [f64] {
+    m.col_mut(j)
+        .try_as_col_major_mut()
+        .expect("column-major matrix")
+        .as_slice_mut()
+}

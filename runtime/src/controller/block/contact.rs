@@ -20,7 +20,7 @@ use crate::dynamics::{self, Data, Reference};
 use crate::model::Model;
 use crate::program::{Cone, ContactModel, ContactProgram};
 use crate::qp::kernels::{dot, gemm_over, transpose};
-use crate::qp::QpProblem;
+use crate::qp::{col_slice_mut, QpProblem};
 use crate::spatial::{skew, M3, V3};
 use faer::{Mat, MatMut, MatRef};
 
@@ -253,12 +253,7 @@ impl ContactRows {
         {
             let mut a = qp.a_mut();
             for col in 0..a.ncols() {
-                let ac = &mut a
-                    .as_mut()
-                    .col_mut(col)
-                    .try_as_col_major_mut()
-                    .expect("column-major A")
-                    .as_slice_mut()[r0..r0 + mr];
+                let ac = &mut col_slice_mut(a.as_mut(), col)[r0..r0 + mr];
                 ac.fill(0.0);
                 if col < nv {
                     if s.active && self.path.is_empty() {
@@ -346,7 +341,7 @@ impl ContactRows {
             let (lo, hi) = self.cone_bounds(s, r);
             let gone = match p.basis {
                 Basis::Identity => false,
-                Basis::Null(_) => eliminated(scratch_col(scratch, r), dot(a, a)),
+                Basis::Null(_) => eliminated(col_slice_mut(scratch.as_mut(), r), dot(a, a)),
             };
             if gone {
                 out.l[row] = f64::NEG_INFINITY;
@@ -386,12 +381,4 @@ pub(crate) fn eliminated(row: &mut [f64], full2: f64) -> bool {
         row.fill(0.0);
     }
     gone
-}
-
-/// Column `j` of a column-major matrix, mutable.
-fn scratch_col(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
-    m.col_mut(j)
-        .try_as_col_major_mut()
-        .expect("column-major")
-        .as_slice_mut()
 }

@@ -4,7 +4,7 @@
 
 use super::contact::ContactRows;
 use crate::dynamics::Data;
-use crate::qp::QpProblem;
+use crate::qp::{col_slice_mut, QpProblem};
 
 /// Writes the `fb` floating-base rows of the hard equalities over the full `x`; `kmat[c]` is
 /// `K_c` (`d × nv`, column-major).
@@ -22,12 +22,7 @@ pub(crate) fn fill(
     {
         let mut a = qp.a_mut();
         for col in 0..a.ncols() {
-            let ac = &mut a
-                .as_mut()
-                .col_mut(col)
-                .try_as_col_major_mut()
-                .expect("column-major A")
-                .as_slice_mut()[..fb];
+            let ac = &mut col_slice_mut(a.as_mut(), col)[..fb];
             if col < nv {
                 ac.copy_from_slice(&data.mass_matrix[col * nv..col * nv + fb]);
                 continue;

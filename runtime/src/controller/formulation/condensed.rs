@@ -23,7 +23,7 @@ use crate::qp::kernels::{
     axpy, copy, dot, gemm_lower, gemm_over, gemv_n, householder_qr, sparse_rows_times, transpose,
     wy_triangle, SparseRows,
 };
-use crate::qp::{ConstraintRef, Numerical, QpError, QpProblem};
+use crate::qp::{col_slice_mut, ConstraintRef, Numerical, QpError, QpProblem};
 use faer::{Mat, MatRef};
 
 /// The null-space basis of `m` hard equality rows over `n` variables, refreshed every tick.
@@ -96,7 +96,7 @@ impl NullSpace {
         // V explicit (unit diagonal, zeros above) and the WY triangle T.
         for i in 0..m {
             let src = col(&self.qr, i);
-            let dst = col_mut(&mut self.v, i);
+            let dst = col_slice_mut(self.v.as_mut(), i);
             dst[..i].fill(0.0);
             dst[i] = 1.0;
             dst[i + 1..].copy_from_slice(&src[i + 1..]);
@@ -177,15 +177,6 @@ fn col(m: &Mat<f64>, j: usize) -> &[f64] {
         .try_as_col_major()
         .expect("column-major")
         .as_slice()
-}
-
-/// Mutable column `j` of a column-major matrix.
-#[inline(always)]
-fn col_mut(m: &mut Mat<f64>, j: usize) -> &mut [f64] {
-    m.col_mut(j)
-        .try_as_col_major_mut()
-        .expect("column-major")
-        .as_slice_mut()
 }
 
 /// The dense formulation: per tick the hard equalities are eliminated once, then every level
@@ -364,7 +355,14 @@ impl CondensedQp {
         for (src, w) in level_rows(program, &ws.loads, k) {
             let row = view(src);
             let s = w.max(0.0).sqrt();
-            let (ax, _) = row_times_z(&self.ns, &self.tzt, &row, s, xp, col_mut(&mut self.yt, p));
+            let (ax, _) = row_times_z(
+                &self.ns,
+                &self.tzt,
+                &row,
+                s,
+                xp,
+                col_slice_mut(self.yt.as_mut(), p),
+            );
             self.yr[p] = s * (ax - row.b());
             p += 1;
         }
