@@ -66,6 +66,23 @@ pub struct Convention {
 impl Convention {
     /// Matches our joints to MuJoCo's by name; every one-DoF joint must match exactly once.
     pub fn new(ours: &Model, mj: &MjModel) -> Result<Self, MatchError> {
+        Self::build(ours, mj, false)
+    }
+
+    /// Like [`Convention::new`] for a plant that is not our model (a user's MJCF): MuJoCo joints
+    /// we do not know (hinge, slide, ball) are passive, left out of the maps (their `qpos` keeps
+    /// its value, their velocity and force entries are zero), and the free joint may sit on a
+    /// body of any name.
+    pub fn with_passive_joints(ours: &Model, mj: &MjModel) -> Result<Self, MatchError> {
+        Self::build(ours, mj, true)
+    }
+
+    /// MuJoCo qpos address of the free joint (0 with a fixed root).
+    pub fn base_qpos(&self) -> usize {
+        self.base_qpos
+    }
+
+    fn build(ours: &Model, mj: &MjModel, passive: bool) -> Result<Self, MatchError> {
         let f = mj.ffi();
         let (njnt, nq_mj, nv_mj) = (f.njnt as usize, f.nq as usize, f.nv as usize);
         let types = mj.jnt_type();
@@ -86,7 +103,7 @@ impl Convention {
                 let name = mj
                     .id_to_name(MjtObjBase::mjOBJ_BODY, body as usize)
                     .unwrap_or("");
-                if name != ours.bodies[0].name {
+                if !passive && name != ours.bodies[0].name {
                     return Err(MatchError::Root(format!(
                         "free joint on body `{name}`, our root is `{}`",
                         ours.bodies[0].name
@@ -130,14 +147,14 @@ impl Convention {
                 MjtJoint::mjJNT_BALL => true,
                 _ => false,
             };
-            if leftover {
+            if leftover && !passive {
                 let name = mj
                     .id_to_name(MjtObjBase::mjOBJ_JOINT, j)
                     .unwrap_or("<unnamed>");
                 return Err(MatchError::ExtraJoint(name.to_string()));
             }
         }
-        if nv_mj != ours.nv() || nq_mj != ours.nq() {
+        if !passive && (nv_mj != ours.nv() || nq_mj != ours.nq()) {
             return Err(MatchError::Root(format!(
                 "sizes differ: ours nq {} nv {}, MuJoCo nq {nq_mj} nv {nv_mj}",
                 ours.nq(),
@@ -383,6 +400,10 @@ impl Convention {
     /// `out = T x` (ours → MuJoCo); `T` is orthogonal (`T⁻ᵀ = T`), so this also maps forces.
     fn map_motion(&self, q: &[f64], x: &[f64], out: &mut [f64]) {
         assert_eq!((x.len(), out.len()), (self.nv, self.nv_mj));
+        // Passive MuJoCo dofs have no counterpart: zero.
+        if self.nv_mj > self.nv {
+            out.fill(0.0);
+        }
         let bn = self.base_nv();
         if self.root == Root::FreeFlyer {
             let r = self.base_rotation(q);

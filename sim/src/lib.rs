@@ -6,7 +6,10 @@
 //!   mass matrices, joints matched by name.
 //! * [`probe`]: MuJoCo's dynamics quantities at a state (mass matrix, bias, gravity, CoM,
 //!   body placements, Jacobians and their time derivatives).
-//! * [`scene`]: the MuJoCo model of a closed-loop run (sole geometry, friction, time step);
+//! * [`scene`]: the MuJoCo model of a closed-loop run (sole geometry, friction, time step), or
+//!   [`mjcf`]: a user's MJCF file as the plant, matched to the program by name; [`actuator`]:
+//!   the plant's actuator model (ideal torque, lag, PD servo); [`model_error`]: deliberate
+//!   mass, CoM, payload and joint-friction errors on either;
 //!   [`pads`]: the self-collision pads of `between` contacts and their contact pairs.
 //! * [`scenario`]: scenario files (TOML): the task file they compile, references, pushes,
 //!   contact schedule, walk, handover, criteria.
@@ -25,11 +28,14 @@
 
 #![warn(missing_docs)]
 
+pub mod actuator;
 pub mod convention;
 pub mod endurance;
 pub mod joint_load;
 pub mod load;
 pub mod metrics;
+pub mod mjcf;
+pub mod model_error;
 pub mod pads;
 pub mod plant;
 pub mod probe;

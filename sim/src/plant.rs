@@ -4,8 +4,9 @@
 //! own motor thermal model), and measures what the run judges: per contact the force, centre of
 //! pressure and sole placement, the support polygon, the base height and stray contacts.
 //!
-//! A different plant (another MJCF, real actuators) would replace this module; the controller,
-//! the schedule and the recorder only see its methods.
+//! The scene is the URDF-generated one ([`crate::scene`]) or a user's MJCF ([`crate::mjcf`]);
+//! between the command and MuJoCo sits the actuator model ([`crate::actuator`]), evaluated every
+//! substep. The controller, the schedule and the recorder only see this module's methods.
 
 use mujoco_rs::prelude::*;
 use nalgebra::{Matrix3, Vector3};
@@ -13,6 +14,7 @@ use wbc_runtime::program::{ContactProgram, Program};
 use wbc_runtime::spatial::V3;
 use wbc_runtime::thermal::ThermalModel;
 
+use crate::actuator::{ActuatorSpec, Actuators};
 use crate::convention::Convention;
 use crate::recorder::FootSample;
 use crate::run::RunError;
@@ -38,6 +40,13 @@ pub struct Plant<'a> {
     pushes: Vec<(usize, Push)>,
     pushed: Vec<usize>,
     ctrl: Vec<f64>,
+    /// The actuator model, and per our joint its MuJoCo actuator and `gear · gain`.
+    actuators: Actuators,
+    drive: Vec<(usize, f64)>,
+    /// The tick's command: torques and servo targets (our joint order).
+    tau_cmd: Vec<f64>,
+    q_d: Vec<f64>,
+    v_d: Vec<f64>,
     /// Applied joint torques of the last substep (our joint order), for the thermal model.
     applied: Vec<f64>,
     sole_start: Vec<(Matrix3<f64>, Vector3<f64>)>,
@@ -64,19 +73,30 @@ pub struct Sensors<'a> {
 }
 
 impl<'a> Plant<'a> {
-    /// The plant of `scene` for `program`, at rest in configuration `q0`; no thermal model and
-    /// no pushes yet ([`Plant::enable_thermal`], [`Plant::set_pushes`]).
+    /// The plant of `scene` for `program`, at rest in configuration `q0` (the passive joints of
+    /// an MJCF plant at the file's `qpos0`), its joints driven through `actuator`; no thermal
+    /// model and no pushes yet ([`Plant::enable_thermal`], [`Plant::set_pushes`]).
     pub fn new(
         scene: &'a Scene,
         program: &'a Program,
         q0: &[f64],
         timestep: f64,
+        actuator: &ActuatorSpec,
     ) -> Result<Self, RunError> {
         let mj = &scene.model;
-        let conv = Convention::new(&program.model, mj)?;
+        let conv = if scene.mjcf.is_some() {
+            Convention::with_passive_joints(&program.model, mj)?
+        } else {
+            Convention::new(&program.model, mj)?
+        };
+        let (drive, lower, upper) = drive_map(&conv, program, mj)?;
+        let names: Vec<String> = (0..program.model.nj())
+            .map(|k| program.model.joint(k).name.clone())
+            .collect();
+        let actuators = Actuators::new(actuator, &names, timestep, &lower, &upper)?;
         let mut data = MjData::new(mj);
         {
-            let mut qpos = vec![0.0; program.model.nq()];
+            let mut qpos = mj.qpos0().to_vec();
             conv.qpos_from_q(q0, &mut qpos);
             data.qpos_mut().copy_from_slice(&qpos);
             data.qvel_mut().fill(0.0);
@@ -93,6 +113,11 @@ impl<'a> Plant<'a> {
             pushes: Vec::new(),
             pushed: Vec::new(),
             ctrl: vec![0.0; mj.ffi().nu as usize],
+            actuators,
+            drive,
+            tau_cmd: vec![0.0; names.len()],
+            q_d: q0[program.model.nq() - names.len()..].to_vec(),
+            v_d: vec![0.0; names.len()],
             applied: vec![0.0; program.model.nj()],
             sole_start: Vec::new(),
         };
@@ -116,9 +141,7 @@ impl<'a> Plant<'a> {
     /// Resolves the bodies of `pushes` (the root body when a push names none).
     pub fn set_pushes(&mut self, pushes: &[Push]) -> Result<(), RunError> {
         let mj = &self.scene.model;
-        let root = (1..mj.ffi().nbody as usize)
-            .find(|&b| mj.body_parentid()[b] == 0)
-            .expect("a root body");
+        let root = self.scene.root_body;
         self.pushes = pushes
             .iter()
             .map(|p| {
@@ -162,7 +185,7 @@ impl<'a> Plant<'a> {
 
     /// Base (root body) height (m).
     pub fn base_height(&self) -> f64 {
-        self.data.qpos()[2]
+        self.data.qpos()[self.conv.base_qpos() + 2]
     }
 
     /// Every MuJoCo position coordinate is finite.
@@ -176,9 +199,36 @@ impl<'a> Plant<'a> {
         self.conv.v_from_qvel(q, self.data.qvel(), v);
     }
 
-    /// Commands joint torques `tau` (our joint order) until the next call.
+    /// The actuator model.
+    pub fn actuators(&self) -> &Actuators {
+        &self.actuators
+    }
+
+    /// Commands joint torques `tau` (our joint order) until the next call; a PD servo holds
+    /// its previous targets.
     pub fn apply_torques(&mut self, tau: &[f64]) {
-        self.conv.ctrl_from_joint_torques(tau, &mut self.ctrl);
+        self.tau_cmd.copy_from_slice(tau);
+    }
+
+    /// Commands joint torques `tau` and the servo targets `q_d`, `v_d` (our joint order, see
+    /// `Controller::servo_targets`) until the next call.
+    pub fn apply_command(&mut self, tau: &[f64], q_d: &[f64], v_d: &[f64]) {
+        self.tau_cmd.copy_from_slice(tau);
+        self.q_d.copy_from_slice(q_d);
+        self.v_d.copy_from_slice(v_d);
+    }
+
+    /// The actuator model at the current MuJoCo state → `ctrl`.
+    fn actuate(&mut self) {
+        self.ctrl.fill(0.0);
+        for (k, &(a, scale)) in self.drive.iter().enumerate() {
+            let q = self.data.qpos()[self.conv.mj_qpos(k)];
+            let qd = self.data.qvel()[self.conv.mj_dof(k)];
+            let t = self
+                .actuators
+                .torque(k, self.tau_cmd[k], self.q_d[k], self.v_d[k], q, qd);
+            self.ctrl[a] = t / scale;
+        }
         self.data.ctrl_mut().copy_from_slice(&self.ctrl);
     }
 
@@ -191,6 +241,7 @@ impl<'a> Plant<'a> {
                 let f = push_force(&self.pushes, ts, b);
                 self.data.xfrc_applied_mut()[b] = [f[0], f[1], f[2], 0.0, 0.0, 0.0];
             }
+            self.actuate();
             self.data.step();
             if let Some(h) = &mut self.heat {
                 self.applied.fill(0.0);
@@ -285,10 +336,10 @@ impl<'a> Plant<'a> {
                     }
                 }
             } else {
-                let weld = mj.body_weldid()[mj.geom_bodyid()[other] as usize] as usize;
+                let body = mj.geom_bodyid()[other] as usize;
                 // A hand resting on a table is not a foot: on the floor it counts as a fall.
                 match (0..nfeet).find(|&f| {
-                    scene.feet[f].weld == weld
+                    scene.feet[f].members.contains(&body)
                         && !self.is_table_foot(f)
                         && !scene.feet[f].self_contact
                 }) {
@@ -453,4 +504,53 @@ fn self_contact_sample(
         },
         ..FootSample::default()
     }
+}
+
+/// Per our joint: the MuJoCo actuator that drives it and its `gear · gain` (`ctrl = τ / that`),
+/// and the saturation bounds: the program's torque limits (URDF effort) intersected with the
+/// actuator's control range (times `gear · gain`), force range and the joint's actuator force
+/// range, each where MuJoCo limits it.
+#[allow(clippy::type_complexity)]
+fn drive_map(
+    conv: &Convention,
+    program: &Program,
+    mj: &MjModel,
+) -> Result<(Vec<(usize, f64)>, Vec<f64>, Vec<f64>), RunError> {
+    let nj = program.model.nj();
+    let (mut drive, mut lower, mut upper) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..nj {
+        let j = conv.mj_joint(k);
+        let name = &program.model.joint(k).name;
+        let a = (0..mj.ffi().nu as usize)
+            .find(|&a| conv.actuator_joint(a) == Some(k))
+            .ok_or_else(|| RunError::Program(format!("no MuJoCo actuator drives joint `{name}`")))?;
+        let scale = mj.actuator_gear()[a][0] * mj.actuator_gainprm()[a][0];
+        if !(scale.is_finite() && scale != 0.0) {
+            return Err(RunError::Program(format!(
+                "the MuJoCo actuator of joint `{name}` has gear × gain = {scale}"
+            )));
+        }
+        let (mut lo, mut hi) = (
+            program.limits.torque_lower[k],
+            program.limits.torque_upper[k],
+        );
+        let mut clip = |r: [f64; 2]| {
+            lo = lo.max(r[0].min(r[1]));
+            hi = hi.min(r[0].max(r[1]));
+        };
+        if mj.actuator_ctrllimited()[a] {
+            let r = mj.actuator_ctrlrange()[a];
+            clip([r[0] * scale, r[1] * scale]);
+        }
+        if mj.actuator_forcelimited()[a] {
+            clip(mj.actuator_forcerange()[a]);
+        }
+        if mj.jnt_actfrclimited()[j] {
+            clip(mj.jnt_actfrcrange()[j]);
+        }
+        drive.push((a, scale));
+        lower.push(lo);
+        upper.push(hi);
+    }
+    Ok((drive, lower, upper))
 }

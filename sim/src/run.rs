@@ -10,10 +10,14 @@ use std::time::Instant;
 use wbc_runtime::controller::Controller;
 use wbc_runtime::program::Program;
 
+use crate::actuator::ActuatorKind;
+use crate::mjcf::build_mjcf_scene;
 use crate::plant::Plant;
+use crate::scenario::PlantSpec;
 use crate::recorder::{Recorder, Tick};
 use crate::scenario::{Push, Scenario, ScenarioError};
-use crate::scene::build_scene_with;
+use crate::scene::{build_scene_with, Scene};
+use mujoco_rs::prelude::*;
 use crate::schedule::Schedule;
 
 pub use crate::plant::FORCE_FLOOR;
@@ -31,6 +35,9 @@ pub enum RunError {
     /// Our model and MuJoCo's do not match.
     #[error(transparent)]
     Match(#[from] crate::convention::MatchError),
+    /// The `[plant] model` file cannot be the plant.
+    #[error(transparent)]
+    Mjcf(#[from] crate::mjcf::MjcfError),
     /// The controller refused the program.
     #[error("controller: {0}")]
     Program(String),
@@ -51,15 +58,25 @@ pub fn run_with_pushes(
     // controller, thermal data, references and walk, pushes, handover.
     scenario.check(program)?;
     let robot = scenario.robot()?;
-    let scene = build_scene_with(
-        &robot.urdf(),
-        program,
-        &scenario.sim,
-        scenario.table.as_ref(),
-    )?;
+    let mut scene = match scenario.plant_model() {
+        Some(file) => build_mjcf_scene(&file, program, &scenario.sim)?,
+        None => build_scene_with(
+            &robot.urdf(),
+            program,
+            &scenario.sim,
+            scenario.table.as_ref(),
+        )?,
+    };
+    prepare_plant(&mut scene, program, &scenario.plant)?;
     // Initial state: the robot's standing configuration, at rest.
     let q0 = robot.standing(&program.model);
-    let mut plant = Plant::new(&scene, program, &q0, scenario.sim.timestep)?;
+    let mut plant = Plant::new(
+        &scene,
+        program,
+        &q0,
+        scenario.sim.timestep,
+        &scenario.plant.actuator,
+    )?;
     let mut controller = Controller::new(program).map_err(|e| RunError::Program(e.to_string()))?;
     plant.enable_thermal(program)?;
     let mut cmd = controller.command();
@@ -70,6 +87,9 @@ pub fn run_with_pushes(
     schedule.prepare_handover()?;
 
     let (mut q, mut v) = (vec![0.0; program.model.nq()], vec![0.0; program.model.nv()]);
+    let servo = plant.actuators().kind() == ActuatorKind::PdServo;
+    let nj = program.model.nj();
+    let (mut q_d, mut v_d) = (vec![0.0; nj], vec![0.0; nj]);
     for index in 0..ticks {
         let t = index as f64 * program.dt;
         // State, then the references and contact states of time t.
@@ -83,7 +103,19 @@ pub fn run_with_pushes(
         let solve = (start.elapsed().as_secs_f64(), thread_cpu_time() - cpu0);
         schedule.read_back(&controller, &cmd, &mut refs);
         // The torques through one controller period of the plant, then the record.
-        plant.apply_torques(cmd.tau());
+        if servo {
+            if controller
+                .servo_targets(&q, &v, &cmd, &mut q_d, &mut v_d)
+                .is_err()
+            {
+                // Cannot happen with the loop's own buffers; hold the joints if it does.
+                q_d.copy_from_slice(&q[program.model.nq() - nj..]);
+                v_d.fill(0.0);
+            }
+            plant.apply_command(cmd.tau(), &q_d, &v_d);
+        } else {
+            plant.apply_torques(cmd.tau());
+        }
         plant.step(t)?;
         let tick = Tick {
             index,
@@ -99,6 +131,54 @@ pub fn run_with_pushes(
         }
     }
     Ok(recorder.finish(&plant, &schedule))
+}
+
+/// Applies `[plant.error]` to the scene's compiled model, and without actuator saturation lifts
+/// MuJoCo's own limits of the actuators that drive the program's joints (so that nothing clamps).
+/// Returns the model-error notes (also kept in [`Scene::notes`]).
+pub fn prepare_plant(
+    scene: &mut Scene,
+    program: &Program,
+    plant: &PlantSpec,
+) -> Result<Vec<String>, RunError> {
+    let model = &program.model;
+    let mut ids = Vec::with_capacity(model.nj());
+    for k in 0..model.nj() {
+        let name = &model.joint(k).name;
+        let id = scene
+            .model
+            .name_to_id(MjtObjBase::mjOBJ_JOINT, name)
+            .ok_or_else(|| crate::convention::MatchError::MissingJoint(name.clone()))?;
+        ids.push((name.clone(), id));
+    }
+    let mj = &mut scene.model;
+    let joints: Vec<(String, usize)> = ids
+        .iter()
+        .map(|(n, id)| (n.clone(), mj.jnt_dofadr()[*id] as usize))
+        .collect();
+    let notes = if plant.error.is_empty() {
+        Vec::new()
+    } else {
+        plant.error.apply(mj, &joints)?
+    };
+    if !plant.actuator.saturation {
+        let nu = mj.ffi().nu as usize;
+        for a in 0..nu {
+            let driven = mj.actuator_trntype()[a] == MjtTrn::mjTRN_JOINT
+                && ids
+                    .iter()
+                    .any(|(_, id)| mj.actuator_trnid()[a][0] as usize == *id);
+            if driven {
+                mj.actuator_ctrllimited_mut()[a] = false;
+                mj.actuator_forcelimited_mut()[a] = false;
+            }
+        }
+        for (_, id) in &ids {
+            mj.jnt_actfrclimited_mut()[*id] = false;
+        }
+    }
+    scene.notes.extend(notes.iter().cloned());
+    Ok(notes)
 }
 
 /// CPU time consumed by the calling thread (s); NaN where unavailable.

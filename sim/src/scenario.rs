@@ -53,6 +53,10 @@ pub struct Scenario {
     /// MuJoCo settings.
     #[serde(default)]
     pub sim: SimOptions,
+    /// The plant: the MuJoCo model, its actuators and deliberate model errors (default: the
+    /// URDF scene, ideal torque motors, no error).
+    #[serde(default)]
+    pub plant: PlantSpec,
     /// Task references over time (at most one per task).
     #[serde(default)]
     pub reference: Vec<Reference>,
@@ -91,6 +95,52 @@ pub struct Scenario {
     /// Folder of the scenario file (set by [`Scenario::load`]).
     #[serde(skip)]
     pub dir: PathBuf,
+}
+
+/// `[plant]`: what the controller runs against (`docs/plants.md`).
+///
+/// ```toml
+/// [plant]
+/// model = "../../examples/plants/talos_nontwin.xml"   # relative to the scenario file
+///
+/// [plant.actuator]          # crate::actuator
+/// kind = "pd_servo"
+///
+/// [plant.error]             # crate::model_error
+/// mass_scale = 1.1
+/// ```
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantSpec {
+    /// A user's MJCF file (relative to the scenario file), matched to the program by joint and
+    /// link names ([`crate::mjcf`]); default the scene generated from the program's URDF
+    /// ([`crate::scene`]). Not with `[table]` or `between` contacts.
+    pub model: Option<PathBuf>,
+    /// `[plant.actuator]`: ideal torque (default), first-order lag or PD servo, saturation
+    /// ([`crate::actuator::ActuatorSpec`]).
+    pub actuator: crate::actuator::ActuatorSpec,
+    /// `[plant.error]`: mass scale, CoM shifts, payloads, joint armature, damping and friction
+    /// applied to the compiled MuJoCo model ([`crate::model_error::ModelErrorSpec`]).
+    pub error: crate::model_error::ModelErrorSpec,
+}
+
+impl Scenario {
+    /// The `[plant] model` file, resolved against the scenario folder.
+    pub fn plant_model(&self) -> Option<PathBuf> {
+        self.plant.model.as_ref().map(|m| self.dir.join(m))
+    }
+
+    /// `[plant]` alone: its values, no `[table]` with an MJCF plant.
+    fn check_plant(&self) -> Result<(), ScenarioError> {
+        self.plant.actuator.validate()?;
+        self.plant.error.validate()?;
+        if self.plant.model.is_some() && self.table.is_some() {
+            return Err(ScenarioError::Invalid(
+                "[plant] model: an MJCF plant has no [table] support yet".into(),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// The `--short` variant (CI): a shorter duration and a time scale on every event.
@@ -357,6 +407,7 @@ impl Scenario {
         s.check_walk()
             .and_then(|_| s.check_handover())
             .and_then(|_| s.check_table())
+            .and_then(|_| s.check_plant())
             .map_err(|e| ScenarioError::Invalid(format!("{}: {e}", path.display())))?;
         Ok(s)
     }
@@ -370,6 +421,7 @@ impl Scenario {
         s.check_walk()?;
         s.check_handover()?;
         s.check_table()?;
+        s.check_plant()?;
         Ok(s)
     }
 

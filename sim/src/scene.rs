@@ -96,6 +96,9 @@ pub struct Foot {
     pub placement: Se3,
     /// MuJoCo weld id of the foot (bodies with it are rigidly attached to the sole).
     pub weld: usize,
+    /// MuJoCo bodies whose floor contacts are this foot's: those of its weld (URDF scene), or
+    /// the whole subtree of the foot's weld body (an MJCF plant: a passive toe is foot).
+    pub members: Vec<usize>,
     /// Support polygon in the contact frame's x-y plane (counter-clockwise).
     pub polygon: Vec<[f64; 2]>,
     /// Sole geometry actually used.
@@ -118,6 +121,14 @@ pub struct Scene {
     pub floor: usize,
     /// The `[table]` and the pads of its contacts, if the scenario has one.
     pub table: Option<TableScene>,
+    /// The body of the free joint (the robot's root).
+    pub root_body: usize,
+    /// MuJoCo joints the controller does not know, left passive (an MJCF plant).
+    pub passive_joints: Vec<String>,
+    /// The MJCF file of a `[plant] model`; `None` for the URDF scene.
+    pub mjcf: Option<PathBuf>,
+    /// What `[plant.error]` changed, one line each (for reports).
+    pub notes: Vec<String>,
 }
 
 /// Placement of each frame at the neutral configuration (world = root).
@@ -369,6 +380,7 @@ pub fn build_scene_with(
             body: 0,
             placement,
             weld: 0,
+            members: Vec::new(),
             polygon,
             geometry,
             note,
@@ -391,6 +403,9 @@ pub fn build_scene_with(
             .name_to_id(MjtObjBase::mjOBJ_BODY, name)
             .ok_or_else(|| LoadError::Edit(format!("MuJoCo has no body `{name}`")))?;
         foot.weld = mj.body_weldid()[foot.body] as usize;
+        foot.members = (0..mj.ffi().nbody as usize)
+            .filter(|&b| mj.body_weldid()[b] as usize == foot.weld)
+            .collect();
         if let Some(p) = &mut foot.pads {
             crate::pads::resolve(p, &mj)?;
         }
@@ -402,11 +417,16 @@ pub fn build_scene_with(
         Some(tb) => Some(crate::table::resolve(&mj, tb, &feet)?),
         None => None,
     };
+    let root_body = crate::mjcf::root_body(&mj);
     Ok(Scene {
         model: mj,
         feet,
         floor,
         table,
+        root_body,
+        passive_joints: Vec::new(),
+        mjcf: None,
+        notes: Vec::new(),
     })
 }
 
@@ -448,6 +468,7 @@ fn self_contact(
         body: 0,
         placement: placements[link].inverse().compose(&placements[c.frame]),
         weld: 0,
+        members: Vec::new(),
         polygon: contact_polygon(&c.model),
         geometry: SoleGeometry::Urdf,
         note,

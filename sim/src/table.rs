@@ -298,6 +298,7 @@ pub fn add_pad(
         body: 0,
         placement: point,
         weld: 0,
+        members: Vec::new(),
         polygon: contact_polygon(&c.model),
         geometry: SoleGeometry::Pad,
         note: format!(

@@ -58,6 +58,7 @@ mod error;
 mod formulation;
 mod load;
 mod reference;
+mod servo;
 mod state;
 mod task;
 mod workspace;
