@@ -211,7 +211,8 @@ mod tests {
     #[test]
     fn lag_approaches_the_command_with_its_time_constant() {
         let names = vec!["j".to_string()];
-        let mut a = Actuators::new(&spec(ActuatorKind::Lag), &names, 1e-4, &[-1e3], &[1e3]).unwrap();
+        let mut a =
+            Actuators::new(&spec(ActuatorKind::Lag), &names, 1e-4, &[-1e3], &[1e3]).unwrap();
         // 50 steps of 0.1 ms = one time constant (5 ms): 1 − 1/e of the step.
         let mut t = 0.0;
         for _ in 0..50 {

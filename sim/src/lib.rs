@@ -9,7 +9,8 @@
 //! * [`scene`]: the MuJoCo model of a closed-loop run (sole geometry, friction, time step), or
 //!   [`mjcf`]: a user's MJCF file as the plant, matched to the program by name; [`actuator`]:
 //!   the plant's actuator model (ideal torque, lag, PD servo); [`model_error`]: deliberate
-//!   mass, CoM, payload and joint-friction errors on either;
+//!   mass, CoM, payload and joint-friction errors on either; [`nontwin`]: the non-twin MJCF
+//!   plants of `examples/plants/`;
 //!   [`pads`]: the self-collision pads of `between` contacts and their contact pairs.
 //! * [`scenario`]: scenario files (TOML): the task file they compile, references, pushes,
 //!   contact schedule, walk, handover, criteria.
@@ -36,6 +37,7 @@ pub mod load;
 pub mod metrics;
 pub mod mjcf;
 pub mod model_error;
+pub mod nontwin;
 pub mod pads;
 pub mod plant;
 pub mod probe;

@@ -67,6 +67,13 @@ pub struct Metrics {
     pub fall: Option<(f64, String)>,
     /// Smallest margin of the measured total CoP inside the support polygon (m); NaN without.
     pub min_support_margin: f64,
+    /// Largest CoM sag from [`SAG_AFTER`] on: the measured CoM height below its reference (m,
+    /// > 0 sagging); NaN for a shorter run.
+    pub com_sag: f64,
+    /// Largest tilt of a floor foot (its sole normal from the vertical, rad) over the ticks in
+    /// which every floor contact is active and touching (double support), after settling; NaN
+    /// without such ticks.
+    pub max_foot_tilt: f64,
     /// Walks: footsteps planned and landed; 0 / 0 without a walk.
     pub steps_planned: usize,
     /// Footsteps landed.
@@ -85,6 +92,9 @@ pub struct Metrics {
     /// Thermal data: time to `t_max` and final temperatures.
     pub thermal: Option<ThermalSummary>,
 }
+
+/// Time from which the CoM sag is measured (s): the transient of a model error is over.
+pub const SAG_AFTER: f64 = 2.0;
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
@@ -119,6 +129,8 @@ pub fn compute(rec: &Recording) -> Metrics {
         min_support_margin: f64::NAN,
         max_landing_error: f64::NAN,
         max_landing_yaw: f64::NAN,
+        com_sag: f64::NAN,
+        max_foot_tilt: f64::NAN,
         ..Metrics::default()
     };
     let mut sum = 0.0;
@@ -131,6 +143,22 @@ pub fn compute(rec: &Recording) -> Metrics {
             .sqrt();
         sum += e * e;
         m.com_max = m.com_max.max(e);
+        if x.t >= SAG_AFTER {
+            m.com_sag = nan_max(m.com_sag, x.com_ref[2] - x.com[2]);
+        }
+        let floor_feet = x.feet.iter().enumerate().filter(|(k, _)| {
+            rec.self_contacts.get(*k) != Some(&true)
+                && !rec.table.as_ref().is_some_and(|tb| tb.contacts[*k])
+        });
+        let mut double = x.t >= rec.settle;
+        let mut tilt = f64::NAN;
+        for (_, f) in floor_feet {
+            double &= f.active && f.touching;
+            tilt = nan_max(tilt, f.tilt);
+        }
+        if double {
+            m.max_foot_tilt = nan_max(m.max_foot_tilt, tilt);
+        }
         if let Some(ts) = rec.swing_settled {
             if x.t >= ts && x.swing_error.is_finite() {
                 sw_sum += x.swing_error * x.swing_error;
@@ -245,6 +273,15 @@ pub fn compute(rec: &Recording) -> Metrics {
     m
 }
 
+/// The larger of two values, NaN only when both are.
+fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() {
+        b
+    } else {
+        a.max(b)
+    }
+}
+
 /// Per-footstep landing table (markdown): planned and measured placement, errors, timing.
 pub fn landing_table(rec: &Recording) -> String {
     let Some(w) = &rec.walk else {
@@ -305,6 +342,13 @@ pub fn check(m: &Metrics, c: &Criteria) -> Vec<Check> {
     le("CoM RMS error", m.com_rms, c.com_rms, &mm);
     le("CoM max error", m.com_max, c.com_max, &mm);
     le("max slip", m.max_slip, c.slip, &mm);
+    le("CoM sag after 2 s", m.com_sag, c.com_sag, &mm);
+    le(
+        "max foot tilt in double support",
+        m.max_foot_tilt.to_degrees(),
+        c.foot_tilt_deg,
+        &|x| format!("{x:.3}°"),
+    );
     le("swing foot RMS error", m.swing_rms, c.swing_rms, &mm);
     le(
         "relative pose max position error",
@@ -490,6 +534,10 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
         ),
         ("max foot slip", mm(m.max_slip)),
         (
+            "CoM sag after 2 s / max foot tilt in double support",
+            format!("{} / {}", mm(m.com_sag), deg(m.max_foot_tilt)),
+        ),
+        (
             "min CoP margin in the support polygon",
             mm(m.min_support_margin),
         ),
@@ -605,7 +653,7 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
 
 /// Side-by-side table of several runs (tracking, CoP margin, solve time, …).
 pub fn comparison(runs: &[(String, Metrics)]) -> String {
-    let mut s = String::from("| run | CoM RMS | CoM max | swing RMS | min CoP margin | max slip | min f_n | solve p50 | solve p99 | CPU p50 | CPU p99 | failures | fell |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut s = String::from("| run | CoM RMS | CoM max | CoM sag | swing RMS | landing max | min CoP margin | max slip | max tilt (DS) | min f_n | solve p50 | solve p99 | CPU p50 | CPU p99 | failures | fell |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     let mm = |x: f64| {
         if x.is_finite() {
             format!("{:.2} mm", x * 1e3)
@@ -615,12 +663,19 @@ pub fn comparison(runs: &[(String, Metrics)]) -> String {
     };
     for (name, m) in runs {
         s.push_str(&format!(
-            "| {name} | {} | {} | {} | {} | {} | {:.0} N | {:.0} µs | {:.0} µs | {:.0} µs | {:.0} µs | {} | {} |\n",
+            "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} N | {:.0} µs | {:.0} µs | {:.0} µs | {:.0} µs | {} | {} |\n",
             mm(m.com_rms),
             mm(m.com_max),
+            mm(m.com_sag),
             mm(m.swing_rms),
+            mm(m.max_landing_error),
             mm(m.min_cop_margin),
             mm(m.max_slip),
+            if m.max_foot_tilt.is_finite() {
+                format!("{:.3}°", m.max_foot_tilt.to_degrees())
+            } else {
+                "–".into()
+            },
             m.min_normal,
             m.solve_p50 * 1e6,
             m.solve_p99 * 1e6,

@@ -50,7 +50,9 @@ pub enum MjcfError {
         joints: Vec<(String, Option<String>)>,
     },
     /// A joint of the program has another kind in the file.
-    #[error("[plant] model {path}: joint `{joint}` is {found} in the file, the program's is {expected}")]
+    #[error(
+        "[plant] model {path}: joint `{joint}` is {found} in the file, the program's is {expected}"
+    )]
     JointKind {
         /// The file.
         path: PathBuf,
@@ -88,7 +90,9 @@ pub enum MjcfError {
         joint: String,
     },
     /// No floor plane.
-    #[error("[plant] model {path}: no floor (a plane geom named `floor`, or a plane on the world body)")]
+    #[error(
+        "[plant] model {path}: no floor (a plane geom named `floor`, or a plane on the world body)"
+    )]
     NoFloor {
         /// The file.
         path: PathBuf,
@@ -156,6 +160,13 @@ fn levenshtein(a: &str, b: &str) -> usize {
         }
     }
     row[b.len()]
+}
+
+/// The URDF link frame of our body `b` in that body's frame (identity if it has no frame).
+pub fn link_placement(model: &wbc_runtime::model::Model, b: usize) -> Se3 {
+    model
+        .frame_index(&model.bodies[b].name)
+        .map_or(Se3::default(), |f| model.frames[f].placement)
 }
 
 /// The body of the model's free joint, if it has one.
@@ -329,8 +340,14 @@ pub fn build_mjcf_scene(
         let link = &model.bodies[frame.body].name;
         let (body, placement) = match mj.name_to_id(MjtObjBase::mjOBJ_BODY, &frame.name) {
             Some(b) => (b, Se3::default()),
+            // A MuJoCo body frame is its URDF link's frame, not our (joint-axis) body frame.
             None => match mj.name_to_id(MjtObjBase::mjOBJ_BODY, link) {
-                Some(b) => (b, frame.placement),
+                Some(b) => (
+                    b,
+                    link_placement(model, frame.body)
+                        .inverse()
+                        .compose(&frame.placement),
+                ),
                 None => {
                     return Err(MjcfError::NoFootBody {
                         path: p(),

@@ -310,10 +310,13 @@ impl ModelErrorSpec {
                 .and_then(|l| l.mass_scale)
                 .or(self.mass_scale)
                 .map(|d| d.draw(&mut rng));
-            let shift = own
-                .and_then(|l| l.com_shift)
-                .or(self.com_shift)
-                .map(|d| [d[0].draw(&mut rng), d[1].draw(&mut rng), d[2].draw(&mut rng)]);
+            let shift = own.and_then(|l| l.com_shift).or(self.com_shift).map(|d| {
+                [
+                    d[0].draw(&mut rng),
+                    d[1].draw(&mut rng),
+                    d[2].draw(&mut rng),
+                ]
+            });
             if let Some(s) = scale {
                 if !(s > 0.0) {
                     return Err(ScenarioError::Invalid(format!(
@@ -379,9 +382,8 @@ impl ModelErrorSpec {
         }
         for (name, dof) in joints {
             let own = self.joint.get(name);
-            let pick = |f: fn(&JointError) -> Option<Draw>, all: Option<Draw>| {
-                own.and_then(f).or(all)
-            };
+            let pick =
+                |f: fn(&JointError) -> Option<Draw>, all: Option<Draw>| own.and_then(f).or(all);
             if let Some(d) = pick(|j| j.armature, self.armature) {
                 mj.dof_armature_mut()[*dof] += d.draw(&mut rng).max(0.0);
             }
@@ -402,7 +404,9 @@ impl ModelErrorSpec {
             }
         }
         for name in self.joint.keys() {
-            notes.push(format!("joint `{name}`: its own armature / damping / friction"));
+            notes.push(format!(
+                "joint `{name}`: its own armature / damping / friction"
+            ));
         }
         // MuJoCo's derived constants (subtree masses, inverse weights, actuator scales).
         MjData::new(&mut *mj).set_const();

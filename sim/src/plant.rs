@@ -523,7 +523,9 @@ fn drive_map(
         let name = &program.model.joint(k).name;
         let a = (0..mj.ffi().nu as usize)
             .find(|&a| conv.actuator_joint(a) == Some(k))
-            .ok_or_else(|| RunError::Program(format!("no MuJoCo actuator drives joint `{name}`")))?;
+            .ok_or_else(|| {
+                RunError::Program(format!("no MuJoCo actuator drives joint `{name}`"))
+            })?;
         let scale = mj.actuator_gear()[a][0] * mj.actuator_gainprm()[a][0];
         if !(scale.is_finite() && scale != 0.0) {
             return Err(RunError::Program(format!(

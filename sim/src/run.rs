@@ -13,12 +13,12 @@ use wbc_runtime::program::Program;
 use crate::actuator::ActuatorKind;
 use crate::mjcf::build_mjcf_scene;
 use crate::plant::Plant;
-use crate::scenario::PlantSpec;
 use crate::recorder::{Recorder, Tick};
+use crate::scenario::PlantSpec;
 use crate::scenario::{Push, Scenario, ScenarioError};
 use crate::scene::{build_scene_with, Scene};
-use mujoco_rs::prelude::*;
 use crate::schedule::Schedule;
+use mujoco_rs::prelude::*;
 
 pub use crate::plant::FORCE_FLOOR;
 pub use crate::recorder::{FootSample, Recording, Sample, TableRecord, ThermalRecord, WalkRecord};

@@ -325,6 +325,11 @@ pub struct Criteria {
     pub com_max: Option<f64>,
     /// Maximum slip of a contacting sole (m).
     pub slip: Option<f64>,
+    /// Largest CoM sag (measured height below the reference) from 2 s on (m).
+    pub com_sag: Option<f64>,
+    /// Largest tilt of a floor foot while every floor contact is active and touching (double
+    /// support), after settling (degrees).
+    pub foot_tilt_deg: Option<f64>,
     /// Measured normal force of every active contact stays above this (N).
     pub min_normal_force: Option<f64>,
     /// Minimum CoP margin inside the sole (m).
@@ -604,7 +609,7 @@ impl Scenario {
 }
 
 /// Compiles a spec file into a program (compiler warnings dropped).
-fn compile_spec(spec: &Path) -> Result<Program, ScenarioError> {
+pub fn compile_spec(spec: &Path) -> Result<Program, ScenarioError> {
     let mut sources = wbc_spec::SourceMap::new();
     match wbc_compiler::compile::compile_file(spec, &mut sources) {
         Ok((p, _warnings)) => Ok(p),

@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! wbc-sim run <scenario.toml>... [--out DIR] [--short] [--save-xml]
+//! wbc-sim write-plant <talos|g1> <spec.toml> <out.xml>
 //! ```
 //!
 //! Each scenario prints its metrics table and pass criteria and writes `samples.csv`,
@@ -17,10 +18,11 @@ use clap::{Parser, Subcommand};
 use wbc_sim::endurance;
 use wbc_sim::joint_load;
 use wbc_sim::metrics::{self, Metrics};
+use wbc_sim::nontwin;
 use wbc_sim::push::{search_all, PushResult};
 use wbc_sim::report;
 use wbc_sim::run::run;
-use wbc_sim::scenario::Scenario;
+use wbc_sim::scenario::{self, Scenario};
 
 #[derive(Parser)]
 #[command(
@@ -49,6 +51,16 @@ enum Command {
         #[arg(long)]
         save_xml: bool,
     },
+    /// Writes a non-twin MJCF plant of a task file's robot (the files of `examples/plants/`;
+    /// their differences are listed at the top of each).
+    WritePlant {
+        /// Which differences: `talos` or `g1` (`talos-twin`, `g1-twin`: none, a check).
+        robot: String,
+        /// The task file whose robot (and sole rectangles) the plant is built from.
+        spec: PathBuf,
+        /// The MJCF file to write.
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -60,6 +72,39 @@ fn main() -> ExitCode {
             short,
             save_xml,
         } => run_all(&scenarios, &out, short, save_xml),
+        Command::WritePlant { robot, spec, out } => write_plant(&robot, &spec, &out),
+    }
+}
+
+fn write_plant(robot: &str, spec: &Path, out: &Path) -> ExitCode {
+    let d = match robot {
+        "talos" => nontwin::Differences::talos(),
+        "g1" => nontwin::Differences::g1(),
+        "talos-twin" => nontwin::Differences::talos().twin(),
+        "g1-twin" => nontwin::Differences::g1().twin(),
+        other => {
+            eprintln!("error: robot `{other}`: `talos` or `g1`");
+            return ExitCode::from(2);
+        }
+    };
+    let program = match scenario::compile_spec(spec) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let source = spec.to_string_lossy().replace('\\', "/");
+    let text = nontwin::write_plant(&program, &d, &source);
+    match std::fs::write(out, text) {
+        Ok(()) => {
+            println!("wrote {}", out.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: writing {}: {e}", out.display());
+            ExitCode::from(2)
+        }
     }
 }
 
