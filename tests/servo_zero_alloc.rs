@@ -78,7 +78,10 @@ fn step_and_servo_targets_allocate_nothing_and_follow_vdot() {
     println!("{checked} solved ticks checked, {safe} safe, {allocs} allocations");
     assert!(safe >= 1, "the infeasible tick must give the safe command");
     assert!(checked >= 4_900);
-    assert_eq!(allocs, 0, "allocations in 5,000 ticks of step + servo_targets");
+    assert_eq!(
+        allocs, 0,
+        "allocations in 5,000 ticks of step + servo_targets"
+    );
 }
 
 #[test]

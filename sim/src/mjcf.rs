@@ -269,10 +269,12 @@ pub fn build_mjcf_scene(
                 ids.push(id);
             }
             None => {
+                // Only the file's joints no program joint takes are candidates.
+                let taken = |n: &str| model.joint_index(n).is_some();
                 let near = closest(
                     &joint.name,
                     (0..njnt)
-                        .filter(|&j| one_dof(j))
+                        .filter(|&j| one_dof(j) && !taken(&joint_names[j]))
                         .map(|j| joint_names[j].as_str()),
                 );
                 missing.push((joint.name.clone(), near));
