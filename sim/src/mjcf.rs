@@ -133,11 +133,11 @@ fn list_missing(joints: &[(String, Option<String>)]) -> String {
 }
 
 /// The closest of `candidates` to `name` by edit distance, if close enough to be a typo or a
-/// naming variant (at most a third of the name).
+/// naming variant (at most a quarter of the name).
 pub fn closest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<String> {
     candidates
         .map(|c| (levenshtein(name, c), c))
-        .filter(|(d, _)| *d <= name.chars().count().div_ceil(3))
+        .filter(|(d, _)| *d <= name.chars().count().div_ceil(4))
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c.to_string())
 }
@@ -425,7 +425,7 @@ mod tests {
             closest("leg_left_1_jnt", c.iter().copied()).as_deref(),
             Some("leg_left_1_joint")
         );
-        assert_eq!(closest("arm_left_7_joint", c.iter().copied()), None);
+        assert_eq!(closest("head_2_joint", c.iter().copied()), None);
         assert_eq!(levenshtein("kitten", "sitting"), 3);
     }
 }

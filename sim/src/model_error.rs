@@ -318,7 +318,7 @@ impl ModelErrorSpec {
                 ]
             });
             if let Some(s) = scale {
-                if !(s > 0.0) {
+                if s.is_nan() || s <= 0.0 {
                     return Err(ScenarioError::Invalid(format!(
                         "[plant.error] mass scale {s} of `{}`: must be > 0",
                         body_names[b - 1]
