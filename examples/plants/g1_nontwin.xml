@@ -7,7 +7,7 @@
   * joint viscous damping (N m s/rad): left_* 0.2, right_* 0.2, others 0.2
   * joint Coulomb friction, frictionloss (N m): left_hip* 0.3, right_hip* 0.3, left_knee* 0.3, right_knee* 0.3, left_ankle* 0.3, right_ankle* 0.3, others 0.1
   * heavier links (mass and inertia × factor, CoM unchanged): torso_link × 1.03, left_knee_link × 1.04, right_knee_link × 1.04
-  * soles: four spheres (radius 0.01 m) inset 0.01 m from the program's sole corners
+  * soles: four spheres (radius 0.01 m) inset 0.005 m from the program's sole corners
   * a passive backpack (body `backpack`, hinge `backpack_hinge` about y) on `torso_link`
     at [-0.08, 0.0, 0.1] m: 0.3 kg box ±[0.03, 0.08, 0.06] m, stiffness 300 N m/rad, damping 2 N m s/rad;
     the controller does not know its mass
@@ -52,10 +52,10 @@
                 <body name="left_ankle_roll_link" pos="0.000000 0.000000 -0.017558" quat="1.000000000 0.000000000 0.000000000 0.000000000">
                   <joint name="left_ankle_roll_joint" type="hinge" axis="1.000000 0.000000 0.000000" range="-0.261800 0.261800" armature="0.02" damping="0.2" frictionloss="0.3"/>
                   <inertial pos="0.026505 0.000000 -0.016425" mass="0.608000" fullinertia="0.00022310 0.00161610 0.00166670 0.00000020 0.00008910 -0.00000010"/>
-                  <geom name="left_foot_sole_0" type="sphere" size="0.0100" pos="0.110000 0.015000 -0.025000" class="robot"/>
-                  <geom name="left_foot_sole_1" type="sphere" size="0.0100" pos="0.110000 -0.015000 -0.025000" class="robot"/>
-                  <geom name="left_foot_sole_2" type="sphere" size="0.0100" pos="-0.040000 -0.015000 -0.025000" class="robot"/>
-                  <geom name="left_foot_sole_3" type="sphere" size="0.0100" pos="-0.040000 0.015000 -0.025000" class="robot"/>
+                  <geom name="left_foot_sole_0" type="sphere" size="0.0100" pos="0.115000 0.020000 -0.025000" class="robot"/>
+                  <geom name="left_foot_sole_1" type="sphere" size="0.0100" pos="0.115000 -0.020000 -0.025000" class="robot"/>
+                  <geom name="left_foot_sole_2" type="sphere" size="0.0100" pos="-0.045000 -0.020000 -0.025000" class="robot"/>
+                  <geom name="left_foot_sole_3" type="sphere" size="0.0100" pos="-0.045000 0.020000 -0.025000" class="robot"/>
                 </body>
               </body>
             </body>
@@ -84,10 +84,10 @@
                 <body name="right_ankle_roll_link" pos="0.000000 0.000000 -0.017558" quat="1.000000000 0.000000000 0.000000000 0.000000000">
                   <joint name="right_ankle_roll_joint" type="hinge" axis="1.000000 0.000000 0.000000" range="-0.261800 0.261800" armature="0.02" damping="0.2" frictionloss="0.3"/>
                   <inertial pos="0.026505 0.000000 -0.016425" mass="0.608000" fullinertia="0.00022310 0.00161610 0.00166670 -0.00000020 0.00008910 0.00000010"/>
-                  <geom name="right_foot_sole_0" type="sphere" size="0.0100" pos="0.110000 0.015000 -0.025000" class="robot"/>
-                  <geom name="right_foot_sole_1" type="sphere" size="0.0100" pos="0.110000 -0.015000 -0.025000" class="robot"/>
-                  <geom name="right_foot_sole_2" type="sphere" size="0.0100" pos="-0.040000 -0.015000 -0.025000" class="robot"/>
-                  <geom name="right_foot_sole_3" type="sphere" size="0.0100" pos="-0.040000 0.015000 -0.025000" class="robot"/>
+                  <geom name="right_foot_sole_0" type="sphere" size="0.0100" pos="0.115000 0.020000 -0.025000" class="robot"/>
+                  <geom name="right_foot_sole_1" type="sphere" size="0.0100" pos="0.115000 -0.020000 -0.025000" class="robot"/>
+                  <geom name="right_foot_sole_2" type="sphere" size="0.0100" pos="-0.045000 -0.020000 -0.025000" class="robot"/>
+                  <geom name="right_foot_sole_3" type="sphere" size="0.0100" pos="-0.045000 0.020000 -0.025000" class="robot"/>
                 </body>
               </body>
             </body>

@@ -31,8 +31,8 @@ pub struct Differences {
     pub frictionloss: Vec<(String, f64)>,
     /// Links made heavier: name and factor on mass and inertia.
     pub heavier: Vec<(String, f64)>,
-    /// Sole: `Some(margin)` a box smaller than the program's rectangle by `margin` on every side
-    /// (m), else four spheres of radius `sphere` inset by `margin`.
+    /// Sole: a box smaller than the program's rectangle by `sole_margin` on every side, else
+    /// four spheres of radius `sphere` at the corners of that smaller rectangle.
     pub sole_box: bool,
     /// Inset of the sole geometry from the program's rectangle (m).
     pub sole_margin: f64,
@@ -115,7 +115,7 @@ impl Differences {
                 ("right_knee_link".into(), 1.04),
             ],
             sole_box: false,
-            sole_margin: 0.01,
+            sole_margin: 0.005,
             sphere: 0.01,
             capsule: 0.025,
             backpack: (

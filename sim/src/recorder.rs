@@ -183,6 +183,8 @@ pub struct Recording {
     pub swing_settled: Option<f64>,
     /// Notes on the MuJoCo soles.
     pub sole_notes: Vec<String>,
+    /// The plant: its model, passive joints, actuators and model errors (`[plant]`).
+    pub plant_notes: Vec<String>,
     /// Contact settling time excluded from the force metrics (s).
     pub settle: f64,
     /// The walk, if the scenario has one.
@@ -271,6 +273,7 @@ impl<'a> Recorder<'a> {
                 .iter()
                 .map(|f| format!("{}: {}", f.name, f.note))
                 .collect(),
+            plant_notes: plant_notes(scenario, scene),
             settle: scenario.settle,
             walk: None,
             thermal: program.thermal.as_ref().map(|th| {
@@ -458,4 +461,41 @@ impl<'a> Recorder<'a> {
         rec.handover = schedule.handed_over().cloned();
         rec
     }
+}
+
+/// One line per aspect of the plant a run used.
+fn plant_notes(scenario: &Scenario, scene: &crate::scene::Scene) -> Vec<String> {
+    let mut out = vec![match &scene.mjcf {
+        Some(file) => format!(
+            "model: {} (passive joints: {})",
+            file.display(),
+            if scene.passive_joints.is_empty() {
+                "none".to_string()
+            } else {
+                scene.passive_joints.join(", ")
+            }
+        ),
+        None => "model: the URDF scene".to_string(),
+    }];
+    let a = &scenario.plant.actuator;
+    out.push(
+        match a.kind {
+            crate::actuator::ActuatorKind::Torque => "actuators: ideal torque".to_string(),
+            crate::actuator::ActuatorKind::Lag => {
+                format!("actuators: first-order lag, T = {} s", a.time_constant)
+            }
+            crate::actuator::ActuatorKind::PdServo => format!(
+                "actuators: PD servo, kp = {} N m/rad, kd = {} N m s/rad ({} joint overrides)",
+                a.kp,
+                a.kd,
+                a.joint.len()
+            ),
+        } + if a.saturation {
+            ", saturated"
+        } else {
+            ", unsaturated"
+        },
+    );
+    out.extend(scene.notes.iter().map(|n| format!("model error: {n}")));
+    out
 }

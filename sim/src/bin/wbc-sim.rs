@@ -172,6 +172,9 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
         let m = metrics::compute(&rec);
         let table = metrics::table(&rec, &m);
         print!("{table}");
+        for n in &rec.plant_notes {
+            println!("plant {n}");
+        }
         for n in &rec.sole_notes {
             println!("sole {n}");
         }
