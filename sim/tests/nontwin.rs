@@ -215,3 +215,29 @@ fn payload_adds_its_mass_and_moves_the_com() {
     let e = prepare_plant(&mut scene, &p, &bad).unwrap_err();
     assert!(e.to_string().contains("did you mean `torso_2_link`"), "{e}");
 }
+
+#[test]
+fn mass_scale_and_joint_errors_reach_the_model() {
+    let (s, p) = scenario("talos_heavier");
+    let mut scene = wbc_sim::scene::build_scene(&s.robot().unwrap().urdf(), &p, &s.sim).unwrap();
+    let total0 = scene.model.body_subtreemass()[scene.root_body];
+    let knee = scene
+        .model
+        .name_to_id(MjtObjBase::mjOBJ_JOINT, "leg_left_4_joint")
+        .unwrap();
+    let dof = scene.model.jnt_dofadr()[knee] as usize;
+    let mut plant = s.plant.clone();
+    plant.error.armature = Some(wbc_sim::model_error::Draw::Value(0.05));
+    plant.error.joint.insert(
+        "leg_left_4_joint".into(),
+        wbc_sim::model_error::JointError {
+            frictionloss: Some(wbc_sim::model_error::Draw::Range([0.5, 1.0])),
+            ..Default::default()
+        },
+    );
+    prepare_plant(&mut scene, &p, &plant).unwrap();
+    let mj = &scene.model;
+    assert!((mj.body_subtreemass()[scene.root_body] - 1.1 * total0).abs() < 1e-9);
+    assert!((mj.dof_armature()[dof] - 0.05).abs() < 1e-12);
+    assert!((0.5..=1.0).contains(&mj.dof_frictionloss()[dof]));
+}
