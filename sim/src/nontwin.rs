@@ -144,6 +144,14 @@ impl Differences {
         self
     }
 
+    /// The same plant with the soles back at the program's rectangle: isolates what the smaller
+    /// soles do from the other differences (a diagnostic, not one of the committed files).
+    pub fn full_soles(mut self) -> Self {
+        self.name.push_str("_full_soles");
+        self.sole_margin = 0.0;
+        self
+    }
+
     fn by_prefix(table: &[(String, f64)], name: &str) -> f64 {
         table
             .iter()

@@ -54,7 +54,8 @@ enum Command {
     /// Writes a non-twin MJCF plant of a task file's robot (the files of `examples/plants/`;
     /// their differences are listed at the top of each).
     WritePlant {
-        /// Which differences: `talos` or `g1` (`talos-twin`, `g1-twin`: none, a check).
+        /// Which differences: `talos` or `g1`; `talos-twin`, `g1-twin`: none (a check of the
+        /// writer); `talos-full-soles`, `g1-full-soles`: all but the smaller soles (a diagnostic).
         robot: String,
         /// The task file whose robot (and sole rectangles) the plant is built from.
         spec: PathBuf,
@@ -82,6 +83,8 @@ fn write_plant(robot: &str, spec: &Path, out: &Path) -> ExitCode {
         "g1" => nontwin::Differences::g1(),
         "talos-twin" => nontwin::Differences::talos().twin(),
         "g1-twin" => nontwin::Differences::g1().twin(),
+        "talos-full-soles" => nontwin::Differences::talos().full_soles(),
+        "g1-full-soles" => nontwin::Differences::g1().full_soles(),
         other => {
             eprintln!("error: robot `{other}`: `talos` or `g1`");
             return ExitCode::from(2);
