@@ -241,3 +241,32 @@ fn mass_scale_and_joint_errors_reach_the_model() {
     assert!((mj.dof_armature()[dof] - 0.05).abs() < 1e-12);
     assert!((0.5..=1.0).contains(&mj.dof_frictionloss()[dof]));
 }
+
+/// The writer's check: its files with no difference (`write-plant talos-twin`), driven by ideal
+/// torque, track like the URDF scene.
+#[test]
+fn the_twin_file_behaves_like_the_urdf_scene() {
+    for (robot, d) in [
+        ("talos", wbc_sim::nontwin::Differences::talos().twin()),
+        ("g1", wbc_sim::nontwin::Differences::g1().twin()),
+    ] {
+        let (s, p) = scenario(&format!("{robot}_stand_sway"));
+        let text = wbc_sim::nontwin::write_plant(&p, &d, "test");
+        let path = edited(robot, "twin", |_| text.clone());
+        let mut twin_file = s.shortened();
+        twin_file.plant.model = Some(path);
+        twin_file.plant.actuator = Default::default();
+        let mut urdf = s.shortened();
+        urdf.plant = Default::default();
+        let a = wbc_sim::metrics::compute(&run(&twin_file, &p).unwrap());
+        let b = wbc_sim::metrics::compute(&run(&urdf, &p).unwrap());
+        println!(
+            "{robot}: CoM RMS twin file {:.3} mm, URDF scene {:.3} mm",
+            a.com_rms * 1e3,
+            b.com_rms * 1e3
+        );
+        assert!(!a.fell && !b.fell);
+        assert_eq!(a.failures, 0);
+        assert!((a.com_rms - b.com_rms).abs() < 1e-4, "{robot}");
+    }
+}
