@@ -54,6 +54,21 @@ impl Draw {
         }
     }
 
+    /// [`Draw::check`], and never below zero.
+    fn check_nonnegative(&self, key: &str) -> Result<(), ScenarioError> {
+        self.check(key)?;
+        let lo = match *self {
+            Draw::Value(v) => v,
+            Draw::Range([a, _]) => a,
+        };
+        if lo < 0.0 {
+            return Err(ScenarioError::Invalid(format!(
+                "[plant.error] `{key}` = {self:?}: must be ≥ 0 (an addition to the model's own)"
+            )));
+        }
+        Ok(())
+    }
+
     fn draw(&self, rng: &mut SplitMix) -> f64 {
         match *self {
             Draw::Value(v) => v,
@@ -215,14 +230,16 @@ impl ModelErrorSpec {
         let draws3 = |key: &str, d: &Option<[Draw; 3]>| -> Result<(), ScenarioError> {
             d.iter().flatten().try_for_each(|x| x.check(key))
         };
+        if let Some(d) = &self.mass_scale {
+            d.check("mass_scale")?;
+        }
         for (key, d) in [
-            ("mass_scale", &self.mass_scale),
             ("armature", &self.armature),
             ("damping", &self.damping),
             ("frictionloss", &self.frictionloss),
         ] {
             if let Some(d) = d {
-                d.check(key)?;
+                d.check_nonnegative(key)?;
             }
         }
         draws3("com_shift", &self.com_shift)?;
@@ -239,7 +256,7 @@ impl ModelErrorSpec {
                 ("frictionloss", &j.frictionloss),
             ] {
                 if let Some(d) = d {
-                    d.check(&format!("joint.{name}.{key}"))?;
+                    d.check_nonnegative(&format!("joint.{name}.{key}"))?;
                 }
             }
         }
@@ -249,9 +266,10 @@ impl ModelErrorSpec {
                 Draw::Value(m) => m > 0.0,
                 Draw::Range([a, _]) => a > 0.0,
             };
-            if !positive || !p.offset.iter().chain(&p.inertia).all(|x| x.is_finite()) {
+            let finite = p.offset.iter().chain(&p.inertia).all(|x| x.is_finite());
+            if !positive || !finite || p.inertia.iter().any(|&i| i < 0.0) {
                 return Err(ScenarioError::Invalid(format!(
-                    "[plant.error] payload on `{}`: mass > 0, finite offset and inertia",
+                    "[plant.error] payload on `{}`: mass > 0, a finite offset, inertia ≥ 0",
                     p.link
                 )));
             }
@@ -385,13 +403,13 @@ impl ModelErrorSpec {
             let pick =
                 |f: fn(&JointError) -> Option<Draw>, all: Option<Draw>| own.and_then(f).or(all);
             if let Some(d) = pick(|j| j.armature, self.armature) {
-                mj.dof_armature_mut()[*dof] += d.draw(&mut rng).max(0.0);
+                mj.dof_armature_mut()[*dof] += d.draw(&mut rng);
             }
             if let Some(d) = pick(|j| j.damping, self.damping) {
-                mj.dof_damping_mut()[*dof] += d.draw(&mut rng).max(0.0);
+                mj.dof_damping_mut()[*dof] += d.draw(&mut rng);
             }
             if let Some(d) = pick(|j| j.frictionloss, self.frictionloss) {
-                mj.dof_frictionloss_mut()[*dof] += d.draw(&mut rng).max(0.0);
+                mj.dof_frictionloss_mut()[*dof] += d.draw(&mut rng);
             }
         }
         for (key, d) in [
@@ -456,5 +474,10 @@ mod tests {
             assert_eq!(x, d.draw(&mut b));
         }
         assert!(Draw::Range([1.0, 0.0]).check("k").is_err());
+        let spec = ModelErrorSpec {
+            damping: Some(Draw::Range([-0.1, 0.1])),
+            ..ModelErrorSpec::default()
+        };
+        assert!(spec.validate().unwrap_err().to_string().contains("damping"));
     }
 }
