@@ -270,3 +270,26 @@ fn the_twin_file_behaves_like_the_urdf_scene() {
         assert!((a.com_rms - b.com_rms).abs() < 1e-4, "{robot}");
     }
 }
+
+/// Every file of `scenarios/nontwin/` parses, names a program that builds, and fits it.
+#[test]
+fn every_nontwin_scenario_loads() {
+    let dir = root().join("scenarios/nontwin");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let p = s.build_program().unwrap();
+            s.check(&p).unwrap();
+            if let Some(m) = s.plant_model() {
+                assert!(m.exists(), "{}", m.display());
+            }
+            n += 1;
+        }
+    }
+    assert_eq!(
+        n, 12,
+        "TALOS and G1: stand-sway, push, walk, heavier, payload, ideal joints"
+    );
+}
