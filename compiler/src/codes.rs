@@ -30,6 +30,8 @@ pub const NULLSPACE_LOAD_TERM: &str = "E111";
 pub const NULLSPACE_SELF_CONTACT: &str = "E112";
 /// No priority level (no task and no load term): the runtime's tick has nothing to solve.
 pub const NO_LEVEL: &str = "E114";
+/// A contact `regularization` with `formulation = "nullspace"`.
+pub const NULLSPACE_CONTACT_REGULARIZATION: &str = "E115";
 /// The runtime's `Controller::new` refuses the compiled program (a gap in these checks).
 pub const RUNTIME_REFUSES: &str = "E113";
 
@@ -68,6 +70,7 @@ pub const ALL: &[&str] = &[
     LOCKED_JOINTS,
     NULLSPACE_LOAD_TERM,
     NULLSPACE_SELF_CONTACT,
+    NULLSPACE_CONTACT_REGULARIZATION,
     NO_LEVEL,
     RUNTIME_REFUSES,
     FORCE_BOUNDS_VS_WEIGHT,

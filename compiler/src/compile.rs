@@ -11,9 +11,9 @@ use crate::sole;
 use wbc_program::model::{Frame, Model, Root};
 use wbc_program::motor::MotorThermal;
 use wbc_program::program::{
-    self as prog, Backend, ContactModel, ContactProgram, JointMotor, LevelProgram, LimitsProgram,
-    LoadTermProgram, MarginProgram, Program, SolverSettings, TaskKind, TaskProgram, ThermalProgram,
-    PROGRAM_VERSION,
+    self as prog, Backend, CompensationProgram, ContactModel, ContactProgram, JointMotor,
+    LevelProgram, LimitsProgram, LoadTermProgram, MarginProgram, Program, SolverSettings, TaskKind,
+    TaskProgram, ThermalProgram, PROGRAM_VERSION,
 };
 use wbc_program::spatial::{Se3, M3, V3};
 use wbc_spec::{
@@ -204,6 +204,7 @@ pub fn compile_cached(
         layout,
         thermal: built.thermal,
         walking: walking(spec),
+        compensation: built.compensation,
     };
     // The program at rest: exact checks that it can stand still at its initial posture.
     let rest = crate::rest::check(spec, &program, limits_span(spec, sources));
@@ -312,6 +313,7 @@ struct Built {
     limits: LimitsProgram,
     solver: SolverSettings,
     thermal: Option<ThermalProgram>,
+    compensation: Option<CompensationProgram>,
 }
 
 /// The layout's load rows per level, from the program's thermal terms (minimax first).
@@ -360,6 +362,7 @@ impl Compiler<'_, '_> {
             .collect();
         let limits = self.limits(&controlled);
         let thermal = self.thermal(&controlled);
+        let compensation = self.compensation();
         let solver = self.solver();
         self.runtime_contract(&controlled);
         let levels = spec
@@ -377,6 +380,7 @@ impl Compiler<'_, '_> {
             limits,
             solver,
             thermal,
+            compensation,
         })
     }
 
@@ -454,6 +458,21 @@ impl Compiler<'_, '_> {
             }
         }
         for c in &spec.contacts {
+            if let Some(r) = &c.regularization {
+                self.r.diags.push(
+                    Diagnostic::error(
+                        codes::NULLSPACE_CONTACT_REGULARIZATION,
+                        r.span,
+                        format!(
+                            "contact \"{}\": a wrench regularisation, which the nullspace formulation's minimum-norm wrench split does not take",
+                            c.name.value
+                        ),
+                    )
+                    .with_label("needs the QP")
+                    .with_hint("use `formulation = \"inverse_dynamics\"`, or remove `regularization`")
+                    .with_note(formulation, "nullspace formulation chosen here"),
+                );
+            }
             if let Some([a, b]) = &c.between {
                 self.r.diags.push(
                     Diagnostic::error(
@@ -619,6 +638,14 @@ impl Compiler<'_, '_> {
             fmin: c.fmin.value,
             fmax: c.fmax.as_ref().map_or(f64::INFINITY, |f| f.value),
             active: c.active.value,
+            regularization: c
+                .regularization
+                .as_ref()
+                .map(|r| prog::ContactRegularization {
+                    tangential: r.tangential.value,
+                    moment: r.moment.value,
+                    yaw: r.yaw.value,
+                }),
         })
     }
 
@@ -671,6 +698,10 @@ impl Compiler<'_, '_> {
             kp: t.kp.value.expand(dim),
             kd: t.kd.value.expand(dim),
             reference,
+            integral: t.integral.as_ref().map(|i| prog::IntegralProgram {
+                gain: i.gain.value,
+                limit: i.limit.value,
+            }),
         })
     }
 
@@ -873,6 +904,36 @@ impl Compiler<'_, '_> {
             reg_torque: l.regularization.torque.value,
             reg_wrench: l.regularization.wrench.value,
         }
+    }
+
+    /// `[compensation]` per joint (docs/method.md §7); a pattern matching no joint is `E102`.
+    fn compensation(&mut self) -> Option<CompensationProgram> {
+        let c = self.spec.compensation.as_ref()?;
+        let nj = self.r.model.nj();
+        let mut out = CompensationProgram {
+            damping: vec![0.0; nj],
+            coulomb: vec![0.0; nj],
+            viscous: vec![0.0; nj],
+            smoothing: vec![1.0; nj],
+        };
+        if let Some(d) = &c.damping {
+            let joints = match &d.joints {
+                Some(g) => self.r.globs(g, "[compensation.damping]"),
+                None => (0..nj).collect(),
+            };
+            for k in joints {
+                out.damping[k] = d.gain.value;
+            }
+        }
+        // File order: a later entry overrides an earlier one on a joint both match.
+        for f in &c.friction {
+            for k in self.r.globs(&f.joints, "[[compensation.friction]]") {
+                out.coulomb[k] = f.coulomb.value;
+                out.viscous[k] = f.viscous.value;
+                out.smoothing[k] = f.smoothing.value;
+            }
+        }
+        Some(out)
     }
 
     fn thermal(&mut self, controlled: &[usize]) -> Option<ThermalProgram> {

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
 /// Version of the program format; the runtime refuses other versions.
-pub const PROGRAM_VERSION: u32 = 4;
+pub const PROGRAM_VERSION: u32 = 5;
 
 /// How tasks become joint torques.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -99,6 +99,22 @@ pub struct ContactProgram {
     pub fmax: f64,
     /// Active at start.
     pub active: bool,
+    /// Weights on the contact's resultant wrench at its frame origin (docs/method.md eq. (5.2));
+    /// `None` when off.
+    #[serde(default)]
+    pub regularization: Option<ContactRegularization>,
+}
+
+/// Weights of `‖W^½ w_o‖²`, `w_o = (f, n)` the contact's resultant wrench at its frame origin
+/// in its normal frame, `W = diag(t, t, 0, m, m, y)` (docs/method.md eq. (5.2)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactRegularization {
+    /// Weight `t` of `f_x² + f_y²`.
+    pub tangential: f64,
+    /// Weight `m` of `n_x² + n_y²`.
+    pub moment: f64,
+    /// Weight `y` of `n_z²`.
+    pub yaw: f64,
 }
 
 impl ContactProgram {
@@ -178,6 +194,19 @@ pub struct TaskProgram {
     /// posture one angle per joint, angular momentum `[kx ky kz]`.
     /// Empty = the value at controller start.
     pub reference: Vec<f64>,
+    /// Integral action on the error (com tasks; docs/method.md eq. (7.1)); `None` when off.
+    #[serde(default)]
+    pub integral: Option<IntegralProgram>,
+}
+
+/// `a* += clamp(gain ∫ (p_ref − p) dt, ±limit)` per row (docs/method.md eq. (7.1)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IntegralProgram {
+    /// Integral gain `k_i` (1/s³).
+    pub gain: f64,
+    /// Largest acceleration the integral adds per row (m/s²); infinite when unbounded.
+    #[serde(with = "crate::bound")]
+    pub limit: f64,
 }
 
 impl TaskProgram {
@@ -325,6 +354,24 @@ pub struct Program {
     /// The tasks and contacts a walking pattern generator drives; `None` without `[walking]`.
     #[serde(default)]
     pub walking: Option<WalkingProgram>,
+    /// Torques added after the QP (docs/method.md §7); `None` without `[compensation]`.
+    #[serde(default)]
+    pub compensation: Option<CompensationProgram>,
+}
+
+/// Per-joint torques added to the QP's solution, then clamped to the torque limits
+/// (docs/method.md §7). Every vector has one entry per joint (`q`/`v` joint order); zero where
+/// a term is off.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CompensationProgram {
+    /// Injected damping `d` (N m s/rad): `τ −= d q̇` (eq. (7.2)).
+    pub damping: Vec<f64>,
+    /// Coulomb friction `f_c` (N m) (eq. (7.3)).
+    pub coulomb: Vec<f64>,
+    /// Viscous friction `f_v` (N m s/rad) (eq. (7.3)).
+    pub viscous: Vec<f64>,
+    /// Smoothing velocity `ε` (rad/s) of `tanh(q̇/ε)`, > 0 (eq. (7.3)).
+    pub smoothing: Vec<f64>,
 }
 
 /// One foot of [`WalkingProgram`].

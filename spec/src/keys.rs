@@ -15,6 +15,7 @@ pub const TOP: &[&str] = &[
     "thermal",
     "frame",
     "walking",
+    "compensation",
 ];
 /// Keys of `[robot]`.
 pub const ROBOT: &[&str] = &["urdf", "floating_base", "controlled_joints"];
@@ -37,7 +38,10 @@ pub const CONTACT: &[&str] = &[
     "between",
     "position",
     "active",
+    "regularization",
 ];
+/// Keys of `[contact.regularization]`.
+pub const CONTACT_REGULARIZATION: &[&str] = &["tangential", "moment", "yaw"];
 /// Keys of each `[[task]]`.
 pub const TASK: &[&str] = &[
     "name",
@@ -51,7 +55,10 @@ pub const TASK: &[&str] = &[
     "mask",
     "reference",
     "priority",
+    "integral",
 ];
+/// Keys of `[task.integral]`.
+pub const INTEGRAL: &[&str] = &["gain", "limit"];
 /// Keys of `[task.reference]`.
 pub const REFERENCE: &[&str] = &[
     "position",
@@ -81,6 +88,13 @@ pub const LOAD_TERM: &[&str] = &["weight", "priority"];
 /// Keys of `[thermal.margin]`.
 pub const MARGIN: &[&str] = &["threshold", "max_scale"];
 
+/// Keys of `[compensation]`.
+pub const COMPENSATION: &[&str] = &["damping", "friction"];
+/// Keys of `[compensation.damping]`.
+pub const DAMPING: &[&str] = &["gain", "joints"];
+/// Keys of each `[[compensation.friction]]`.
+pub const FRICTION: &[&str] = &["joints", "coulomb", "viscous", "smoothing"];
+
 /// Keys of each `[[frame]]`.
 pub const FRAME: &[&str] = &["name", "parent", "position", "rpy"];
 /// Keys of `[walking]`.
@@ -95,8 +109,10 @@ pub const TABLES: &[(&str, &[&str])] = &[
     ("controller", CONTROLLER),
     ("controller.solver", SOLVER),
     ("contact", CONTACT),
+    ("contact.regularization", CONTACT_REGULARIZATION),
     ("task", TASK),
     ("task.reference", REFERENCE),
+    ("task.integral", INTEGRAL),
     ("limits", LIMITS),
     ("limits.regularization", REGULARIZATION),
     ("thermal", THERMAL),
@@ -108,6 +124,9 @@ pub const TABLES: &[(&str, &[&str])] = &[
     ("walking", WALKING),
     ("walking.left", WALKING_FOOT),
     ("walking.right", WALKING_FOOT),
+    ("compensation", COMPENSATION),
+    ("compensation.damping", DAMPING),
+    ("compensation.friction", FRICTION),
 ];
 
 /// Every key of the data model as a dotted path (`"contact.mu"`, `"stack"`).

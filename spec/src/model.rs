@@ -180,6 +180,8 @@ pub struct Spec {
     pub frames: Vec<FrameDef>,
     /// `[walking]`, if given: which tasks and contacts a walking pattern generator drives.
     pub walking: Option<Walking>,
+    /// `[compensation]`, if given.
+    pub compensation: Option<Compensation>,
 }
 
 impl Spec {
@@ -300,7 +302,24 @@ pub struct Contact {
     pub position: Option<Spanned<[f64; 3]>>,
     /// `active`: whether the contact is active at start.
     pub active: Spanned<bool>,
+    /// `[contact.regularization]`: weights on the contact's resultant wrench about its frame
+    /// origin; `None` when absent.
+    pub regularization: Option<ContactRegularization>,
     /// The table header.
+    pub span: Span,
+}
+
+/// `[contact.regularization]`: weights of `‖W^½ w_o‖²`, `w_o = (f, n)` the contact's resultant
+/// wrench at the contact frame origin in the contact's normal frame (docs/method.md eq. (5.2)).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ContactRegularization {
+    /// `tangential`: weight on `f_x² + f_y²` (1/N²).
+    pub tangential: Spanned<f64>,
+    /// `moment`: weight on `n_x² + n_y²`, the centre-of-pressure offset times `f_z` (1/(N m)²).
+    pub moment: Spanned<f64>,
+    /// `yaw`: weight on `n_z²` (1/(N m)²).
+    pub yaw: Spanned<f64>,
+    /// The table.
     pub span: Span,
 }
 
@@ -417,7 +436,20 @@ pub struct Task {
     pub reference: Reference,
     /// `priority`: level number (0 is the highest), if the priority form is used.
     pub priority: Option<Spanned<u32>>,
+    /// `[task.integral]` (com tasks): integral action on the tracking error.
+    pub integral: Option<Integral>,
     /// The table header.
+    pub span: Span,
+}
+
+/// `[task.integral]`: `a* += clamp(k_i ∫ (c_ref − c) dt, ±limit)` (docs/method.md eq. (7.1)).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Integral {
+    /// `gain` `k_i` (1/s³).
+    pub gain: Spanned<f64>,
+    /// `limit`: the largest acceleration the integral may add, per axis (m/s²); anti-windup.
+    pub limit: Spanned<f64>,
+    /// The table.
     pub span: Span,
 }
 
@@ -454,6 +486,55 @@ pub struct Regularization {
     pub torque: Spanned<f64>,
     /// `wrench`: weight of `‖w‖²` over all contact wrenches or corner forces.
     pub wrench: Spanned<f64>,
+}
+
+/// `[compensation.damping]`: joint damping the controller injects, `τ −= d q̇` (docs/method.md
+/// eq. (7.2)).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Damping {
+    /// `gain` `d` (N m s/rad).
+    pub gain: Spanned<f64>,
+    /// `joints`: patterns of the damped joints; `None` means every joint.
+    pub joints: Option<Vec<Glob>>,
+    /// The table.
+    pub span: Span,
+}
+
+/// One `[[compensation.friction]]`: known joint friction added to the command,
+/// `τ += f_c tanh(q̇/ε) + f_v q̇` (docs/method.md eq. (7.3)).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Friction {
+    /// `joints`: patterns of the joints this entry describes (a later entry wins).
+    pub joints: Vec<Glob>,
+    /// `coulomb` `f_c` (N m).
+    pub coulomb: Spanned<f64>,
+    /// `viscous` `f_v` (N m s/rad).
+    pub viscous: Spanned<f64>,
+    /// `smoothing` `ε` (rad/s): the velocity over which the Coulomb term changes sign.
+    pub smoothing: Spanned<f64>,
+    /// The table.
+    pub span: Span,
+}
+
+/// `[compensation]`: torques added after the QP for what the model does not hold.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Compensation {
+    /// `[compensation.damping]`, if given.
+    pub damping: Option<Damping>,
+    /// `[[compensation.friction]]`, in file order.
+    pub friction: Vec<Friction>,
+    /// The `[compensation]` header.
+    pub span: Span,
+}
+
+impl Compensation {
+    /// The friction entry of joint `joint`: the last one with a matching pattern.
+    pub fn friction_for(&self, joint: &str) -> Option<&Friction> {
+        self.friction
+            .iter()
+            .rev()
+            .find(|f| f.joints.iter().any(|g| g.matches(joint)))
+    }
 }
 
 /// `[[frame]]`: a named frame rigidly attached to a URDF link (or to an earlier `[[frame]]`),

@@ -54,6 +54,8 @@
 //! hard constraint by more than [`HARD_TOLERANCE`] is never returned as a success.
 
 mod block;
+mod compensation;
+mod contact_cost;
 mod error;
 mod formulation;
 mod load;
@@ -284,6 +286,16 @@ impl Controller {
         let model = &program.model;
         let nv = model.nv();
         let nj = model.nj();
+        if let Some(c) = &program.compensation {
+            compensation::validate(c, nj).map_err(ProgramError::Unsupported)?;
+        }
+        if program.formulation == crate::program::Formulation::Nullspace
+            && program.contacts.iter().any(|c| c.regularization.is_some())
+        {
+            return Err(ProgramError::Unsupported(
+                "a contact wrench regularisation with formulation = \"nullspace\"",
+            ));
+        }
         if program.controlled.len() != nj {
             return Err(ProgramError::Unsupported(
                 "locked (uncontrolled) joints: list every joint in robot.controlled_joints",
@@ -497,6 +509,16 @@ impl Controller {
         Ok(())
     }
 
+    /// Zeroes the integral action of every task that has one (`[task.integral]`,
+    /// docs/method.md eq. (7.1)), e.g. after the robot was put down or its payload changed.
+    /// Setting a reference does not reset it: the load it holds does not change with the
+    /// reference.
+    pub fn reset_integrals(&mut self) {
+        for t in &mut self.ws.tasks {
+            t.reset_integral();
+        }
+    }
+
     /// Current position reference of a task (captured at the first tick unless given).
     ///
     /// # Panics
@@ -690,6 +712,17 @@ impl Controller {
         };
         match self.formulation.step(tick, cmd) {
             Ok(mut info) => {
+                if let Some(c) = &self.program.compensation {
+                    let s = &self.state;
+                    compensation::apply(
+                        c,
+                        model,
+                        v,
+                        &s.torque_lower,
+                        &s.torque_upper,
+                        &mut cmd.tau,
+                    );
+                }
                 info.dynamics_time = dynamics_time;
                 info.assembly_time = t1.elapsed().as_secs_f64() - info.solve_time;
                 Ok(info)

@@ -146,6 +146,7 @@ impl Workspace {
                 reference: &state.tasks[ti],
                 q,
                 v,
+                dt: program.dt,
             });
         }
     }

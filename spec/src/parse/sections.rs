@@ -36,6 +36,20 @@ pub(super) fn hint_for(path: &str) -> Option<String> {
              winding resistance in Ω, torque constant (times gear ratio) in N m/A; all are > 0"
         }
         "thermal.margin.threshold" => "the temperature margin in kelvin, e.g. 20.0",
+        "task.integral.gain" | "task.integral.limit" => {
+            "the integral gain (1/s³) and its clamp (m/s²) are non-negative, e.g. \
+             `integral = { gain = 5.0, limit = 0.5 }`"
+        }
+        "compensation.damping.gain" => "a joint damping in N m s/rad, e.g. 2.0",
+        "compensation.friction.coulomb" | "compensation.friction.viscous" => {
+            "friction coefficients are non-negative: Coulomb in N m, viscous in N m s/rad"
+        }
+        "compensation.friction.smoothing" => {
+            "the velocity (rad/s) over which the Coulomb term changes sign, e.g. 0.01"
+        }
+        p if p.starts_with("contact.regularization") => {
+            "regularisation weights are small non-negative numbers, e.g. 1e-4"
+        }
         p if p.starts_with("limits.regularization") => {
             "regularisation weights are small non-negative numbers, e.g. 1e-6"
         }
@@ -129,6 +143,7 @@ pub(super) fn spec(cx: &mut Cx<'_>, top: &Tab<'_, '_>, path: &Path) -> Spec {
         .map(|t| frame_def(cx, t))
         .collect();
     let walking = walking(cx, top);
+    let compensation = compensation(cx, top);
     top.finish(cx);
 
     duplicates(
@@ -203,6 +218,7 @@ pub(super) fn spec(cx: &mut Cx<'_>, top: &Tab<'_, '_>, path: &Path) -> Spec {
         thermal,
         frames,
         walking,
+        compensation,
     }
 }
 
@@ -815,6 +831,18 @@ fn contact(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Contact {
         numbers::<3>(cx, v, "contact.position", Check::Finite).map(|p| Spanned::new(p, cx.vspan(v)))
     });
     let active = t.bool_or(cx, "active", true);
+    let regularization = t
+        .table(cx, "regularization", "contact.regularization")
+        .map(|r| {
+            let reg = ContactRegularization {
+                tangential: r.f64_or(cx, "tangential", 0.0, Check::NonNeg),
+                moment: r.f64_or(cx, "moment", 0.0, Check::NonNeg),
+                yaw: r.f64_or(cx, "yaw", 0.0, Check::NonNeg),
+                span: r.span,
+            };
+            r.finish(cx);
+            reg
+        });
     t.finish(cx);
     Contact {
         name: name.unwrap_or_else(|| placeholder(t.span)),
@@ -829,6 +857,7 @@ fn contact(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Contact {
         between,
         position,
         active,
+        regularization,
         span: t.span,
     }
 }
@@ -1239,6 +1268,31 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
     };
     let reference = reference(cx, &rt, k);
     let priority = t.u32_opt(cx, "priority", 0);
+    let integral = if k.is_none_or(|k| k == TaskKind::Com) {
+        t.table(cx, "integral", "task.integral").map(|it| {
+            let i = Integral {
+                gain: it.f64_or(cx, "gain", 0.0, Check::NonNeg),
+                limit: it.f64_or(cx, "limit", f64::INFINITY, Check::NonNeg),
+                span: it.span,
+            };
+            if it.get("gain").is_none() {
+                it.missing(
+                    cx,
+                    "gain",
+                    "add the integral gain, e.g. `gain = 5.0` (1/s³)",
+                );
+            }
+            it.finish(cx);
+            i
+        })
+    } else {
+        t.reject(
+            cx,
+            "integral",
+            "by this task kind (integral action is for com tasks)",
+        );
+        None
+    };
     t.finish(cx);
     Task {
         name: name.unwrap_or_else(|| placeholder(t.span)),
@@ -1252,6 +1306,7 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         mask,
         reference,
         priority,
+        integral,
         span: t.span,
     }
 }
@@ -1549,6 +1604,60 @@ fn thermal(cx: &mut Cx<'_>, top: &Tab<'_, '_>) -> Option<Thermal> {
         minimax,
         weighted,
         margin,
+        span: t.span,
+    })
+}
+
+/// `[compensation]`: damping and known friction added to the QP's torques.
+fn compensation(cx: &mut Cx<'_>, top: &Tab<'_, '_>) -> Option<Compensation> {
+    let t = top.table(cx, "compensation", "compensation")?;
+    let damping = t.table(cx, "damping", "compensation.damping").map(|d| {
+        let gain = d.f64_req(
+            cx,
+            "gain",
+            Check::NonNeg,
+            "add the damping, e.g. `gain = 2.0` (N m s/rad)",
+        );
+        let joints = d
+            .get("joints")
+            .and_then(|v| globs(cx, v, "compensation.damping.joints"));
+        d.finish(cx);
+        Damping {
+            gain: gain.unwrap_or(Spanned::new(0.0, d.span)),
+            joints,
+            span: d.span,
+        }
+    });
+    let friction = t
+        .tables(cx, "friction", "compensation.friction")
+        .iter()
+        .map(|f| {
+            let joints = match f.get("joints") {
+                Some(v) => globs(cx, v, "compensation.friction.joints").unwrap_or_default(),
+                None => {
+                    f.missing(
+                        cx,
+                        "joints",
+                        "add the joints it describes, e.g. `joints = [\"leg_*\"]`",
+                    );
+                    Vec::new()
+                }
+            };
+            let e = Friction {
+                joints,
+                coulomb: f.f64_or(cx, "coulomb", 0.0, Check::NonNeg),
+                viscous: f.f64_or(cx, "viscous", 0.0, Check::NonNeg),
+                smoothing: f.f64_or(cx, "smoothing", 0.01, Check::Positive),
+                span: f.span,
+            };
+            f.finish(cx);
+            e
+        })
+        .collect();
+    t.finish(cx);
+    Some(Compensation {
+        damping,
+        friction,
         span: t.span,
     })
 }

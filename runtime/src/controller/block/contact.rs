@@ -15,6 +15,7 @@
 //! (docs/method.md §6, self-collision as support).
 
 use super::{Basis, IneqRows, Param, RowMap};
+use crate::controller::contact_cost::ContactCost;
 use crate::controller::state::ContactState;
 use crate::dynamics::{self, Data, Reference};
 use crate::model::Model;
@@ -58,6 +59,8 @@ pub(crate) struct ContactRows {
     /// Rows of the contact's Jacobian that its kinematics constrain (3 point, 6 surface), before
     /// the reduction to `path`.
     pub jac_rows: usize,
+    /// The regularisation of the resultant wrench (docs/method.md eq. (5.2)); no rows when off.
+    pub cost: ContactCost,
 }
 
 /// Rotation taking `z` onto the unit `normal`.
@@ -168,6 +171,7 @@ impl ContactRows {
             }
         }
         let cone_rows = cone.len() / d;
+        let cost = ContactCost::new(c.regularization.as_ref(), &rn, &g, d);
         ContactRows {
             d,
             offset,
@@ -181,6 +185,7 @@ impl ContactRows {
             other: None,
             path: Vec::new(),
             jac_rows: c.motion_dim(),
+            cost,
         }
     }
 

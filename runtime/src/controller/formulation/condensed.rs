@@ -206,6 +206,10 @@ pub(crate) struct CondensedQp {
     yr: Vec<f64>,
     /// One row times `Z`.
     jz: Vec<f64>,
+    /// The contacts' wrench-cost rows times `Z`, transposed (`nz × Σ rows`), eq. (5.2).
+    ct: Mat<f64>,
+    /// Their values at `x_p`.
+    cr: Vec<f64>,
     /// Scratch: the row lists of the sparse `T`.
     sparse: SparseRows,
     levels: Vec<Level>,
@@ -253,6 +257,7 @@ impl CondensedQp {
             .max()
             .unwrap_or(0);
         let nz = n - m;
+        let cost_rows: usize = plan.contacts.iter().map(|c| c.cost.rows).sum();
         CondensedQp {
             ns: NullSpace::new(n, m),
             tz: Mat::zeros(nj, nz),
@@ -267,6 +272,8 @@ impl CondensedQp {
             yt: Mat::zeros(nz, rows),
             yr: vec![0.0; rows],
             jz: vec![0.0; nz],
+            ct: Mat::zeros(nz, cost_rows),
+            cr: vec![0.0; cost_rows],
             sparse: SparseRows::new(nj, n),
             levels: levels::build(program, plan, loads, nz, |inherited| {
                 QpProblem::new(nz, inherited, m_in)
@@ -315,6 +322,26 @@ impl CondensedQp {
         gemv_n(&mut self.g, zt.subcols(nv, nw), &xp[nv..], dw - dv);
         if et > 0.0 {
             gemv_n(&mut self.g, self.tzt.as_ref(), &self.txp, et);
+        }
+        // The contacts' wrench regularisation, eq. (5.2): rows S_i Z_i and their values S_i x_p,i.
+        let mut p = 0;
+        for c in &tick.plan.contacts {
+            for k in 0..c.cost.rows {
+                let out = col_slice_mut(self.ct.as_mut(), p);
+                out.fill(0.0);
+                for (j, &s) in c.cost.row(k).iter().enumerate() {
+                    if s != 0.0 {
+                        axpy(s, ns.z_row(c.offset + j), out);
+                    }
+                }
+                self.cr[p] = c.cost.apply(k, &xp[c.offset..c.offset + c.d]);
+                p += 1;
+            }
+        }
+        if p > 0 {
+            let ct = self.ct.as_ref();
+            gemm_lower(self.h.as_mut(), ct, ct.transpose(), 1.0);
+            gemv_n(&mut self.g, ct, &self.cr, 1.0);
         }
         // The inequality blocks over z: C Z and the bounds shifted by C x_p.
         let p = Param {

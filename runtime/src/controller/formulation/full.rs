@@ -68,6 +68,7 @@ fn assemble(
 ) {
     let ws = tick.ws;
     let obj = Objective {
+        plan: tick.plan,
         program: tick.program,
         tasks: &ws.tasks,
         loads: &ws.loads,
@@ -145,6 +146,7 @@ impl Formulation for FullQp {
 
 /// What a level's full objective reads.
 struct Objective<'a> {
+    plan: &'a Plan,
     program: &'a Program,
     tasks: &'a [TaskRows],
     loads: &'a Loads,
@@ -206,6 +208,10 @@ impl Objective<'_> {
                     lim.reg_wrench
                 };
                 h[(i, i)] += reg.max(MIN_REGULARIZATION);
+            }
+            // The contacts' wrench regularisation, eq. (5.2): constant blocks Sᵀ S.
+            for c in &self.plan.contacts {
+                c.cost.add_gram(&mut h, c.offset);
             }
             for (src, w) in level_rows(self.program, self.loads, k) {
                 let row = self.row(src);

@@ -18,6 +18,7 @@
 mod angular_momentum;
 mod com;
 mod frame;
+mod integral;
 mod posture;
 pub(crate) mod relative_pose;
 
@@ -76,6 +77,8 @@ pub(crate) struct TaskInput<'a> {
     pub q: &'a [f64],
     /// The velocity.
     pub v: &'a [f64],
+    /// The control period (s), for integral action.
+    pub dt: f64,
 }
 
 /// A task's per-tick rows, preallocated.
@@ -124,6 +127,8 @@ pub(crate) struct TaskRows {
     kind: Box<dyn TaskKindRows>,
     rows: Rows,
     one_per_row: bool,
+    /// Integral action on the error (eq. (7.1)), if the task has it.
+    integral: Option<integral::Integral>,
 }
 
 /// The `v̇` columns moving frame `frame`: its body's ancestor joints (and the base), ascending.
@@ -173,6 +178,14 @@ impl TaskRows {
                 scratch2: vec![0.0; 6 * nv],
             },
             kind,
+            integral: t.integral.map(|_| integral::Integral::new(dim)),
+        }
+    }
+
+    /// Zeroes the integral action, if any.
+    pub fn reset_integral(&mut self) {
+        if let Some(i) = &mut self.integral {
+            i.reset();
         }
     }
 
@@ -185,6 +198,9 @@ impl TaskRows {
     /// Fills the rows from the current dynamics data.
     pub fn update(&mut self, input: &TaskInput<'_>) {
         self.kind.update(input, &mut self.rows);
+        if let (Some(i), Some(p)) = (&mut self.integral, &input.task.integral) {
+            i.step(p, input.dt, &self.rows.error, &mut self.rows.rhs);
+        }
     }
 
     /// Full task dimension.
