@@ -3,11 +3,21 @@
 //! its wrench at the frame origin in the contact frame, `R` turns the contact frame into the
 //! normal frame and `W_i = diag(t, t, 0, m, m, y)`. The wrench is linear in the variables for
 //! every contact model (a wrench, corner forces summed through (4.5), a point force), so one
-//! constant `S_i` per contact, built once, serves every formulation:
+//! constant `S_i` per contact, built once, serves every formulation. Each tick the rows are
+//! scaled by `s_i = m g / max(f̂_n,i, m g / 100)`, `f̂_n,i` the contact's normal force in the
+//! last solution: the cost is then that of the ratios `f_t/f_n`, `n/f_n` (friction use, centre
+//! of pressure) linearised at the last tick, so a lightly loaded foot keeps its centre of
+//! pressure central too (a constant weight would share a moment equally between a loaded and
+//! an unloaded foot):
 //!
-//! - full QP: `H_ww,i += S_iᵀ S_i` (a constant `d × d` block);
-//! - condensed QP over `x = x_p + Z z`: `H += (S_i Z_i)ᵀ (S_i Z_i)`, `g += (S_i Z_i)ᵀ S_i x_p,i`,
-//!   `Z_i` the rows of `Z` of the contact's variables.
+//! The cost enters the lowest priority level only: there the rows of every higher level are
+//! held at their optimum, so it chooses among the solutions they leave (the internal wrench:
+//! how the load is shared between the contacts) and never trades a task of a higher level
+//! against a centred centre of pressure (a push recovery needs the CoP at the edge).
+//!
+//! - full QP: `H_ww,i += s_i² S_iᵀ S_i`;
+//! - condensed QP over `x = x_p + Z z`: `H += s_i² (S_i Z_i)ᵀ (S_i Z_i)`,
+//!   `g += s_i² (S_i Z_i)ᵀ S_i x_p,i`, `Z_i` the rows of `Z` of the contact's variables.
 
 use crate::program::ContactRegularization;
 use crate::spatial::M3;
@@ -72,9 +82,9 @@ impl ContactCost {
         self.row(k).iter().zip(xc).map(|(a, b)| a * b).sum()
     }
 
-    /// Adds `Sᵀ S` to the `d × d` block of `h` (column-major `n × n`) at `offset` (both
-    /// triangles).
-    pub fn add_gram(&self, h: &mut faer::MatMut<'_, f64>, offset: usize) {
+    /// Adds `s² Sᵀ S` to the `d × d` block of `h` (column-major `n × n`) at `offset` (both
+    /// triangles), `s` this tick's scale.
+    pub fn add_gram(&self, h: &mut faer::MatMut<'_, f64>, offset: usize, s: f64) {
         for k in 0..self.rows {
             let r = self.row(k);
             for (i, &ri) in r.iter().enumerate() {
@@ -82,7 +92,7 @@ impl ContactCost {
                     continue;
                 }
                 for (j, &rj) in r.iter().enumerate() {
-                    h[(offset + i, offset + j)] += ri * rj;
+                    h[(offset + i, offset + j)] += s * s * ri * rj;
                 }
             }
         }

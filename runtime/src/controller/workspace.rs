@@ -8,6 +8,12 @@ use super::state::State;
 use super::task::{TaskInput, TaskRows};
 use super::{Command, Plan, StepError, HARD_TOLERANCE};
 use crate::dynamics::Data;
+
+/// Standard gravity (m/s²), for the robot's weight.
+const GRAVITY: f64 = 9.81;
+/// Largest scale of a contact's wrench regularisation (docs/method.md eq. (5.2)): a contact
+/// below `m g / MAX_COST_SCALE` is weighed as if it carried that much.
+const MAX_COST_SCALE: f64 = 10.0;
 use crate::program::Program;
 use crate::qp::QpProblem;
 use faer::{Mat, MatRef};
@@ -28,6 +34,13 @@ pub(crate) struct Workspace {
     pub tmat: Vec<f64>,
     /// The hard rows (dynamics, contacts, cones, limits) over the full `x`; `H`, `g` unused.
     pub hard: QpProblem,
+    /// Per contact, the scale `m g / max(f̂_n, m g / 100)` of its wrench regularisation this
+    /// tick, `f̂_n` its normal force in the last accepted solution (docs/method.md eq. (5.2)).
+    pub cost_scale: Vec<f64>,
+    /// Per contact, the normal force `f̂_n` of the last accepted solution (N).
+    normal: Vec<f64>,
+    /// The robot's weight `m g` (N).
+    weight: f64,
     /// Unused scratch of the identity fill.
     none: Mat<f64>,
     /// Scratch of the hard-constraint check: `A x`, `C x`, `K x + d`.
@@ -40,6 +53,7 @@ impl Workspace {
         let model = &program.model;
         let (nv, nj, n) = (model.nv(), model.nj(), plan.n);
         let rows = &plan.rows;
+        let weight = model.mass() * GRAVITY;
         Workspace {
             data: Data::new(model),
             tasks: program
@@ -52,6 +66,13 @@ impl Workspace {
             kmat: plan.contacts.iter().map(|c| vec![0.0; c.d * nv]).collect(),
             tmat: vec![0.0; nj * n],
             hard: QpProblem::with_cones(n, rows.eq, rows.ineq, &rows.cone_dims),
+            cost_scale: vec![1.0; plan.contacts.len()],
+            // Before any solution: the weight shared by the contacts active at start.
+            normal: {
+                let active = program.contacts.iter().filter(|c| c.active).count();
+                vec![weight / active.max(1) as f64; plan.contacts.len()]
+            },
+            weight,
             none: Mat::zeros(0, 0),
             check: (
                 vec![0.0; rows.eq],
@@ -80,6 +101,12 @@ impl Workspace {
         let model = &program.model;
         let (nv, nj, bnv) = (model.nv(), model.nj(), model.base_nv());
         self.loads.update_weights(program, state.thermal.as_ref());
+        // Eq. (5.2): the wrench costs relative to each contact's load, linearised at the last
+        // solution's normal forces.
+        let floor = self.weight / MAX_COST_SCALE;
+        for (s, &f) in self.cost_scale.iter_mut().zip(&self.normal) {
+            *s = self.weight / f.max(floor);
+        }
         for (ci, c) in plan.contacts.iter().enumerate() {
             c.jacobians(model, &self.data, &mut self.cjac[ci], &mut self.kmat[ci]);
         }
@@ -179,6 +206,9 @@ impl Workspace {
             });
         }
         self.write_command(program, plan, x, cmd)?;
+        for (f, c) in self.normal.iter_mut().zip(&plan.contacts) {
+            *f = c.normal_force(&x[c.offset..c.offset + c.d]);
+        }
         Ok(worst)
     }
 

@@ -216,6 +216,12 @@ impl ContactRows {
         }
     }
 
+    /// The normal force `Σ f_z` of the force variables `w` (the last cone row).
+    pub fn normal_force(&self, w: &[f64]) -> f64 {
+        let last = &self.cone[(self.cone_rows - 1) * self.d..self.cone_rows * self.d];
+        dot(last, w)
+    }
+
     /// Column `col` of `G` (6 entries).
     pub fn g_col(&self, col: usize) -> &[f64] {
         &self.g[6 * col..6 * col + 6]

@@ -323,25 +323,21 @@ impl CondensedQp {
         if et > 0.0 {
             gemv_n(&mut self.g, self.tzt.as_ref(), &self.txp, et);
         }
-        // The contacts' wrench regularisation, eq. (5.2): rows S_i Z_i and their values S_i x_p,i.
+        // The contacts' wrench regularisation, eq. (5.2): rows S_i Z_i and their values S_i x_p,i
+        // (added to the lowest level only, see `contact_cost`).
         let mut p = 0;
-        for c in &tick.plan.contacts {
+        for (c, &sc) in tick.plan.contacts.iter().zip(&ws.cost_scale) {
             for k in 0..c.cost.rows {
                 let out = col_slice_mut(self.ct.as_mut(), p);
                 out.fill(0.0);
                 for (j, &s) in c.cost.row(k).iter().enumerate() {
                     if s != 0.0 {
-                        axpy(s, ns.z_row(c.offset + j), out);
+                        axpy(sc * s, ns.z_row(c.offset + j), out);
                     }
                 }
-                self.cr[p] = c.cost.apply(k, &xp[c.offset..c.offset + c.d]);
+                self.cr[p] = sc * c.cost.apply(k, &xp[c.offset..c.offset + c.d]);
                 p += 1;
             }
-        }
-        if p > 0 {
-            let ct = self.ct.as_ref();
-            gemm_lower(self.h.as_mut(), ct, ct.transpose(), 1.0);
-            gemv_n(&mut self.g, ct, &self.cr, 1.0);
         }
         // The inequality blocks over z: C Z and the bounds shifted by C x_p.
         let p = Param {
@@ -373,6 +369,7 @@ impl CondensedQp {
     /// condensed inequalities.
     fn assemble_level(&mut self, tick: &Tick<'_>, k: usize) {
         let (program, ws) = (tick.program, &*tick.ws);
+        let lowest = k + 1 == self.levels.len();
         let (before, rest) = self.levels.split_at_mut(k);
         let level = &mut rest[0];
         let xp = self.ns.xp();
@@ -399,12 +396,19 @@ impl CondensedQp {
             let yt = self.yt.as_ref().subcols(0, p);
             let mut h = qp.h_mut();
             copy(self.h.as_ref(), h.as_mut());
-            gemm_lower(h, yt, yt.transpose(), 1.0);
+            gemm_lower(h.as_mut(), yt, yt.transpose(), 1.0);
+            if lowest && !self.cr.is_empty() {
+                let ct = self.ct.as_ref();
+                gemm_lower(h, ct, ct.transpose(), 1.0);
+            }
         }
         {
             let g = qp.g_mut();
             g.copy_from_slice(&self.g);
             gemv_n(g, self.yt.as_ref().subcols(0, p), &self.yr[..p], 1.0);
+            if lowest && !self.cr.is_empty() {
+                gemv_n(g, self.ct.as_ref(), &self.cr, 1.0);
+            }
         }
         if k > 0 {
             let prev = &before[k - 1].x;

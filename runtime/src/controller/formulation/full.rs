@@ -69,6 +69,7 @@ fn assemble(
     let ws = tick.ws;
     let obj = Objective {
         plan: tick.plan,
+        cost_scale: &ws.cost_scale,
         program: tick.program,
         tasks: &ws.tasks,
         loads: &ws.loads,
@@ -147,6 +148,7 @@ impl Formulation for FullQp {
 /// What a level's full objective reads.
 struct Objective<'a> {
     plan: &'a Plan,
+    cost_scale: &'a [f64],
     program: &'a Program,
     tasks: &'a [TaskRows],
     loads: &'a Loads,
@@ -209,9 +211,11 @@ impl Objective<'_> {
                 };
                 h[(i, i)] += reg.max(MIN_REGULARIZATION);
             }
-            // The contacts' wrench regularisation, eq. (5.2): constant blocks Sᵀ S.
-            for c in &self.plan.contacts {
-                c.cost.add_gram(&mut h, c.offset);
+            // The contacts' wrench regularisation, eq. (5.2), in the lowest level.
+            if k + 1 == self.program.levels.len() {
+                for (c, &s) in self.plan.contacts.iter().zip(self.cost_scale) {
+                    c.cost.add_gram(&mut h, c.offset, s);
+                }
             }
             for (src, w) in level_rows(self.program, self.loads, k) {
                 let row = self.row(src);
