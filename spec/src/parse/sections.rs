@@ -1289,7 +1289,7 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         t.reject(
             cx,
             "integral",
-            "by this task kind (integral action is for com tasks)",
+            &format!("{why} (integral action is for com tasks)"),
         );
         None
     };
