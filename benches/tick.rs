@@ -1,6 +1,10 @@
 //! Criterion benchmark of a full control tick (dynamics + assembly + solve, dense backend) for
 //! TALOS and G1 standing: two wrench-cone feet (`examples/<robot>_tick.toml`) or four corner forces
-//! per foot (`examples/<robot>_tick_four_forces.toml`), CoM, torso orientation, posture.
+//! per foot (`examples/<robot>_tick_four_forces.toml`), CoM, torso orientation, posture. Group
+//! `terms`: what the terms of docs/method.md eq. (5.2) and §7 cost on TALOS, each next to the
+//! same task file without them — `talos_tick` against `talos_tick_contact_cost` (the contact
+//! wrench regularisation), `talos_balance` against `talos_balance_compensated` (CoM integral,
+//! injected damping, friction compensation).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -27,6 +31,29 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| black_box(ctl.step(&q, &v, &mut cmd).unwrap().iterations))
             });
         }
+    }
+    g.finish();
+    let mut g = c.benchmark_group("terms");
+    let robot = Robot::Talos;
+    for file in [
+        "talos_tick",
+        "talos_tick_contact_cost",
+        "talos_balance",
+        "talos_balance_compensated",
+    ] {
+        let p = compile_example(file);
+        let q = robot.standing(&p.model);
+        // A small joint velocity, so damping and friction compute on non-zero rates.
+        let mut v = vec![0.0; p.model.nv()];
+        for x in &mut v[6..] {
+            *x = 0.01;
+        }
+        let mut ctl = Controller::new(&p).unwrap();
+        let mut cmd = ctl.command();
+        ctl.step(&q, &v, &mut cmd).unwrap();
+        g.bench_function(file, |b| {
+            b.iter(|| black_box(ctl.step(&q, &v, &mut cmd).unwrap().iterations))
+        });
     }
     g.finish();
 }
