@@ -702,6 +702,10 @@ impl Compiler<'_, '_> {
                 gain: i.gain.value,
                 limit: i.limit.value,
             }),
+            disturbance: t.disturbance.as_ref().map(|d| prog::DisturbanceProgram {
+                time_constant: d.time_constant.value,
+                limit: d.limit.value,
+            }),
         })
     }
 

@@ -197,6 +197,21 @@ pub struct TaskProgram {
     /// Integral action on the error (com tasks; docs/method.md eq. (7.1)); `None` when off.
     #[serde(default)]
     pub integral: Option<IntegralProgram>,
+    /// Estimate of the unmodelled acceleration, cancelled (com tasks; docs/method.md eq. (7.4));
+    /// `None` when off.
+    #[serde(default)]
+    pub disturbance: Option<DisturbanceProgram>,
+}
+
+/// `a* −= clamp(b̂, ±limit)`, `b̂ ← b̂ + α (a_measured − a_commanded − b̂)`, `α = dt/(T + dt)` per
+/// row (docs/method.md eq. (7.4)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DisturbanceProgram {
+    /// Time constant `T` of the estimate's low-pass filter (s), > 0.
+    pub time_constant: f64,
+    /// Largest acceleration cancelled per row (m/s²); infinite when unbounded.
+    #[serde(with = "crate::bound")]
+    pub limit: f64,
 }
 
 /// `a* += clamp(gain ∫ (p_ref − p) dt, ±limit)` per row (docs/method.md eq. (7.1)).

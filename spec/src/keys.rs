@@ -56,9 +56,12 @@ pub const TASK: &[&str] = &[
     "reference",
     "priority",
     "integral",
+    "disturbance",
 ];
 /// Keys of `[task.integral]`.
 pub const INTEGRAL: &[&str] = &["gain", "limit"];
+/// Keys of `[task.disturbance]`.
+pub const DISTURBANCE: &[&str] = &["time_constant", "limit"];
 /// Keys of `[task.reference]`.
 pub const REFERENCE: &[&str] = &[
     "position",
@@ -113,6 +116,7 @@ pub const TABLES: &[(&str, &[&str])] = &[
     ("task", TASK),
     ("task.reference", REFERENCE),
     ("task.integral", INTEGRAL),
+    ("task.disturbance", DISTURBANCE),
     ("limits", LIMITS),
     ("limits.regularization", REGULARIZATION),
     ("thermal", THERMAL),

@@ -438,6 +438,8 @@ pub struct Task {
     pub priority: Option<Spanned<u32>>,
     /// `[task.integral]` (com tasks): integral action on the tracking error.
     pub integral: Option<Integral>,
+    /// `[task.disturbance]` (com tasks): an estimate of the unmodelled acceleration, cancelled.
+    pub disturbance: Option<Disturbance>,
     /// The table header.
     pub span: Span,
 }
@@ -486,6 +488,18 @@ pub struct Regularization {
     pub torque: Spanned<f64>,
     /// `wrench`: weight of `‖w‖²` over all contact wrenches or corner forces.
     pub wrench: Spanned<f64>,
+}
+
+/// `[task.disturbance]`: `a* −= b̂`, `b̂` the low-passed difference between the measured and the
+/// commanded task acceleration (docs/method.md eq. (7.4)).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Disturbance {
+    /// `time_constant` `T` of the estimate's low-pass filter (s).
+    pub time_constant: Spanned<f64>,
+    /// `limit`: the largest acceleration the estimate may cancel, per axis (m/s²).
+    pub limit: Spanned<f64>,
+    /// The table.
+    pub span: Span,
 }
 
 /// `[compensation.damping]`: joint damping the controller injects, `τ −= d q̇` (docs/method.md

@@ -509,10 +509,10 @@ impl Controller {
         Ok(())
     }
 
-    /// Zeroes the integral action of every task that has one (`[task.integral]`,
-    /// docs/method.md eq. (7.1)), e.g. after the robot was put down or its payload changed.
-    /// Setting a reference does not reset it: the load it holds does not change with the
-    /// reference.
+    /// Zeroes the integral action and the disturbance estimate of every task that has one
+    /// (`[task.integral]`, `[task.disturbance]`, docs/method.md eqs. (7.1), (7.4)), e.g. after
+    /// the robot was put down or its payload changed. Setting a reference does not reset them:
+    /// the load they hold does not change with the reference.
     pub fn reset_integrals(&mut self) {
         for t in &mut self.ws.tasks {
             t.reset_integral();

@@ -40,6 +40,10 @@ pub(super) fn hint_for(path: &str) -> Option<String> {
             "the integral gain (1/s³) and its clamp (m/s²) are non-negative, e.g. \
              `integral = { gain = 5.0, limit = 0.5 }`"
         }
+        "task.disturbance.time_constant" => {
+            "the estimate's filter time constant in seconds, > 0, e.g. 0.05 (tens of control periods)"
+        }
+        "task.disturbance.limit" => "the largest acceleration it may cancel, m/s², ≥ 0",
         "compensation.damping.gain" => "a joint damping in N m s/rad, e.g. 2.0",
         "compensation.friction.coulomb" | "compensation.friction.viscous" => {
             "friction coefficients are non-negative: Coulomb in N m, viscous in N m s/rad"
@@ -1293,6 +1297,24 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         );
         None
     };
+    let disturbance = if k.is_none_or(|k| k == TaskKind::Com) {
+        t.table(cx, "disturbance", "task.disturbance").map(|it| {
+            let d = Disturbance {
+                time_constant: it.f64_or(cx, "time_constant", 0.05, Check::Positive),
+                limit: it.f64_or(cx, "limit", f64::INFINITY, Check::NonNeg),
+                span: it.span,
+            };
+            it.finish(cx);
+            d
+        })
+    } else {
+        t.reject(
+            cx,
+            "disturbance",
+            &format!("{why} (the disturbance estimate is for com tasks)"),
+        );
+        None
+    };
     t.finish(cx);
     Task {
         name: name.unwrap_or_else(|| placeholder(t.span)),
@@ -1307,6 +1329,7 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         reference,
         priority,
         integral,
+        disturbance,
         span: t.span,
     }
 }

@@ -17,6 +17,7 @@
 
 mod angular_momentum;
 mod com;
+mod disturbance;
 mod frame;
 mod integral;
 mod posture;
@@ -91,6 +92,10 @@ pub(crate) struct Rows {
     pub rhs: Vec<f64>,
     /// Current error `p_ref − p` per row (for reporting).
     pub error: Vec<f64>,
+    /// Current task velocity per row (written by [`Rows::pd`]).
+    pub velocity: Vec<f64>,
+    /// Current drift `J̇ v` per row (written by [`Rows::pd`]).
+    pub drift: Vec<f64>,
     /// Columns of `v̇` the rows may touch.
     pub support: Vec<usize>,
     /// Scratch `6 × nv` (a frame Jacobian).
@@ -117,6 +122,8 @@ impl Rows {
         for k in 0..3 {
             let i = r + k;
             self.error[i] = err[k];
+            self.velocity[i] = vel[k];
+            self.drift[i] = drift[k];
             self.rhs[i] = re.acc[i] + t.kp[i] * err[k] + t.kd[i] * (re.vel[i] - vel[k]) - drift[k];
         }
     }
@@ -129,6 +136,8 @@ pub(crate) struct TaskRows {
     one_per_row: bool,
     /// Integral action on the error (eq. (7.1)), if the task has it.
     integral: Option<integral::Integral>,
+    /// Estimate of the unmodelled acceleration (eq. (7.4)), if the task has it.
+    disturbance: Option<disturbance::Disturbance>,
 }
 
 /// The `v̇` columns moving frame `frame`: its body's ancestor joints (and the base), ascending.
@@ -173,19 +182,25 @@ impl TaskRows {
                 jac: vec![0.0; dim * nv],
                 rhs: vec![0.0; dim],
                 error: vec![0.0; dim],
+                velocity: vec![0.0; dim],
+                drift: vec![0.0; dim],
                 support: kind.support(model),
                 scratch: vec![0.0; 6 * nv],
                 scratch2: vec![0.0; 6 * nv],
             },
             kind,
             integral: t.integral.map(|_| integral::Integral::new(dim)),
+            disturbance: t.disturbance.map(|_| disturbance::Disturbance::new(dim)),
         }
     }
 
-    /// Zeroes the integral action, if any.
+    /// Zeroes the integral action and the disturbance estimate, if any.
     pub fn reset_integral(&mut self) {
         if let Some(i) = &mut self.integral {
             i.reset();
+        }
+        if let Some(d) = &mut self.disturbance {
+            d.reset();
         }
     }
 
@@ -200,6 +215,10 @@ impl TaskRows {
         self.kind.update(input, &mut self.rows);
         if let (Some(i), Some(p)) = (&mut self.integral, &input.task.integral) {
             i.step(p, input.dt, &self.rows.error, &mut self.rows.rhs);
+        }
+        if let (Some(d), Some(p)) = (&mut self.disturbance, &input.task.disturbance) {
+            let r = &mut self.rows;
+            d.step(p, input.dt, &r.velocity, &r.drift, &mut r.rhs);
         }
     }
 
