@@ -1,7 +1,8 @@
 //! A counting global allocator around 10,000 control ticks of `examples/talos_balance_compensated.toml`
 //! (every term of docs/method.md §7 on, and the contact wrench regularisation of eq. (5.2)): a
-//! CoM moving sideways, the right foot released and re-activated, an integral reset and a
-//! deliberately infeasible tick — zero allocations after `Controller::new`.
+//! CoM moving sideways, the right foot released and re-activated, the CoM terms reset with each
+//! restart of the plant and a deliberately infeasible tick — zero allocations after
+//! `Controller::new`.
 
 mod common;
 
@@ -16,7 +17,9 @@ static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 #[test]
 fn ten_thousand_compensated_ticks_allocate_nothing() {
     let p = compile_example("talos_balance_compensated");
-    assert!(p.compensation.is_some() && p.tasks.iter().any(|t| t.integral.is_some()));
+    let com_task = p.tasks.iter().find(|t| t.name == "com").unwrap();
+    assert!(com_task.integral.is_some() && com_task.disturbance.is_some());
+    assert!(p.compensation.is_some());
     assert!(p.contacts.iter().all(|c| c.regularization.is_some()));
     let nj = p.model.nj();
     let q0 = Robot::Talos.standing(&p.model);
@@ -37,7 +40,6 @@ fn ten_thousand_compensated_ticks_allocate_nothing() {
         match i {
             4000 => c.set_contact_active(right, false).unwrap(),
             4030 => c.set_contact_active(right, true).unwrap(),
-            5000 => c.reset_integrals(),
             7000 => joints
                 .iter()
                 .for_each(|&h| c.set_torque_limits(h, 0.0, 0.0).unwrap()),
@@ -49,13 +51,21 @@ fn ten_thousand_compensated_ticks_allocate_nothing() {
         }
         match c.step(&q, &v, &mut cmd) {
             Ok(_) => ok += 1,
-            Err(_) => failed += 1,
+            Err(e) => {
+                failed += 1;
+                if failed < 5 {
+                    println!("tick {i}: {e:?}");
+                }
+            }
         }
         assert!(cmd.tau().iter().all(|t| t.is_finite()));
         common::euler_plant(&p.model, &cmd, p.dt, &mut q, &mut v, &mut qn);
+        // The Euler-integrated plant drifts off its contacts slowly: restart it now and then. A
+        // state that jumps is not a load to estimate: reset the CoM terms with it.
         if i % 1000 == 999 {
             q.copy_from_slice(&q0);
             v.fill(0.0);
+            c.reset_integrals();
         }
     }
     let allocs = allocations() - before;

@@ -712,6 +712,9 @@ impl Controller {
         };
         match self.formulation.step(tick, cmd) {
             Ok(mut info) => {
+                for t in &mut self.ws.tasks {
+                    t.record_plan(&cmd.vdot);
+                }
                 if let Some(c) = &self.program.compensation {
                     let s = &self.state;
                     compensation::apply(

@@ -1,6 +1,9 @@
 //! An estimate of the unmodelled task acceleration, cancelled (docs/method.md eq. (7.4)): the
-//! difference between the acceleration the task measures and the one it commanded a tick ago,
-//! low-passed, is taken away from the next command. A heavier robot or a payload makes the CoM
+//! difference between the acceleration the task measures and the one the last solution planned
+//! for it (`J v̇* + J̇ v`, recorded after a successful solve; a failed tick records nothing and
+//! the next update is skipped), low-passed, is taken away from the next command. Because it
+//! compares with the planned acceleration, not the requested one, it does not absorb what the
+//! QP could not achieve. A heavier robot or a payload makes the CoM
 //! fall short of what the QP asks by a near-constant `b`; the estimate converges to `b` at the
 //! filter's rate, independently of the task's `kp`, where an integral (eq. (7.1)) is bounded by
 //! the PD's own poles.
@@ -13,9 +16,9 @@ pub(crate) struct Disturbance {
     estimate: Vec<f64>,
     /// The task velocity at the last tick.
     last_velocity: Vec<f64>,
-    /// The task acceleration commanded at the last tick (`rhs + drift`).
-    commanded: Vec<f64>,
-    /// Whether the last tick's values are there.
+    /// The task acceleration the last solution planned (`J v̇* + J̇ v`).
+    planned: Vec<f64>,
+    /// Whether the last tick was solved and its velocity and plan are here.
     primed: bool,
 }
 
@@ -25,7 +28,7 @@ impl Disturbance {
         Disturbance {
             estimate: vec![0.0; dim],
             last_velocity: vec![0.0; dim],
-            commanded: vec![0.0; dim],
+            planned: vec![0.0; dim],
             primed: false,
         }
     }
@@ -36,31 +39,30 @@ impl Disturbance {
         self.primed = false;
     }
 
-    /// Updates `b̂ ← clamp(b̂ + α ((v − v_last)/dt − a_commanded − b̂), ±limit)`, `α = dt/(T + dt)`,
-    /// from the task velocity `velocity` and drift `drift` of this tick, then `rhs −= b̂`
-    /// (eq. (7.4)). A non-finite update leaves the estimate as it was.
-    pub fn step(
-        &mut self,
-        p: &DisturbanceProgram,
-        dt: f64,
-        velocity: &[f64],
-        drift: &[f64],
-        rhs: &mut [f64],
-    ) {
+    /// Updates `b̂ ← clamp(b̂ + α ((v − v_last)/dt − a_planned − b̂), ±limit)`, `α = dt/(T + dt)`,
+    /// from the task velocity `velocity` of this tick (when the last tick was solved), then
+    /// `rhs −= b̂` (eq. (7.4)). A non-finite update leaves the estimate as it was.
+    pub fn step(&mut self, p: &DisturbanceProgram, dt: f64, velocity: &[f64], rhs: &mut [f64]) {
         let alpha = dt / (p.time_constant + dt);
         for i in 0..rhs.len() {
             if self.primed {
                 let measured = (velocity[i] - self.last_velocity[i]) / dt;
                 let next =
-                    self.estimate[i] + alpha * (measured - self.commanded[i] - self.estimate[i]);
+                    self.estimate[i] + alpha * (measured - self.planned[i] - self.estimate[i]);
                 if next.is_finite() {
                     self.estimate[i] = next.clamp(-p.limit, p.limit);
                 }
             }
             self.last_velocity[i] = velocity[i];
             rhs[i] -= self.estimate[i];
-            self.commanded[i] = rhs[i] + drift[i];
         }
+        self.primed = false;
+    }
+
+    /// Records the task acceleration `a` the solution plans on row `i` (`J v̇* + J̇ v`); the
+    /// next [`Self::step`] compares the measured acceleration with it.
+    pub fn record(&mut self, i: usize, a: f64) {
+        self.planned[i] = a;
         self.primed = true;
     }
 }
@@ -84,7 +86,8 @@ mod tests {
             for _ in 0..5000 {
                 let mut rhs = [kp * (0.0 - c) + kd * (0.0 - cd)];
                 if on {
-                    d.step(&p, dt, &[cd], &[0.0], &mut rhs);
+                    d.step(&p, dt, &[cd], &mut rhs);
+                    d.record(0, rhs[0]); // this plant achieves what is asked
                 }
                 cd += (rhs[0] + bias) * dt;
                 c += cd * dt;

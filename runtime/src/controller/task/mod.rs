@@ -218,7 +218,24 @@ impl TaskRows {
         }
         if let (Some(d), Some(p)) = (&mut self.disturbance, &input.task.disturbance) {
             let r = &mut self.rows;
-            d.step(p, input.dt, &r.velocity, &r.drift, &mut r.rhs);
+            d.step(p, input.dt, &r.velocity, &mut r.rhs);
+        }
+    }
+
+    /// After a successful solve: records the task acceleration `J v̇* + J̇ v` the solution
+    /// plans, for the disturbance estimate (eq. (7.4)); nothing without one.
+    pub fn record_plan(&mut self, vdot: &[f64]) {
+        let Some(d) = &mut self.disturbance else {
+            return;
+        };
+        let r = &self.rows;
+        for i in 0..r.dim {
+            let a: f64 = r
+                .support
+                .iter()
+                .map(|&c| r.jac[c * r.dim + i] * vdot[c])
+                .sum();
+            d.record(i, a + r.drift[i]);
         }
     }
 
