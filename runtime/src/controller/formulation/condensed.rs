@@ -206,6 +206,10 @@ pub(crate) struct CondensedQp {
     yr: Vec<f64>,
     /// One row times `Z`.
     jz: Vec<f64>,
+    /// The contacts' wrench-cost rows times `Z`, transposed (`nz × Σ rows`), eq. (5.2).
+    ct: Mat<f64>,
+    /// Their values at `x_p`.
+    cr: Vec<f64>,
     /// Scratch: the row lists of the sparse `T`.
     sparse: SparseRows,
     levels: Vec<Level>,
@@ -253,6 +257,7 @@ impl CondensedQp {
             .max()
             .unwrap_or(0);
         let nz = n - m;
+        let cost_rows: usize = plan.contacts.iter().map(|c| c.cost.rows).sum();
         CondensedQp {
             ns: NullSpace::new(n, m),
             tz: Mat::zeros(nj, nz),
@@ -267,6 +272,8 @@ impl CondensedQp {
             yt: Mat::zeros(nz, rows),
             yr: vec![0.0; rows],
             jz: vec![0.0; nz],
+            ct: Mat::zeros(nz, cost_rows),
+            cr: vec![0.0; cost_rows],
             sparse: SparseRows::new(nj, n),
             levels: levels::build(program, plan, loads, nz, |inherited| {
                 QpProblem::new(nz, inherited, m_in)
@@ -316,6 +323,22 @@ impl CondensedQp {
         if et > 0.0 {
             gemv_n(&mut self.g, self.tzt.as_ref(), &self.txp, et);
         }
+        // The contacts' wrench regularisation, eq. (5.2): rows S_i Z_i and their values S_i x_p,i
+        // (added to the lowest level only, see `contact_cost`).
+        let mut p = 0;
+        for (c, &sc) in tick.plan.contacts.iter().zip(&ws.cost_scale) {
+            for k in 0..c.cost.rows {
+                let out = col_slice_mut(self.ct.as_mut(), p);
+                out.fill(0.0);
+                for (j, &s) in c.cost.row(k).iter().enumerate() {
+                    if s != 0.0 {
+                        axpy(sc * s, ns.z_row(c.offset + j), out);
+                    }
+                }
+                self.cr[p] = sc * c.cost.apply(k, &xp[c.offset..c.offset + c.d]);
+                p += 1;
+            }
+        }
         // The inequality blocks over z: C Z and the bounds shifted by C x_p.
         let p = Param {
             basis: Basis::Null(&self.ns),
@@ -346,6 +369,7 @@ impl CondensedQp {
     /// condensed inequalities.
     fn assemble_level(&mut self, tick: &Tick<'_>, k: usize) {
         let (program, ws) = (tick.program, &*tick.ws);
+        let lowest = k + 1 == self.levels.len();
         let (before, rest) = self.levels.split_at_mut(k);
         let level = &mut rest[0];
         let xp = self.ns.xp();
@@ -372,12 +396,19 @@ impl CondensedQp {
             let yt = self.yt.as_ref().subcols(0, p);
             let mut h = qp.h_mut();
             copy(self.h.as_ref(), h.as_mut());
-            gemm_lower(h, yt, yt.transpose(), 1.0);
+            gemm_lower(h.as_mut(), yt, yt.transpose(), 1.0);
+            if lowest && !self.cr.is_empty() {
+                let ct = self.ct.as_ref();
+                gemm_lower(h, ct, ct.transpose(), 1.0);
+            }
         }
         {
             let g = qp.g_mut();
             g.copy_from_slice(&self.g);
             gemv_n(g, self.yt.as_ref().subcols(0, p), &self.yr[..p], 1.0);
+            if lowest && !self.cr.is_empty() {
+                gemv_n(g, self.ct.as_ref(), &self.cr, 1.0);
+            }
         }
         if k > 0 {
             let prev = &before[k - 1].x;

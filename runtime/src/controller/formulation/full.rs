@@ -68,6 +68,8 @@ fn assemble(
 ) {
     let ws = tick.ws;
     let obj = Objective {
+        plan: tick.plan,
+        cost_scale: &ws.cost_scale,
         program: tick.program,
         tasks: &ws.tasks,
         loads: &ws.loads,
@@ -145,6 +147,8 @@ impl Formulation for FullQp {
 
 /// What a level's full objective reads.
 struct Objective<'a> {
+    plan: &'a Plan,
+    cost_scale: &'a [f64],
     program: &'a Program,
     tasks: &'a [TaskRows],
     loads: &'a Loads,
@@ -206,6 +210,12 @@ impl Objective<'_> {
                     lim.reg_wrench
                 };
                 h[(i, i)] += reg.max(MIN_REGULARIZATION);
+            }
+            // The contacts' wrench regularisation, eq. (5.2), in the lowest level.
+            if k + 1 == self.program.levels.len() {
+                for (c, &s) in self.plan.contacts.iter().zip(self.cost_scale) {
+                    c.cost.add_gram(&mut h, c.offset, s);
+                }
             }
             for (src, w) in level_rows(self.program, self.loads, k) {
                 let row = self.row(src);
