@@ -51,12 +51,7 @@ fn ten_thousand_compensated_ticks_allocate_nothing() {
         }
         match c.step(&q, &v, &mut cmd) {
             Ok(_) => ok += 1,
-            Err(e) => {
-                failed += 1;
-                if failed < 5 {
-                    println!("tick {i}: {e:?}");
-                }
-            }
+            Err(_) => failed += 1,
         }
         assert!(cmd.tau().iter().all(|t| t.is_finite()));
         common::euler_plant(&p.model, &cmd, p.dt, &mut q, &mut v, &mut qn);
