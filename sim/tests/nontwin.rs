@@ -289,7 +289,7 @@ fn every_nontwin_scenario_loads() {
         }
     }
     assert_eq!(
-        n, 12,
-        "TALOS and G1: stand-sway, push, walk, heavier, payload, ideal joints"
+        n, 14,
+        "TALOS and G1: stand-sway, push, walk, heavier, payload, ideal joints (standing, walking)"
     );
 }
