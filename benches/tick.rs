@@ -4,7 +4,10 @@
 //! `terms`: what the terms of docs/method.md eq. (5.2) and §7 cost on TALOS, each next to the
 //! same task file without them — `talos_tick` against `talos_tick_contact_cost` (the contact
 //! wrench regularisation), `talos_balance` against `talos_balance_compensated` (CoM integral,
-//! injected damping, friction compensation).
+//! injected damping, friction compensation), and `talos_balance_robust` (the non-twin controller:
+//! CoM disturbance estimate and integral, injected damping). Group `servo`: a tick of
+//! `examples/<robot>_balance_robust.toml` alone and followed by `Controller::servo_targets`
+//! (the PD-servo output path, docs/method.md §5).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -40,6 +43,7 @@ fn bench(c: &mut Criterion) {
         "talos_tick_contact_cost",
         "talos_balance",
         "talos_balance_compensated",
+        "talos_balance_robust",
     ] {
         let p = compile_example(file);
         let q = robot.standing(&p.model);
@@ -53,6 +57,28 @@ fn bench(c: &mut Criterion) {
         ctl.step(&q, &v, &mut cmd).unwrap();
         g.bench_function(file, |b| {
             b.iter(|| black_box(ctl.step(&q, &v, &mut cmd).unwrap().iterations))
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("servo");
+    for robot in Robot::ALL {
+        let p = compile_example(&format!("{}_balance_robust", robot.name()));
+        let q = robot.standing(&p.model);
+        let v = vec![0.0; p.model.nv()];
+        let nj = p.model.nj();
+        let (mut q_d, mut v_d) = (vec![0.0; nj], vec![0.0; nj]);
+        let mut ctl = Controller::new(&p).unwrap();
+        let mut cmd = ctl.command();
+        ctl.step(&q, &v, &mut cmd).unwrap();
+        g.bench_function(BenchmarkId::new("step", robot.name()), |b| {
+            b.iter(|| black_box(ctl.step(&q, &v, &mut cmd).unwrap().iterations))
+        });
+        g.bench_function(BenchmarkId::new("step_servo_targets", robot.name()), |b| {
+            b.iter(|| {
+                let it = ctl.step(&q, &v, &mut cmd).unwrap().iterations;
+                ctl.servo_targets(&q, &v, &cmd, &mut q_d, &mut v_d).unwrap();
+                black_box((it, q_d[0]))
+            })
         });
     }
     g.finish();
