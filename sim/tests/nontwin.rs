@@ -289,7 +289,7 @@ fn every_nontwin_scenario_loads() {
         }
     }
     assert_eq!(
-        n, 14,
-        "TALOS and G1: stand-sway, push, walk, heavier, payload, ideal joints (standing, walking)"
+        n, 16,
+        "TALOS and G1: stand-sway (PD servo, torque lag), push, walk, heavier, payload, ideal joints (standing, walking)"
     );
 }

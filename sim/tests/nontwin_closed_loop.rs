@@ -23,12 +23,14 @@ macro_rules! nontwin_tests {
 
 nontwin_tests! {
     talos_stand_sway => "talos_stand_sway",
+    talos_stand_sway_lag => "talos_stand_sway_lag",
     talos_walk => "talos_walk",
     talos_heavier => "talos_heavier",
     talos_payload => "talos_payload",
     talos_ideal_joints => "talos_ideal_joints",
     talos_walk_ideal_joints => "talos_walk_ideal_joints",
     g1_stand_sway => "g1_stand_sway",
+    g1_stand_sway_lag => "g1_stand_sway_lag",
     g1_walk => "g1_walk",
     g1_heavier => "g1_heavier",
     g1_payload => "g1_payload",
