@@ -295,6 +295,32 @@ fn check_finite(what: &'static str, x: &[f64]) -> Result<(), EstimatorError> {
     }
 }
 
+/// `out ← α a b + β out` for column-major dynamic matrices. nalgebra's `gemm` on dynamic sizes
+/// goes through `matrixmultiply`, which allocates packing buffers on every call; the matrices
+/// here are at most a few tens wide, where these loops are as fast.
+fn gemm(out: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64) {
+    let (n, m) = (a.nrows(), a.ncols());
+    debug_assert_eq!(b.nrows(), m);
+    debug_assert_eq!((out.nrows(), out.ncols()), (n, b.ncols()));
+    let a = a.as_slice();
+    let bs = b.as_slice();
+    for (j, col) in out.as_mut_slice().chunks_exact_mut(n).enumerate() {
+        if beta == 0.0 {
+            col.fill(0.0);
+        } else if beta != 1.0 {
+            col.iter_mut().for_each(|x| *x *= beta);
+        }
+        for k in 0..m {
+            let bkj = alpha * bs[j * m + k];
+            if bkj != 0.0 {
+                for (o, &x) in col.iter_mut().zip(&a[k * n..(k + 1) * n]) {
+                    *o += bkj * x;
+                }
+            }
+        }
+    }
+}
+
 /// In-place Cholesky `S = L Lᵀ` of the lower triangle of a small SPD matrix; `false` if it is
 /// not positive definite.
 fn cholesky_in_place(s: &mut DMatrix<f64>) -> bool {
@@ -620,8 +646,8 @@ impl Estimator {
         phi.transpose_to(&mut self.phi_t);
 
         // P ← Φ P Φᵀ + Q (E.5).
-        self.tmp.gemm(1.0, &self.phi, &self.p, 0.0);
-        self.p.gemm(1.0, &self.tmp, &self.phi_t, 0.0);
+        gemm(&mut self.tmp, 1.0, &self.phi, &self.p, 0.0);
+        gemm(&mut self.p, 1.0, &self.tmp, &self.phi_t, 0.0);
         let c = &self.config;
         let qa = c.accel_noise * c.accel_noise;
         let mut add = |i0: usize, j0: usize, v: f64| {
@@ -666,8 +692,8 @@ impl Estimator {
         self.h.transpose_to(&mut self.h_t);
         // S = H P Hᵀ + σ² I, K = P Hᵀ S⁻¹ (E.8).
         let sigma2 = self.config.kinematics_noise * self.config.kinematics_noise;
-        self.pht.gemm(1.0, &self.p, &self.h_t, 0.0);
-        self.s.gemm(1.0, &self.h, &self.pht, 0.0);
+        gemm(&mut self.pht, 1.0, &self.p, &self.h_t, 0.0);
+        gemm(&mut self.s, 1.0, &self.h, &self.pht, 0.0);
         for i in 0..self.s.nrows() {
             self.s[(i, i)] += sigma2;
         }
@@ -686,15 +712,15 @@ impl Estimator {
         }
         self.dx.gemv(1.0, &self.k, &self.y, 0.0);
         // Joseph form: P ← (I − K H) P (I − K H)ᵀ + σ² K Kᵀ, then symmetrised.
-        self.phi.gemm(-1.0, &self.k, &self.h, 0.0);
+        gemm(&mut self.phi, -1.0, &self.k, &self.h, 0.0);
         for i in 0..n {
             self.phi[(i, i)] += 1.0;
         }
         self.phi.transpose_to(&mut self.phi_t);
-        self.tmp.gemm(1.0, &self.phi, &self.p, 0.0);
-        self.p.gemm(1.0, &self.tmp, &self.phi_t, 0.0);
+        gemm(&mut self.tmp, 1.0, &self.phi, &self.p, 0.0);
+        gemm(&mut self.p, 1.0, &self.tmp, &self.phi_t, 0.0);
         self.k.transpose_to(&mut self.k_t);
-        self.p.gemm(sigma2, &self.k, &self.k_t, 1.0);
+        gemm(&mut self.p, sigma2, &self.k, &self.k_t, 1.0);
         for i in 0..n {
             for j in 0..i {
                 let a = 0.5 * (self.p[(i, j)] + self.p[(j, i)]);

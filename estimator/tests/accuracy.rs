@@ -97,7 +97,10 @@ fn run(noise: bool, midpoint_imu: bool, seconds: f64) -> Stats {
     }
     s.vel_rms = (sv / steps as f64).sqrt();
     s.omega_rms = (sw / steps as f64).sqrt();
-    eprintln!("noise {noise}, midpoint IMU {midpoint_imu}: {s:?}, covariance trace {:.3e}", est.covariance_trace());
+    eprintln!(
+        "noise {noise}, midpoint IMU {midpoint_imu}: {s:?}, covariance trace {:.3e}",
+        est.covariance_trace()
+    );
     s
 }
 

@@ -186,7 +186,7 @@ pub fn solve_legs(
     worst
 }
 
-/// TALOS standing (`examples/talos_balance.toml`) with its base on a [`BaseMotion`] and the feet
+/// A robot standing (TALOS: `examples/talos_balance.toml`) with its base on a [`BaseMotion`] and the feet
 /// fixed where they stand: the true states and the exact sensor readings, sample by sample.
 pub struct Trajectory {
     pub model: Model,
@@ -203,10 +203,15 @@ pub struct Trajectory {
 impl Trajectory {
     /// Starts at `t = 0`; `amp` scales the default motion (1: 2–3 cm, 3–5°).
     pub fn talos(amp: f64) -> Trajectory {
-        let program = compile_example("talos_balance");
+        Trajectory::new(Robot::Talos, "talos_balance", amp)
+    }
+
+    /// [`Trajectory::talos`] for any robot standing with the contacts of `example`.
+    pub fn new(robot: Robot, example: &str, amp: f64) -> Trajectory {
+        let program = compile_example(example);
         let model = program.model.clone();
         let feet = feet(&program);
-        let q0 = Robot::Talos.standing(&model);
+        let q0 = robot.standing(&model);
         let data = Data::new(&model);
         let targets: Vec<Se3> = feet
             .iter()
