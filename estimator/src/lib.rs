@@ -215,6 +215,7 @@ pub struct Estimator {
     phi: DMatrix<f64>,
     phi_t: DMatrix<f64>,
     tmp: DMatrix<f64>,
+    tmp_t: DMatrix<f64>,
     /// Measurement Jacobian `m × N` (`m = 3 n_feet`) and its transpose.
     h: DMatrix<f64>,
     h_t: DMatrix<f64>,
@@ -330,7 +331,7 @@ fn cholesky_in_place(s: &mut DMatrix<f64>) -> bool {
         for k in 0..j {
             d -= s[(j, k)] * s[(j, k)];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if d.is_nan() || d <= 0.0 || d.is_infinite() {
             return false;
         }
         let l = d.sqrt();
@@ -456,6 +457,7 @@ impl Estimator {
             phi: DMatrix::identity(n, n),
             phi_t: DMatrix::identity(n, n),
             tmp: DMatrix::zeros(n, n),
+            tmp_t: DMatrix::zeros(n, n),
             h: DMatrix::zeros(m, n),
             h_t: DMatrix::zeros(n, m),
             pht: DMatrix::zeros(n, m),
@@ -626,7 +628,7 @@ impl Estimator {
         let r_new = x.r + x.u * dt + (rot * (g2 * f) + g * 0.5) * (dt * dt);
         x.u += (rot * (g1 * f) + g) * dt;
         x.r = r_new;
-        x.rot = x.rot * UnitQuaternion::from_scaled_axis(phi_v);
+        x.rot *= UnitQuaternion::from_scaled_axis(phi_v);
         x.rot.renormalize();
 
         // (E.4): Φ, identity outside the blocks below (they are rewritten every step).
@@ -646,8 +648,7 @@ impl Estimator {
         phi.transpose_to(&mut self.phi_t);
 
         // P ← Φ P Φᵀ + Q (E.5).
-        gemm(&mut self.tmp, 1.0, &self.phi, &self.p, 0.0);
-        gemm(&mut self.p, 1.0, &self.tmp, &self.phi_t, 0.0);
+        self.sandwich();
         let c = &self.config;
         let qa = c.accel_noise * c.accel_noise;
         let mut add = |i0: usize, j0: usize, v: f64| {
@@ -663,7 +664,7 @@ impl Estimator {
         add(BG, BG, c.gyro_bias_walk * c.gyro_bias_walk * dt);
         add(BA, BA, c.accel_bias_walk * c.accel_bias_walk * dt);
         for i in 0..nf {
-            let w = if x.contacts[i] {
+            let w = if self.x.contacts[i] {
                 c.foot_contact_walk
             } else {
                 c.foot_swing_walk
@@ -717,8 +718,7 @@ impl Estimator {
             self.phi[(i, i)] += 1.0;
         }
         self.phi.transpose_to(&mut self.phi_t);
-        gemm(&mut self.tmp, 1.0, &self.phi, &self.p, 0.0);
-        gemm(&mut self.p, 1.0, &self.tmp, &self.phi_t, 0.0);
+        self.sandwich();
         self.k.transpose_to(&mut self.k_t);
         gemm(&mut self.p, sigma2, &self.k, &self.k_t, 1.0);
         for i in 0..n {
@@ -736,7 +736,7 @@ impl Estimator {
         let x = &mut self.x;
         x.r += d(R_);
         x.u += d(U_);
-        x.rot = x.rot * UnitQuaternion::from_scaled_axis(d(TH));
+        x.rot *= UnitQuaternion::from_scaled_axis(d(TH));
         x.rot.renormalize();
         x.bg += d(BG);
         x.ba += d(BA);
@@ -744,6 +744,14 @@ impl Estimator {
             *p += d(P0 + 3 * i);
         }
         true
+    }
+
+    /// `P ← Φ P Φᵀ` for a sparse `Φ` (the transition, or `I − K H`): as `(P Φᵀ)ᵀ Φᵀ`, `P`
+    /// symmetric, so that both products run over the sparse `Φᵀ` and skip its zeros.
+    fn sandwich(&mut self) {
+        gemm(&mut self.tmp, 1.0, &self.p, &self.phi_t, 0.0);
+        self.tmp.transpose_to(&mut self.tmp_t);
+        gemm(&mut self.p, 1.0, &self.tmp_t, &self.phi_t, 0.0);
     }
 
     fn state_is_finite(&self) -> bool {

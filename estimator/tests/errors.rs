@@ -21,7 +21,7 @@ fn new_rejects_bad_models_frames_and_configurations() {
     let f = feet(&program);
     let n = model.frames.len();
     let c = EstimatorConfig::default();
-    let err = |r: Result<Estimator, EstimatorError>| r.err().expect("should be refused");
+    let err = |r: Result<Estimator, EstimatorError>| r.expect_err("should be refused");
     assert_eq!(
         err(Estimator::new(model, &[f[0], n + 3], None, c)),
         EstimatorError::UnknownFrame {
