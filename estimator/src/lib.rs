@@ -166,9 +166,9 @@ const INIT_FOOT: f64 = 1e-3; // m
 /// The nominal state (E.1) and everything a failed update restores.
 #[derive(Clone, Debug)]
 struct State {
-    /// Base position in the world.
+    /// Position of the IMU point (the base origin without an IMU frame) in the world.
     r: V3,
-    /// Base velocity in the world.
+    /// Velocity of the IMU point in the world.
     u: V3,
     /// Base orientation, base → world.
     rot: UnitQuaternion<f64>,
@@ -494,8 +494,10 @@ impl Estimator {
         let x = &mut self.x;
         x.rot = UnitQuaternion::from_quaternion(quat);
         let rot = *x.rot.to_rotation_matrix().matrix();
-        x.r = V3::new(q[0], q[1], q[2]);
-        x.u = rot * V3::new(v[0], v[1], v[2]);
+        // The IMU point: `r = r_base + R p`, `u = R (v_base + ω × p)` (E.10).
+        let p_imu = self.imu_pos;
+        x.r = V3::new(q[0], q[1], q[2]) + rot * p_imu;
+        x.u = rot * (V3::new(v[0], v[1], v[2]) + V3::new(v[3], v[4], v[5]).cross(&p_imu));
         x.bg = V3::zeros();
         x.ba = V3::zeros();
         for (p, s) in x.feet.iter_mut().zip(&self.kin) {
@@ -598,21 +600,21 @@ impl Estimator {
         }
     }
 
-    /// Foot points in the base frame from the joints in `q_kin` (E.6).
+    /// Foot points relative to the IMU point, in the base axes, from the joints in `q_kin`
+    /// (E.6).
     fn kinematics(&mut self) {
         dynamics::forward_placements(&self.model, &mut self.data, &self.q_kin);
         for (s, &f) in self.kin.iter_mut().zip(&self.feet) {
-            *s = dynamics::frame_placement(&self.model, &self.data, f).trans;
+            *s = dynamics::frame_placement(&self.model, &self.data, f).trans - self.imu_pos;
         }
     }
 
-    /// IMU reading in the base frame, bias-corrected: `(ω, f)` of (E.3).
+    /// IMU reading in the base axes, bias-corrected: `(ω, f)` of (E.3).
     fn imu_in_base(&self, m: &Measurement) -> (V3, V3) {
         let omega = self.imu_rot * v3(&m.gyro) - self.x.bg;
-        let f_imu = self.imu_rot * v3(&m.accel) - self.x.ba;
-        // Specific force at the base origin: remove the centripetal term of the IMU's offset
-        // (the tangential term ω̇ × p would need a differentiated gyro and is left out).
-        let f = f_imu - omega.cross(&omega.cross(&self.imu_pos));
+        // The specific force of the IMU point, which is the point the filter tracks: no
+        // lever-arm term.
+        let f = self.imu_rot * v3(&m.accel) - self.x.ba;
         (omega, f)
     }
 
@@ -770,12 +772,14 @@ impl Estimator {
     fn write_outputs(&mut self, m: &Measurement, omega: V3) {
         let x = &self.x;
         let q = &mut self.q_out;
-        q[..3].copy_from_slice(x.r.as_slice());
+        // From the IMU point back to the base origin (E.10).
+        let r = x.r - x.rot * self.imu_pos;
+        q[..3].copy_from_slice(r.as_slice());
         let c = x.rot.coords; // (i, j, k, w)
         q[3..7].copy_from_slice(c.as_slice());
         let bq = self.model.base_nq();
         q[bq..].copy_from_slice(m.joint_q);
-        let vb = x.rot.inverse_transform_vector(&x.u);
+        let vb = x.rot.inverse_transform_vector(&x.u) - omega.cross(&self.imu_pos);
         let v = &mut self.v_out;
         v[..3].copy_from_slice(vb.as_slice());
         v[3..6].copy_from_slice(omega.as_slice());
