@@ -469,7 +469,8 @@ impl Estimator {
             dx: DVector::zeros(n),
             q_kin,
             kin: vec![V3::zeros(); nf],
-            q_out: vec![0.0; model.nq()],
+            // Before the first reset a refused update writes the neutral configuration.
+            q_out: model.neutral(),
             v_out: vec![0.0; model.nv()],
             q_saved: vec![0.0; model.nq()],
             v_saved: vec![0.0; model.nv()],
@@ -522,9 +523,8 @@ impl Estimator {
             diag(P0 + 3 * i, [INIT_FOOT; 3]);
         }
         self.q_out.copy_from_slice(q);
+        self.q_out[3..7].copy_from_slice(self.x.rot.coords.as_slice()); // normalised
         self.v_out.copy_from_slice(v);
-        let w = V3::new(v[3], v[4], v[5]);
-        self.v_out[3..6].copy_from_slice(w.as_slice());
         self.initialised = true;
         Ok(())
     }

@@ -135,13 +135,19 @@ fn reset_rejects_bad_states() {
         est.update(&m, 1e-3, &mut q, &mut v),
         Err(EstimatorError::NotReset)
     );
-    assert!(q.iter().chain(&v).all(|x| x.is_finite()));
-    // A non-unit quaternion is normalised.
+    // Before any reset the outputs are the neutral configuration at rest.
+    assert_eq!(q, model.neutral());
+    assert!(v.iter().all(|&x| x == 0.0));
+    // A non-unit quaternion is normalised, at reset and in the outputs.
     let mut q2 = q0.clone();
     for x in &mut q2[3..7] {
         *x *= 3.0;
     }
     est.reset(&q2, &v0).unwrap();
+    let mut bad = m;
+    bad.gyro[0] = f64::NAN;
+    assert!(est.update(&bad, 1e-3, &mut q, &mut v).is_err());
+    assert_eq!(&q[3..7], &q0[3..7]);
     est.update(&m, 1e-3, &mut q, &mut v).unwrap();
     let norm: f64 = q[3..7].iter().map(|x| x * x).sum::<f64>().sqrt();
     assert!((norm - 1.0).abs() < 1e-12);
