@@ -6,6 +6,7 @@
 mod common;
 
 use common::{base_rot, quantise, Gauss, Trajectory};
+use wbc_compiler::robots::Robot;
 use wbc_estimator::{Estimator, EstimatorConfig, Measurement};
 use wbc_runtime::spatial::{log3, V3};
 
@@ -25,13 +26,16 @@ struct Stats {
 }
 
 fn run(noise: bool, midpoint_imu: bool, seconds: f64) -> Stats {
+    run_on(Trajectory::talos(1.0), noise, 7, midpoint_imu, seconds)
+}
+
+fn run_on(mut tr: Trajectory, noise: bool, seed: u64, midpoint_imu: bool, seconds: f64) -> Stats {
     let dt = 1e-3;
-    let mut tr = Trajectory::talos(1.0);
     let model = tr.model.clone();
     let (nq, nv, nj) = (model.nq(), model.nv(), model.nj());
     let mut est = Estimator::new(&model, &tr.feet, None, EstimatorConfig::default()).unwrap();
     est.reset(&tr.q, &tr.v).unwrap();
-    let mut g = Gauss::new(7);
+    let mut g = Gauss::new(seed);
     let (mut q, mut v) = (vec![0.0; nq], vec![0.0; nv]);
     let mut jq = vec![0.0; nj];
     let mut jv = vec![0.0; nj];
@@ -98,7 +102,7 @@ fn run(noise: bool, midpoint_imu: bool, seconds: f64) -> Stats {
     s.vel_rms = (sv / steps as f64).sqrt();
     s.omega_rms = (sw / steps as f64).sqrt();
     eprintln!(
-        "noise {noise}, midpoint IMU {midpoint_imu}: {s:?}, covariance trace {:.3e}",
+        "noise {noise} (seed {seed}), midpoint IMU {midpoint_imu}: {s:?}, covariance trace {:.3e}",
         est.covariance_trace()
     );
     s
@@ -132,4 +136,34 @@ fn exact_sensors_sampled_at_the_interval_end() {
     assert!(s.max_orientation_deg < 0.05, "{s:?}");
     assert!(s.vel_rms < 2e-3, "{s:?}");
     assert!(s.pos_max < 2e-3, "{s:?}");
+}
+
+#[test]
+fn noisy_runs_over_seeds_and_on_g1() {
+    // Five more noise draws on TALOS, and G1 (smaller: half the motion) with the same sensors.
+    let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    for seed in 1..=5 {
+        let s = run_on(Trajectory::talos(1.0), true, seed, false, 10.0);
+        worst = (
+            worst.0.max(s.max_orientation_deg),
+            worst.1.max(s.vel_rms),
+            worst.2.max(s.pos_max),
+        );
+    }
+    let g1 = run_on(
+        Trajectory::new(Robot::G1, "g1_balance", 0.5),
+        true,
+        11,
+        false,
+        10.0,
+    );
+    eprintln!("TALOS worst of 5 seeds (deg, m/s RMS, m): {worst:?}; G1: {g1:?}");
+    assert!(
+        worst.0 < 0.5 && worst.1 < 0.02 && worst.2 < 0.01,
+        "{worst:?}"
+    );
+    assert!(
+        g1.max_orientation_deg < 0.5 && g1.vel_rms < 0.02 && g1.pos_max < 0.01,
+        "{g1:?}"
+    );
 }

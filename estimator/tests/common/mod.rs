@@ -129,7 +129,7 @@ impl BaseMotion {
     }
 }
 
-/// Velocity indices, then q indices, of the joints between frame `frame` and the root.
+/// Indices (into the model's joints) of the joints between frame `frame` and the root, root first.
 pub fn chain_joints(model: &Model, frame: usize) -> Vec<usize> {
     let mut out = Vec::new();
     let mut b = model.frames[frame].body;
