@@ -114,8 +114,8 @@ fn constant_imu_biases_are_estimated() {
     let bg_hat = V3::from(est.gyro_bias());
     let ba_hat = V3::from(est.accel_bias());
     eprintln!(
-        "biases: gyro {:?} (true {:?}), accel {:?} (true {:?}); errors over the last 5 s {rot:.3} deg \
-         (tilt {tilt:.3} deg), {vel:.2e} m/s RMS, {pos:.2e} m",
+        "biases: gyro {:?} (true {:?}), accel {:?} (true {:?}); errors over the last 5 s \
+         {rot:.3} deg (tilt {tilt:.3} deg), {vel:.2e} m/s RMS, {pos:.2e} m",
         bg_hat.as_slice(),
         bg.as_slice(),
         ba_hat.as_slice(),

@@ -129,7 +129,8 @@ impl BaseMotion {
     }
 }
 
-/// Indices (into the model's joints) of the joints between frame `frame` and the root, root first.
+/// Indices (into the model's joints) of the joints between frame `frame` and the root, root
+/// first.
 pub fn chain_joints(model: &Model, frame: usize) -> Vec<usize> {
     let mut out = Vec::new();
     let mut b = model.frames[frame].body;
@@ -186,8 +187,9 @@ pub fn solve_legs(
     worst
 }
 
-/// A robot standing (TALOS: `examples/talos_balance.toml`) with its base on a [`BaseMotion`] and the feet
-/// fixed where they stand: the true states and the exact sensor readings, sample by sample.
+/// A robot standing (TALOS: `examples/talos_balance.toml`) with its base on a [`BaseMotion`]
+/// and the feet fixed where they stand: the true states and the exact sensor readings, sample
+/// by sample.
 pub struct Trajectory {
     pub model: Model,
     pub feet: Vec<usize>,
