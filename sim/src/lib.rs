@@ -11,14 +11,17 @@
 //!   the plant's actuator model (ideal torque, lag, PD servo); [`model_error`]: deliberate
 //!   mass, CoM, payload and joint-friction errors on either; [`nontwin`]: the non-twin MJCF
 //!   plants of `examples/plants/`;
-//!   [`pads`]: the self-collision pads of `between` contacts and their contact pairs.
+//!   [`pads`]: the self-collision pads of `between` contacts and their contact pairs;
+//!   [`sensors`]: `[sensors]`, encoders, IMU and foot forces from the true state, and the
+//!   sensor-to-actuation delay.
 //! * [`scenario`]: scenario files (TOML): the task file they compile, references, pushes,
 //!   contact schedule, walk, handover, criteria.
 //! * [`run`]: the closed loop, which sequences [`plant`] (the MuJoCo model and data: state,
 //!   torques, pushes, substeps, sensors), [`schedule`] (contact events and force ramps,
 //!   reference plans, the walker, the handover) and [`recorder`] (samples, failures, falls, the
 //!   recording); [`metrics`]: metrics and pass criteria; [`report`]: CSV and SVG plots;
-//!   [`push`]: push-recovery search.
+//!   [`push`]: push-recovery search; [`robustness`]: bisection of each factor alone and
+//!   Monte-Carlo batches over randomised plants.
 //! * [`joint_load`]: applied torques, load ratios `|τ|/τmct` and pad forces of a hold.
 //! * walking: the `[walk]` section is a [`wbc_gait::walker::WalkSpec`], driven by
 //!   [`wbc_gait::walker::Walker`].
@@ -44,10 +47,12 @@ pub mod probe;
 pub mod push;
 pub mod recorder;
 pub mod report;
+pub mod robustness;
 pub mod run;
 pub mod scenario;
 pub mod scene;
 pub mod schedule;
+pub mod sensors;
 pub mod table;
 
 pub use mujoco_rs;

@@ -86,6 +86,13 @@ pub struct Metrics {
     pub landing_timeouts: usize,
     /// Walks: distance travelled by the CoM from start to end, horizontal (m).
     pub com_travel: f64,
+    /// `[sensors]` with an estimator: largest base orientation error (rad), base velocity
+    /// error RMS (m/s) and base position error at the end (m); NaN without an estimator.
+    pub estimate_orientation_max: f64,
+    /// Base velocity error RMS (m/s).
+    pub estimate_velocity_rms: f64,
+    /// Base position error at the last sample (m).
+    pub estimate_position_end: f64,
     /// `[table]` contacts (hands): slip, normal force, friction use, intrusions; the sole
     /// metrics above leave them out.
     pub table: Option<TableMetrics>,
@@ -123,6 +130,9 @@ pub fn compute(rec: &Recording) -> Metrics {
         min_normal: f64::INFINITY,
         min_planned_normal: f64::INFINITY,
         min_cop_margin: f64::INFINITY,
+        estimate_orientation_max: f64::NAN,
+        estimate_velocity_rms: f64::NAN,
+        estimate_position_end: f64::NAN,
         min_planned_cop_margin: f64::INFINITY,
         swing_rms: f64::NAN,
         swing_max: f64::NAN,
@@ -249,6 +259,17 @@ pub fn compute(rec: &Recording) -> Metrics {
     m.cpu_max = cpu.last().copied().unwrap_or(f64::NAN);
     m.failures = s.iter().filter(|x| x.failed).count();
     m.fell = rec.fall.is_some();
+    let est: Vec<&[f64; 3]> = s
+        .iter()
+        .map(|x| &x.estimate_error)
+        .filter(|e| e.iter().all(|v| v.is_finite()))
+        .collect();
+    if let Some(last) = est.last() {
+        m.estimate_orientation_max = est.iter().map(|e| e[0]).fold(0.0, f64::max);
+        m.estimate_velocity_rms =
+            (est.iter().map(|e| e[1] * e[1]).sum::<f64>() / est.len() as f64).sqrt();
+        m.estimate_position_end = last[2];
+    }
     m.fall = rec.fall.clone();
     m.table = table_metrics(rec);
     m.thermal = endurance::summary(rec);
@@ -533,6 +554,19 @@ pub fn table(rec: &Recording, m: &Metrics) -> String {
             ),
         ),
         ("max foot slip", mm(m.max_slip)),
+        (
+            "estimate: max orientation error / velocity error RMS / position error at the end",
+            format!(
+                "{} / {} / {}",
+                deg(m.estimate_orientation_max),
+                if m.estimate_velocity_rms.is_finite() {
+                    format!("{:.1} mm/s", m.estimate_velocity_rms * 1e3)
+                } else {
+                    "–".to_string()
+                },
+                mm(m.estimate_position_end)
+            ),
+        ),
         (
             "CoM sag after 2 s / max foot tilt in double support",
             format!("{} / {}", mm(m.com_sag), deg(m.max_foot_tilt)),

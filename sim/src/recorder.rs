@@ -98,6 +98,9 @@ pub struct Sample {
     pub applied: Vec<f64>,
     /// A robot geom other than a `[table]` pad touches the table.
     pub table_contact: bool,
+    /// The estimate's errors against the true state: base orientation (rad), base velocity
+    /// (world, m/s), base position (m); NaN without an estimator (`[sensors]`).
+    pub estimate_error: [f64; 3],
 }
 
 /// The simulator's own thermal model: the program's motor model integrated every MuJoCo step
@@ -216,6 +219,12 @@ pub struct Tick<'t> {
     pub solve: (f64, f64),
     /// The schedule's references and read-back of the tick.
     pub refs: Refs,
+    /// The true CoM (m) when the controller runs on an estimate (its own CoM is then the
+    /// estimate's); `None`: the controller's CoM is the true one.
+    pub true_com: Option<[f64; 3]>,
+    /// Errors of the state the controller ran on against the true state: base orientation
+    /// (rad), base velocity (world, m/s), base position (m); NaN without an estimator.
+    pub estimate_error: [f64; 3],
 }
 
 /// Builds the [`Recording`] of a run, tick by tick.
@@ -345,7 +354,10 @@ impl<'a> Recorder<'a> {
                 true
             }
         };
-        let com = tick.controller.data().com;
+        let com = match tick.true_com {
+            Some(c) => Vector3::from(c),
+            None => tick.controller.data().com,
+        };
         let sensors = plant.sense();
         if let Some(body) = sensors.table_intruder {
             if let Some(tr) = rec.table.as_mut().filter(|r| r.first_intrusion.is_none()) {
@@ -403,6 +415,7 @@ impl<'a> Recorder<'a> {
                 },
                 table_contact: sensors.table_contact,
                 applied: plant.applied_torques(),
+                estimate_error: tick.estimate_error,
             });
         }
         if rec.fall.is_none() {

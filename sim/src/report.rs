@@ -15,7 +15,7 @@ use nalgebra::Vector3;
 use plotters::prelude::*;
 
 use crate::metrics::Metrics;
-use crate::run::Recording;
+use crate::run::{Recording, Sample};
 
 type Res<T> = Result<T, Box<dyn Error>>;
 /// A plot writer.
@@ -46,6 +46,11 @@ pub fn write_all(rec: &Recording, metrics: &Metrics, table: &str, dir: &Path) ->
     if rec.thermal.is_some() {
         let p = dir.join("temperatures.svg");
         plot_temperatures(rec, metrics, &p)?;
+        files.push(p);
+    }
+    if rec.samples.iter().any(|s| s.estimate_error[0].is_finite()) {
+        let p = dir.join("estimate.svg");
+        plot_estimate(rec, metrics, &p)?;
         files.push(p);
     }
     if rec.walk.is_some() {
@@ -119,6 +124,9 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
         "non_foot_contact",
         "swing_error",
         "table_contact",
+        "est_orientation_error",
+        "est_velocity_error",
+        "est_position_error",
     ] {
         head.push(c.to_string());
     }
@@ -155,6 +163,7 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
         row.push((s.non_foot_contact as u8).to_string());
         row.push(format!("{:.6}", s.swing_error));
         row.push((s.table_contact as u8).to_string());
+        row.extend(s.estimate_error.iter().map(|x| format!("{x:.6}")));
         writeln!(w, "{}", row.join(","))?;
     }
     w.flush()?;
@@ -240,6 +249,56 @@ pub fn plot_com(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
         ))?;
         chart.draw_series(LineSeries::new(
             rec.samples.iter().map(|s| (s.t, s.com[k])),
+            COLORS[0].stroke_width(1),
+        ))?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// The estimator against the true state over the run (`[sensors]` with `estimator = true`):
+/// base orientation error (deg), base velocity error (world, m/s), base position error (m).
+pub fn plot_estimate(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
+    let root = SVGBackend::new(path, (900, 720)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (top, rest) = root.split_vertically(30);
+    top.titled(
+        &title(rec, "state estimate against the true state"),
+        ("sans-serif", 18),
+    )?;
+    let panels = rest.split_evenly((3, 1));
+    let t1 = rec.samples.last().map_or(1.0, |s| s.t);
+    let scale = [180.0 / std::f64::consts::PI, 1.0, 1.0];
+    let names = [
+        "orientation error (deg)",
+        "velocity error (m/s)",
+        "position error (m)",
+    ];
+    for (k, area) in panels.iter().enumerate() {
+        let value = |s: &Sample| s.estimate_error[k] * scale[k];
+        let (_, hi) = range(
+            rec.samples
+                .iter()
+                .map(value)
+                .filter(|x| x.is_finite())
+                .chain([0.0]),
+            0.1,
+        );
+        let mut chart = ChartBuilder::on(area)
+            .margin(8)
+            .x_label_area_size(28)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t1, 0.0..hi.max(1e-9))?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc(names[k])
+            .draw()?;
+        chart.draw_series(LineSeries::new(
+            rec.samples
+                .iter()
+                .filter(|s| s.estimate_error[k].is_finite())
+                .map(|s| (s.t, value(s))),
             COLORS[0].stroke_width(1),
         ))?;
     }

@@ -18,6 +18,7 @@ use crate::scenario::PlantSpec;
 use crate::scenario::{Push, Scenario, ScenarioError};
 use crate::scene::{build_scene_with, Scene};
 use crate::schedule::Schedule;
+use crate::sensors::{CommandQueue, Sensing};
 use mujoco_rs::prelude::*;
 
 pub use crate::plant::FORCE_FLOOR;
@@ -86,14 +87,30 @@ pub fn run_with_pushes(
     let mut recorder = Recorder::new(scenario, program, robot.name(), &plant, &schedule, ticks);
     schedule.prepare_handover()?;
 
-    let (mut q, mut v) = (vec![0.0; program.model.nq()], vec![0.0; program.model.nv()]);
+    let model = &program.model;
+    let (mut q, mut v) = (vec![0.0; model.nq()], vec![0.0; model.nv()]);
+    let (mut q_true, mut v_true) = (q.clone(), v.clone());
     let servo = plant.actuators().kind() == ActuatorKind::PdServo;
-    let nj = program.model.nj();
+    let nj = model.nj();
     let (mut q_d, mut v_d) = (vec![0.0; nj], vec![0.0; nj]);
+    let mut sensing = match &scenario.sensors {
+        Some(spec) => Some(Sensing::new(spec, program, &q0)?),
+        None => None,
+    };
+    let mut queue = CommandQueue::new(scenario.sensors.as_ref().map_or(0, |s| s.delay));
     for index in 0..ticks {
         let t = index as f64 * program.dt;
-        // State, then the references and contact states of time t.
-        plant.read_state(&mut q, &mut v);
+        // State (true, or estimated from the sensors), then the references and contact states
+        // of time t.
+        plant.read_state(&mut q_true, &mut v_true);
+        let (true_com, estimate_error) = match &mut sensing {
+            Some(s) => s.state(&plant, &q_true, &v_true, &mut q, &mut v),
+            None => {
+                q.copy_from_slice(&q_true);
+                v.copy_from_slice(&v_true);
+                (None, [f64::NAN; 3])
+            }
+        };
         let mut refs =
             schedule.apply(t, &mut controller, &mut cmd, &q, &v, recorder.last_feet())?;
         // The controller's tick, timed (wall clock and thread CPU).
@@ -103,18 +120,21 @@ pub fn run_with_pushes(
         let solve = (start.elapsed().as_secs_f64(), thread_cpu_time() - cpu0);
         schedule.read_back(&controller, &cmd, &mut refs);
         // The torques through one controller period of the plant, then the record.
-        if servo {
-            if controller
+        if servo
+            && controller
                 .servo_targets(&q, &v, &cmd, &mut q_d, &mut v_d)
                 .is_err()
-            {
-                // Cannot happen with the loop's own buffers; hold the joints if it does.
-                q_d.copy_from_slice(&q[program.model.nq() - nj..]);
-                v_d.fill(0.0);
-            }
-            plant.apply_command(cmd.tau(), &q_d, &v_d);
+        {
+            // Cannot happen with the loop's own buffers; hold the joints if it does.
+            q_d.copy_from_slice(&q[model.nq() - nj..]);
+            v_d.fill(0.0);
+        }
+        // The command of `delay` ticks ago acts (this one with no delay).
+        let [tau, q_d_now, v_d_now] = queue.push(cmd.tau(), &q_d, &v_d);
+        if servo {
+            plant.apply_command(tau, q_d_now, v_d_now);
         } else {
-            plant.apply_torques(cmd.tau());
+            plant.apply_torques(tau);
         }
         plant.step(t)?;
         let tick = Tick {
@@ -125,6 +145,8 @@ pub fn run_with_pushes(
             tau: cmd.tau(),
             solve,
             refs,
+            true_com,
+            estimate_error,
         };
         if recorder.record(tick, &plant) {
             break;

@@ -57,6 +57,11 @@ pub struct Scenario {
     /// URDF scene, ideal torque motors, no error).
     #[serde(default)]
     pub plant: PlantSpec,
+    /// `[sensors]`: encoders, IMU, foot forces and the state estimator between the plant and
+    /// the controller, and the sensor-to-actuation delay ([`crate::sensors::SensorSpec`]);
+    /// without it the controller reads the simulator's exact state at once.
+    #[serde(default)]
+    pub sensors: Option<crate::sensors::SensorSpec>,
     /// Task references over time (at most one per task).
     #[serde(default)]
     pub reference: Vec<Reference>,
@@ -132,6 +137,9 @@ impl Scenario {
 
     /// `[plant]` alone: its values, no `[table]` with an MJCF plant.
     fn check_plant(&self) -> Result<(), ScenarioError> {
+        if let Some(s) = &self.sensors {
+            s.validate()?;
+        }
         self.plant.actuator.validate()?;
         self.plant.error.validate()?;
         if self.plant.model.is_some() && self.table.is_some() {

@@ -21,6 +21,7 @@ use wbc_sim::metrics::{self, Metrics};
 use wbc_sim::nontwin;
 use wbc_sim::push::{search_all, PushResult};
 use wbc_sim::report;
+use wbc_sim::robustness;
 use wbc_sim::run::run;
 use wbc_sim::scenario::{self, Scenario};
 
@@ -51,6 +52,30 @@ enum Command {
         #[arg(long)]
         save_xml: bool,
     },
+    /// Robustness studies of scenarios (docs/robustness.md): the largest level of each factor
+    /// alone survived (bisection), and a Monte-Carlo batch over plants drawn at the realistic
+    /// level, in parallel; writes `robustness.md` to the output folder.
+    Robust {
+        /// Scenario files (TOML).
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        /// Factors to bisect (`mass_error`, `com_offset`, `delay`, `gyro_noise`, `accel_noise`,
+        /// `encoder_bits`, `friction`, `push_impulse`); `all` for every one; none: no bisection.
+        #[arg(long, value_delimiter = ',')]
+        bisect: Vec<String>,
+        /// Runs of the Monte-Carlo batch (0: none).
+        #[arg(long, default_value_t = 0)]
+        monte_carlo: usize,
+        /// Threads (default: the machine's cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// The scenarios' `[short]` variants.
+        #[arg(long)]
+        short: bool,
+        /// Output folder.
+        #[arg(long, default_value = "out/robust")]
+        out: PathBuf,
+    },
     /// Writes a non-twin MJCF plant of a task file's robot (the files of `examples/plants/`;
     /// their differences are listed at the top of each).
     WritePlant {
@@ -74,7 +99,126 @@ fn main() -> ExitCode {
             save_xml,
         } => run_all(&scenarios, &out, short, save_xml),
         Command::WritePlant { robot, spec, out } => write_plant(&robot, &spec, &out),
+        Command::Robust {
+            scenarios,
+            bisect,
+            monte_carlo,
+            jobs,
+            short,
+            out,
+        } => robust(&scenarios, &bisect, monte_carlo, jobs, short, &out),
     }
+}
+
+fn robust(
+    paths: &[PathBuf],
+    bisect: &[String],
+    n: usize,
+    jobs: Option<usize>,
+    short: bool,
+    out: &Path,
+) -> ExitCode {
+    let factors: Vec<robustness::Factor> = if bisect.iter().any(|b| b == "all") {
+        robustness::Factor::ALL.to_vec()
+    } else {
+        let mut v = Vec::new();
+        for b in bisect {
+            match robustness::Factor::parse(b) {
+                Some(f) => v.push(f),
+                None => {
+                    let names: Vec<&str> =
+                        robustness::Factor::ALL.iter().map(|f| f.name()).collect();
+                    eprintln!(
+                        "error: --bisect `{b}`: one of {}, or `all`",
+                        names.join(", ")
+                    );
+                    return ExitCode::from(2);
+                }
+            }
+        }
+        v
+    };
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let level = robustness::RealisticLevel::default();
+    let mut page = String::from("# Robustness\n\n");
+    for path in paths {
+        let scenario = match Scenario::load(path) {
+            Ok(s) if short => s.shortened(),
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        };
+        let program = match scenario.build_program() {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        };
+        if !factors.is_empty() {
+            let start = std::time::Instant::now();
+            // One thread per factor, at most `jobs` at a time.
+            let mut rows = Vec::new();
+            for chunk in factors.chunks(jobs) {
+                let results: Vec<_> = std::thread::scope(|scope| {
+                    let handles: Vec<_> = chunk
+                        .iter()
+                        .map(|&f| {
+                            let (s, p) = (&scenario, &program);
+                            scope.spawn(move || robustness::bisect(s, p, f))
+                        })
+                        .collect();
+                    handles.into_iter().map(|h| h.join()).collect()
+                });
+                for r in results {
+                    match r {
+                        Ok(Ok(t)) => {
+                            eprintln!(
+                                "{}: {} tolerated {}",
+                                scenario.name,
+                                t.factor.name(),
+                                t.factor.format(t.tolerated)
+                            );
+                            rows.push(t)
+                        }
+                        Ok(Err(e)) => {
+                            eprintln!("error: {}: {e}", scenario.name);
+                            return ExitCode::from(2);
+                        }
+                        Err(_) => {
+                            eprintln!("error: {}: a bisection thread panicked", scenario.name);
+                            return ExitCode::from(2);
+                        }
+                    }
+                }
+            }
+            let table = robustness::tolerance_table(&scenario.name, &rows);
+            println!("{table}");
+            page.push_str(&table);
+            page.push_str(&format!(
+                "\n{} runs, {:.1} s wall on {jobs} thread(s).\n\n",
+                rows.iter().map(|r| r.trials).sum::<usize>(),
+                start.elapsed().as_secs_f64()
+            ));
+        }
+        if n > 0 {
+            let batch = robustness::monte_carlo(&scenario, &program, &level, n, jobs);
+            let summary = robustness::batch_summary(&scenario.name, &level, &batch);
+            println!("{summary}");
+            page.push_str(&summary);
+            page.push('\n');
+        }
+    }
+    if let Err(e) =
+        std::fs::create_dir_all(out).and_then(|_| std::fs::write(out.join("robustness.md"), &page))
+    {
+        eprintln!("error: {}: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    println!("wrote {}", out.join("robustness.md").display());
+    ExitCode::SUCCESS
 }
 
 fn write_plant(robot: &str, spec: &Path, out: &Path) -> ExitCode {
