@@ -10,7 +10,7 @@ use wbc_sim::robustness::{monte_carlo, survives, Factor, RealisticLevel};
 
 #[test]
 fn talos_stands_and_sways_on_its_estimate() {
-    let (_, m) = passes("sensors/talos_stand_sway", &["cop_margin", "no_fall"]);
+    let (_, m) = passes("sensors/talos_stand_sway", &["min CoP margin", "no fall"]);
     assert!(
         m.estimate_orientation_max.is_finite(),
         "the estimate is recorded"
@@ -19,7 +19,7 @@ fn talos_stands_and_sways_on_its_estimate() {
 
 #[test]
 fn g1_stands_and_sways_on_its_estimate() {
-    let (_, m) = passes("sensors/g1_stand_sway", &["cop_margin", "no_fall"]);
+    let (_, m) = passes("sensors/g1_stand_sway", &["min CoP margin", "no fall"]);
     assert!(
         m.estimate_orientation_max.is_finite(),
         "the estimate is recorded"
@@ -28,12 +28,12 @@ fn g1_stands_and_sways_on_its_estimate() {
 
 #[test]
 fn talos_walks_on_its_estimate() {
-    passes("sensors/talos_walk", &["no_fall", "all_steps_landed"]);
+    passes("sensors/talos_walk", &["no fall", "footsteps landed"]);
 }
 
 #[test]
 fn g1_walks_on_its_estimate() {
-    passes("sensors/g1_walk", &["no_fall", "all_steps_landed"]);
+    passes("sensors/g1_walk", &["no fall", "footsteps landed"]);
 }
 
 /// Four plants per robot drawn at the realistic level (short stand-sway): every one stands.
@@ -59,4 +59,23 @@ fn a_long_delay_makes_the_twin_fall() {
     assert!(at_once.is_none(), "{at_once:?}");
     let late = survives(&Factor::Delay.apply(&s, &p, 0.2), &p).expect("run");
     assert!(late.is_some(), "0.2 s of delay must be felt");
+}
+
+/// Every file of `scenarios/sensors/` parses, names a program that builds and fits it.
+#[test]
+fn every_sensors_scenario_loads() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/sensors");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("scenarios/sensors/") {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let s = wbc_sim::scenario::Scenario::load(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert!(s.sensors.is_some(), "{}: no [sensors]", path.display());
+            let p = s.build_program().unwrap();
+            s.check(&p).unwrap();
+            n += 1;
+        }
+    }
+    assert_eq!(n, 6, "TALOS and G1: stand-sway, push, walk");
 }
