@@ -110,7 +110,14 @@ impl Factor {
     pub fn apply(self, base: &Scenario, program: &Program, level: f64) -> Scenario {
         let mut s = base.clone();
         s.push_search = None;
-        let sensors = |s: &mut Scenario| -> SensorSpec { s.sensors.clone().unwrap_or_default() };
+        // A scenario without sensors gets them exact, with the realistic level's 5 ms low-pass
+        // on the joint rates (what a robot with counting encoders runs).
+        let sensors = |s: &mut Scenario| -> SensorSpec {
+            s.sensors.clone().unwrap_or(SensorSpec {
+                velocity_filter: RealisticLevel::default().velocity_filter,
+                ..SensorSpec::default()
+            })
+        };
         match self {
             Factor::MassError => s.plant.error.mass_scale = Some(Draw::Value(1.0 + level)),
             Factor::ComOffset => {
