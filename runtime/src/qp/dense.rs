@@ -183,6 +183,9 @@ impl Progress {
 impl DenseBackend {
     /// A solver for problems with `n` variables, `m_eq` equalities and `m_in` inequality rows.
     pub fn new(n: usize, m_eq: usize, m_in: usize, opts: DenseOptions) -> Self {
+        // Decide the kernel path here: its first call reads `WBC_KERNELS` (an `OsString`, a
+        // heap allocation), which must not happen in the first solve.
+        let _ = super::kernels::kernel_path();
         Self {
             n,
             m_eq,
