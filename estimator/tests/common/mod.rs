@@ -4,11 +4,14 @@
 #![allow(dead_code)]
 #![allow(clippy::needless_range_loop)]
 
+/// The workspace's counting allocator (the root package's test helper).
+#[path = "../../../tests/common/alloc.rs"]
 pub mod alloc;
 
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
 use wbc_compiler::robots::Robot;
 use wbc_runtime::dynamics::{self, Data, Reference};
 use wbc_runtime::model::Model;
@@ -35,29 +38,18 @@ pub fn feet(program: &Program) -> Vec<usize> {
     program.contacts.iter().map(|c| c.frame).collect()
 }
 
-/// Seeded standard normal samples (Box–Muller).
+/// Seeded standard normal samples.
 pub struct Gauss {
     rng: StdRng,
-    spare: Option<f64>,
 }
-
 impl Gauss {
     pub fn new(seed: u64) -> Gauss {
         Gauss {
             rng: StdRng::seed_from_u64(seed),
-            spare: None,
         }
     }
     pub fn sample(&mut self) -> f64 {
-        if let Some(s) = self.spare.take() {
-            return s;
-        }
-        let u1: f64 = 1.0 - self.rng.random::<f64>(); // (0, 1]
-        let u2: f64 = self.rng.random::<f64>();
-        let r = (-2.0 * u1.ln()).sqrt();
-        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
-        self.spare = Some(r * s);
-        r * c
+        StandardNormal.sample(&mut self.rng)
     }
 }
 
