@@ -237,6 +237,9 @@ pub struct Recorder<'a> {
     base0: f64,
     /// Per contact: the sole origin (x, y) when it became active (after the settling time).
     slip_origin: Vec<Option<[f64; 2]>>,
+    /// Each foot's normal force measured after the last tick (N), for the sensors.
+    normals: Vec<f64>,
+    normals_valid: bool,
 }
 
 impl<'a> Recorder<'a> {
@@ -330,12 +333,20 @@ impl<'a> Recorder<'a> {
             ticks,
             base0: plant.base_height(),
             slip_origin: vec![None; scene.feet.len()],
+            normals: vec![0.0; scene.feet.len()],
+            normals_valid: false,
         }
     }
 
     /// The feet of the last recorded sample, if any.
     pub fn last_feet(&self) -> Option<&[FootSample]> {
         self.rec.samples.last().map(|s| s.feet.as_slice())
+    }
+
+    /// Each foot's measured normal force after the last recorded tick, recorded or not (N);
+    /// `None` before the first.
+    pub fn last_normal_forces(&self) -> Option<&[f64]> {
+        self.normals_valid.then_some(self.normals.as_slice())
     }
 
     /// Records `tick` with the plant's measurements after it (a sample every
@@ -365,6 +376,10 @@ impl<'a> Recorder<'a> {
             }
         }
         let mut feet = sensors.feet;
+        for (n, x) in self.normals.iter_mut().zip(&feet) {
+            *n = x.normal;
+        }
+        self.normals_valid = true;
         for (f, x) in feet.iter_mut().enumerate() {
             let active = tick.refs.active[f];
             let o = x.sole;

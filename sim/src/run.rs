@@ -104,7 +104,14 @@ pub fn run_with_pushes(
         // of time t.
         plant.read_state(&mut q_true, &mut v_true);
         let (true_com, estimate_error) = match &mut sensing {
-            Some(s) => s.state(&plant, &q_true, &v_true, &mut q, &mut v),
+            Some(s) => s.state(
+                &plant,
+                recorder.last_normal_forces(),
+                &q_true,
+                &v_true,
+                &mut q,
+                &mut v,
+            ),
             None => {
                 q.copy_from_slice(&q_true);
                 v.copy_from_slice(&v_true);

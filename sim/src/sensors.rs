@@ -27,8 +27,6 @@
 //! (1 kHz TALOS, 500 Hz G1) one tick is 1 or 2 ms; the MuJoCo plant steps at its own, faster
 //! timestep in between.
 
-use std::collections::VecDeque;
-
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -196,7 +194,9 @@ pub struct SensorModel {
     dt: f64,
     gyro_bias: [f64; 3],
     accel_bias: [f64; 3],
-    last_counts: Option<Vec<f64>>,
+    /// The last tick's counts (valid once `primed`).
+    last_counts: Vec<f64>,
+    primed: bool,
     last_base_velocity: Option<Vector3<f64>>,
     /// The measurements of the current tick.
     pub measured: Measured,
@@ -221,7 +221,8 @@ impl SensorModel {
             dt,
             gyro_bias,
             accel_bias,
-            last_counts: None,
+            last_counts: vec![0.0; nj],
+            primed: false,
             last_base_velocity: None,
             measured: Measured {
                 joint_q: vec![0.0; nj],
@@ -266,18 +267,17 @@ impl SensorModel {
             } else {
                 angle
             };
-            let rate = match &self.last_counts {
-                Some(last) => (count - last[k]) / self.dt,
-                None => v[bv + k],
-            };
             let filtered = &mut self.measured.joint_v[k];
-            *filtered = match &self.last_counts {
-                Some(_) => *filtered + alpha * (rate - *filtered),
-                None => rate,
+            *filtered = if self.primed {
+                let rate = (count - self.last_counts[k]) / self.dt;
+                *filtered + alpha * (rate - *filtered)
+            } else {
+                v[bv + k]
             };
             self.measured.joint_q[k] = count;
+            self.last_counts[k] = count;
         }
-        self.last_counts = Some(self.measured.joint_q.clone());
+        self.primed = true;
         // IMU on the base: R from the quaternion (x, y, z, w at q[3..7]).
         let rot = UnitQuaternion::from_quaternion(Quaternion::new(q[6], q[3], q[4], q[5]));
         let omega = Vector3::new(v[3], v[4], v[5]);
@@ -339,21 +339,31 @@ impl<'p> Sensing<'p> {
         })
     }
 
-    /// Measures the plant at the true state `(q_true, v_true)` and writes the state the
-    /// controller runs on into `(q, v)`: the estimate, or the true state without an estimator.
+    /// Measures the plant at the true state `(q_true, v_true)`, its feet's normal forces
+    /// `foot_force` (the recorder's measurement after the last step; `None` before the first:
+    /// the plant is sensed here), and writes the state the controller runs on into `(q, v)`: the estimate, or the true state without an estimator.
     /// Returns the true CoM (with an estimator) and the errors of `(q, v)` against the true
     /// state (base orientation rad, base velocity m/s, base position m; NaN without one). A
     /// failed estimator update leaves its last estimate in `(q, v)`.
     pub fn state(
         &mut self,
         plant: &Plant,
+        foot_force: Option<&[f64]>,
         q_true: &[f64],
         v_true: &[f64],
         q: &mut [f64],
         v: &mut [f64],
     ) -> (Option<[f64; 3]>, [f64; 3]) {
-        for (f, foot) in plant.sense().feet.iter().enumerate() {
-            self.foot_force[f] = foot.normal.max(0.0);
+        match foot_force {
+            Some(forces) => self.foot_force.copy_from_slice(forces),
+            None => {
+                for (f, foot) in plant.sense().feet.iter().enumerate() {
+                    self.foot_force[f] = foot.normal;
+                }
+            }
+        }
+        for x in &mut self.foot_force {
+            *x = x.max(0.0);
         }
         self.sensors.measure(q_true, v_true, &self.foot_force);
         let Some(est) = &mut self.estimator else {
@@ -393,28 +403,38 @@ pub fn base_errors(q_true: &[f64], v_true: &[f64], q: &[f64], v: &[f64]) -> [f64
 /// The commands between their computation and their action: `delay` ticks of torques and servo
 /// targets.
 pub struct CommandQueue {
-    delay: usize,
-    queue: VecDeque<[Vec<f64>; 3]>,
+    /// `delay + 1` slots, command `n` in slot `n % slots` (sized by the first pushes).
+    slots: Vec<[Vec<f64>; 3]>,
+    capacity: usize,
+    /// Commands entered so far.
+    entered: usize,
 }
 
 impl CommandQueue {
     /// A queue of `delay` ticks (0: every command acts at once).
     pub fn new(delay: usize) -> Self {
         CommandQueue {
-            delay,
-            queue: VecDeque::with_capacity(delay + 1),
+            slots: Vec::with_capacity(delay + 1),
+            capacity: delay + 1,
+            entered: 0,
         }
     }
 
     /// Enters the tick's command (`tau`, `q_d`, `v_d`) and returns the one that acts now: the
     /// command of `delay` ticks ago, or the first one while fewer have been entered.
     pub fn push(&mut self, tau: &[f64], q_d: &[f64], v_d: &[f64]) -> &[Vec<f64>; 3] {
-        if self.queue.len() > self.delay {
-            self.queue.pop_front();
+        let slot = self.entered % self.capacity;
+        if slot == self.slots.len() {
+            self.slots.push([tau.to_vec(), q_d.to_vec(), v_d.to_vec()]);
+        } else {
+            for (dst, src) in self.slots[slot].iter_mut().zip([tau, q_d, v_d]) {
+                dst.copy_from_slice(src);
+            }
         }
-        self.queue
-            .push_back([tau.to_vec(), q_d.to_vec(), v_d.to_vec()]);
-        &self.queue[0]
+        self.entered += 1;
+        // Command `entered − capacity` (the first while fewer have come): not yet overwritten.
+        let acting = self.entered.saturating_sub(self.capacity);
+        &self.slots[acting % self.capacity]
     }
 }
 
