@@ -3,8 +3,12 @@
 #   .deps/py           example-robot-data 6.0.0 (robot URDFs and meshes) and mujoco 3.17.0 (its
 #                      wheel ships libmujoco), installed with pip --target;
 #   .deps/mujoco/lib   libmujoco.so and libmujoco.so.3.17.0 symlinks to the wheel's library, the
-#                      folder that .cargo/config.toml gives mujoco-rs as MUJOCO_DYNAMIC_LINK_DIR.
-# Idempotent; prints nothing unless something fails.
+#                      folder that .cargo/config.toml gives mujoco-rs as MUJOCO_DYNAMIC_LINK_DIR;
+#   system packages    for `wbc-sim run --video` and its CI test (sim/tests/video.rs): EGL and
+#                      Mesa (offscreen OpenGL, software rendering without a GPU), ffmpeg (H.264,
+#                      WebP) and Chromium (the page's headless check); on Debian/Ubuntu, installed
+#                      with apt-get when missing and run as root, else listed with the command.
+# Idempotent; prints nothing unless something fails or is missing.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -51,4 +55,31 @@ done
 if [[ ! -f $LIB_DIR/libmujoco.so ]]; then
     echo "setup.sh: $LIB_DIR/libmujoco.so does not resolve to a file" >&2
     exit 1
+fi
+
+# System packages of --video (Debian/Ubuntu names).
+video_packages=(libegl1 libegl-mesa0 libgl1-mesa-dri ffmpeg chromium)
+if command -v dpkg-query >/dev/null; then
+    absent=()
+    for p in "${video_packages[@]}"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || absent+=("$p")
+    done
+    if ((${#absent[@]})); then
+        if [[ $(id -u) == 0 ]] && command -v apt-get >/dev/null; then
+            log=$(mktemp)
+            if ! { apt-get update -qq &&
+                DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+                    "${absent[@]}"; } >"$log" 2>&1; then
+                cat "$log" >&2
+                rm -f "$log"
+                echo "setup.sh: apt-get install ${absent[*]} failed" >&2
+                exit 1
+            fi
+            rm -f "$log"
+        else
+            echo "setup.sh: --video and its test need: sudo apt-get install ${absent[*]}" >&2
+        fi
+    fi
+elif ! command -v ffmpeg >/dev/null; then
+    echo "setup.sh: --video needs ffmpeg (libx264, libwebp), EGL + Mesa and Chromium" >&2
 fi

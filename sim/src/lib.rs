@@ -22,6 +22,10 @@
 //!   recording); [`metrics`]: metrics and pass criteria; [`report`]: CSV and SVG plots;
 //!   [`push`]: push-recovery search; [`robustness`]: bisection of each factor alone and
 //!   Monte-Carlo batches over randomised plants.
+//! * [`observe`]: the hook that watches a run frame by frame; [`video`]: `--video`, the run
+//!   rendered offscreen by MuJoCo's renderer with overlays, encoded by ffmpeg; [`page`]: the
+//!   self-contained `report.html` of a run, and several runs side by side; `viewer` (feature
+//!   `viewer`): `--viewer`, MuJoCo's interactive viewer on the running loop.
 //! * [`joint_load`]: applied torques, load ratios `|τ|/τmct` and pad forces of a hold.
 //! * walking: the `[walk]` section is a [`wbc_gait::walker::WalkSpec`], driven by
 //!   [`wbc_gait::walker::Walker`].
@@ -41,7 +45,9 @@ pub mod metrics;
 pub mod mjcf;
 pub mod model_error;
 pub mod nontwin;
+pub mod observe;
 pub mod pads;
+pub mod page;
 pub mod plant;
 pub mod probe;
 pub mod push;
@@ -54,5 +60,8 @@ pub mod scene;
 pub mod schedule;
 pub mod sensors;
 pub mod table;
+pub mod video;
+#[cfg(feature = "viewer")]
+pub mod viewer;
 
 pub use mujoco_rs;

@@ -257,12 +257,22 @@ struct Prepared {
 }
 
 fn prepare_urdf(urdf: &str, dir: &Path, options: &LoadOptions) -> Result<Prepared, LoadError> {
-    let text = if options.meshes {
+    let mut text = if options.meshes {
         urdf.to_string()
     } else {
         let t = drop_mesh_elements(urdf, "collision");
         drop_mesh_elements(&t, "visual")
     };
+    if !options.discard_visual {
+        // MuJoCo's URDF parser skips `<visual>` unless the file's own `<mujoco><compiler>` says
+        // otherwise (the spec's compiler flag is read too late, after parsing).
+        if let Some(open) = text.find("<robot") {
+            if let Some(end) = text[open..].find('>') {
+                let at = open + end + 1;
+                text.insert_str(at, r#"<mujoco><compiler discardvisual="false"/></mujoco>"#);
+            }
+        }
+    }
     let mut packages: Vec<(String, PathBuf)> = options.packages.clone();
     // `package://example-robot-data/robots/…`: the package folder is the parent of `robots/`.
     let robots = wbc_compiler::robots::robots_dir();

@@ -168,6 +168,17 @@ impl<'a> Plant<'a> {
         self.scene
     }
 
+    /// The MuJoCo data, read-only (overlays: pushes in `xfrc_applied`).
+    pub fn data(&self) -> &MjData<&'a MjModel> {
+        &self.data
+    }
+
+    /// The MuJoCo data, for observers ([`crate::observe`]): renderers read it, the viewer's
+    /// mouse perturbation writes `xfrc_applied` (pushes overwrite it on their bodies).
+    pub fn data_mut(&mut self) -> &mut MjData<&'a MjModel> {
+        &mut self.data
+    }
+
     /// MuJoCo substeps per controller period.
     pub fn substeps(&self) -> usize {
         self.substeps

@@ -12,6 +12,7 @@ use wbc_runtime::program::Program;
 
 use crate::actuator::ActuatorKind;
 use crate::mjcf::build_mjcf_scene;
+use crate::observe::{Flow, Footprint, FrameInfo, Observer};
 use crate::plant::Plant;
 use crate::recorder::{Recorder, Tick};
 use crate::scenario::PlantSpec;
@@ -42,6 +43,46 @@ pub enum RunError {
     /// The controller refused the program.
     #[error("controller: {0}")]
     Program(String),
+    /// The `--video` or `--viewer` observer failed.
+    #[error("{0}")]
+    Observer(String),
+}
+
+/// The program's contact names (program order).
+fn recorder_names(program: &Program) -> Vec<String> {
+    program.contacts.iter().map(|c| c.name.clone()).collect()
+}
+
+/// The walk's planned footsteps, each with the contact that lands there (the one whose sole
+/// starts nearer the plan's initial placement of that side) and its touch-down time.
+fn footprints(schedule: &Schedule, plant: &Plant) -> Vec<Footprint> {
+    let Some(w) = schedule.walker() else {
+        return Vec::new();
+    };
+    let plan = &w.pattern.plan;
+    let side_contact = |side: wbc_gait::footsteps::Side| {
+        let p = plan.start[side.index()];
+        let d = |(_, o): &(nalgebra::Matrix3<f64>, nalgebra::Vector3<f64>)| {
+            (o.x - p.x).hypot(o.y - p.y)
+        };
+        (0..plant.sole_start().len())
+            .filter(|&f| !plant.scene().feet[f].self_contact)
+            .min_by(|&a, &b| d(&plant.sole_start()[a]).total_cmp(&d(&plant.sole_start()[b])))
+            .unwrap_or(0)
+    };
+    let landings = w.pattern.phases.iter().filter_map(|p| match p.kind {
+        wbc_gait::pattern::PhaseKind::Single { .. } => Some(p.end + w.start),
+        _ => None,
+    });
+    plan.steps
+        .iter()
+        .zip(landings)
+        .map(|(s, t)| Footprint {
+            contact: side_contact(s.side),
+            pose: s.pose,
+            t,
+        })
+        .collect()
 }
 
 /// Runs `scenario` with `program` (built from the scenario or compiled from its spec).
@@ -54,6 +95,17 @@ pub fn run_with_pushes(
     scenario: &Scenario,
     program: &Program,
     pushes: &[Push],
+) -> Result<Recording, RunError> {
+    run_observed(scenario, program, pushes, None)
+}
+
+/// Same as [`run_with_pushes`], watched by `observer` ([`crate::observe`]): once at the start,
+/// then after every tick that ends one of its frame periods (outside the timed step).
+pub fn run_observed(
+    scenario: &Scenario,
+    program: &Program,
+    pushes: &[Push],
+    mut observer: Option<&mut dyn Observer>,
 ) -> Result<Recording, RunError> {
     // Set-up. Its errors come in this order: scenario, MuJoCo model, joint matching,
     // controller, thermal data, references and walk, pushes, handover.
@@ -98,6 +150,13 @@ pub fn run_with_pushes(
         None => None,
     };
     let mut queue = CommandQueue::new(scenario.sensors.as_ref().map_or(0, |s| s.delay));
+    // Frames every `period` of simulated time, at the first tick ending at or after each.
+    let mut next_frame = 0.0;
+    let names = recorder_names(program);
+    if let Some(o) = observer.as_deref_mut() {
+        let steps = footprints(&schedule, &plant);
+        o.start(&mut plant, &steps).map_err(RunError::Observer)?;
+    }
     for index in 0..ticks {
         let t = index as f64 * program.dt;
         // State (true, or estimated from the sensors), then the references and contact states
@@ -144,6 +203,20 @@ pub fn run_with_pushes(
             plant.apply_torques(tau);
         }
         plant.step(t)?;
+        let t_end = t + program.dt;
+        let frame = match observer.as_deref_mut() {
+            Some(o) if t_end + 1e-9 >= next_frame => {
+                next_frame +=
+                    o.period() * ((t_end + 1e-9 - next_frame) / o.period()).ceil().max(1.0);
+                let com = true_com.unwrap_or_else(|| {
+                    let c = controller.data().com;
+                    [c.x, c.y, c.z]
+                });
+                Some((com, refs.com_ref, refs.active.clone(), refs.walk))
+            }
+            _ => None,
+        };
+        let failed = result.is_err();
         let tick = Tick {
             index,
             t,
@@ -155,9 +228,27 @@ pub fn run_with_pushes(
             true_com,
             estimate_error,
         };
-        if recorder.record(tick, &plant) {
+        let stop = recorder.record(tick, &plant);
+        if let (Some(o), Some((com, com_ref, active, walk))) = (observer.as_deref_mut(), frame) {
+            let info = FrameInfo {
+                t: t_end,
+                com,
+                com_ref,
+                active: &active,
+                names: &names,
+                walk: walk.as_ref(),
+                failed,
+            };
+            if o.frame(&info, &mut plant).map_err(RunError::Observer)? == Flow::Stop {
+                break;
+            }
+        }
+        if stop {
             break;
         }
+    }
+    if let Some(o) = observer {
+        o.finish().map_err(RunError::Observer)?;
     }
     Ok(recorder.finish(&plant, &schedule))
 }

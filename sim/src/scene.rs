@@ -26,6 +26,12 @@ use crate::load::{urdf_spec, LoadError, LoadOptions, FLOOR};
 use crate::pads::{PadOptions, PadPair};
 use crate::table::{TableScene, TableSpec};
 
+/// Geom group of the URDF's visual meshes (MuJoCo's URDF parser).
+pub const VISUAL_GROUP: i32 = 1;
+/// Geom group of the robot's collision geoms when the visual meshes are kept (not drawn by
+/// default: MuJoCo shows groups 0–2).
+pub const HIDDEN_GROUP: i32 = 3;
+
 /// How the soles are made in MuJoCo.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -65,6 +71,11 @@ pub struct SimOptions {
     pub save_xml: Option<PathBuf>,
     /// `[sim.pads]`: pads and contact pairs of the `between` contacts ([`crate::pads`]).
     pub pads: PadOptions,
+    /// Keep the URDF's visual meshes for rendering (`--video`, `--viewer`): they collide with
+    /// nothing and carry no mass (group 1), and the robot's collision geoms move to the hidden
+    /// group 3; the dynamics do not change ([`crate::video`]).
+    #[serde(skip)]
+    pub visual: bool,
 }
 
 impl Default for SimOptions {
@@ -79,6 +90,7 @@ impl Default for SimOptions {
             noslip_iterations: 0,
             save_xml: None,
             pads: PadOptions::default(),
+            visual: false,
         }
     }
 }
@@ -244,6 +256,7 @@ pub fn build_scene_with(
     let load = LoadOptions {
         meshes: true,
         joint_damping_friction: options.joint_damping_friction,
+        discard_visual: !options.visual,
         ..LoadOptions::default()
     };
     let mut spec = urdf_spec(urdf, &load)?;
@@ -259,7 +272,15 @@ pub fn build_scene_with(
         if geom.name() == FLOOR {
             geom.set_contype(1);
             geom.set_conaffinity(1);
+        } else if geom.group() == VISUAL_GROUP {
+            // MuJoCo's URDF parser puts `<visual>` geoms in group 1 without contacts.
+            geom.set_contype(0);
+            geom.set_conaffinity(0);
+            continue;
         } else {
+            if options.visual {
+                geom.set_group(HIDDEN_GROUP);
+            }
             geom.set_contype(0);
             geom.set_conaffinity(1);
         }
@@ -390,6 +411,9 @@ pub fn build_scene_with(
     }
     if let Some(tb) = table {
         crate::table::add_table(&mut spec, tb)?;
+    }
+    if options.visual {
+        crate::video::look::dress(&mut spec);
     }
     let mj = spec
         .compile()

@@ -1,12 +1,18 @@
 //! `wbc-sim`: closed-loop validation of wbc controllers in MuJoCo.
 //!
 //! ```text
-//! wbc-sim run <scenario.toml>... [--out DIR] [--short] [--save-xml]
+//! wbc-sim run <scenario.toml>... [--out DIR] [--short] [--save-xml] [--video [--video-size WxH]
+//!             [--video-fps N] [--video-camera track|fixed] [--video-view AZ,EL,DIST]
+//!             [--no-overlays] [--loops webp,gif] [--loop-width PX] [--loop-fps N]] [--viewer]
+//! wbc-sim report <run folder>... [--out FILE]
 //! wbc-sim write-plant <talos|g1> <spec.toml> <out.xml>
 //! ```
 //!
 //! Each scenario prints its metrics table and pass criteria and writes `samples.csv`,
-//! `metrics.md` and SVG plots into `DIR/<scenario name>/` (default `out/sim`). A scenario with a
+//! `metrics.md`, SVG plots, copies of its scenario and task files and the self-contained page
+//! `report.html` into `DIR/<scenario name>/` (default `out/sim`); `--video` adds `video.mp4`
+//! (and the loops asked for), shown on the page; `--viewer` (feature `viewer`) opens MuJoCo's
+//! interactive viewer instead. `report` puts several run folders side by side on one page. A scenario with a
 //! `[push_search]` runs a bisection of the push force per direction instead and prints the largest
 //! impulse survived. With several scenarios a side-by-side table follows. The exit code is 1 when
 //! a pass criterion fails, 2 on a usage or setup error.
@@ -19,11 +25,14 @@ use wbc_sim::endurance;
 use wbc_sim::joint_load;
 use wbc_sim::metrics::{self, Metrics};
 use wbc_sim::nontwin;
+use wbc_sim::page;
 use wbc_sim::push::{search_all, PushResult};
 use wbc_sim::report;
 use wbc_sim::robustness;
-use wbc_sim::run::run;
+use wbc_sim::run::{run, run_observed};
 use wbc_sim::scenario::{self, Scenario};
+use wbc_sim::video::encode::Loop;
+use wbc_sim::video::{self, CameraMode, VideoOptions, VideoRecorder};
 
 #[derive(Parser)]
 #[command(
@@ -51,6 +60,25 @@ enum Command {
         /// Also write the MuJoCo model as MJCF (`model.xml`).
         #[arg(long)]
         save_xml: bool,
+        #[command(flatten)]
+        video: VideoArgs,
+        /// Open MuJoCo's interactive viewer and run in real time (needs a display and the
+        /// `viewer` feature: `cargo run -p wbc-sim --features viewer ...`).
+        #[arg(long)]
+        viewer: bool,
+        /// Viewer: start at this fraction of real time (slow motion below 1).
+        #[arg(long, default_value_t = 1.0)]
+        viewer_speed: f64,
+    },
+    /// One page with several runs side by side (their folders, as `run` wrote them): videos,
+    /// every metric in one table, pass criteria, plots, scenario and task files.
+    Report {
+        /// Run folders (`DIR/<scenario name>` of `wbc-sim run`).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// The page to write.
+        #[arg(long, default_value = "out/report.html")]
+        out: PathBuf,
     },
     /// Robustness studies of scenarios (docs/robustness.md): the largest level of each factor
     /// alone survived (bisection), and a Monte-Carlo batch over plants drawn at the realistic
@@ -89,6 +117,108 @@ enum Command {
     },
 }
 
+/// `--video` and its settings.
+#[derive(clap::Args)]
+struct VideoArgs {
+    /// Render the run offscreen (MuJoCo's renderer, EGL; software rendering through Mesa
+    /// without a GPU) into `video.mp4` (H.264, ffmpeg), with the overlays.
+    #[arg(long)]
+    video: bool,
+    /// Frame size.
+    #[arg(long, default_value = "960x540", value_parser = parse_size)]
+    video_size: (u32, u32),
+    /// Frames per second (the video plays in real time).
+    #[arg(long, default_value_t = 30.0)]
+    video_fps: f64,
+    /// `track`: the camera follows the robot; `fixed`: it stays aimed at the start.
+    #[arg(long, default_value = "track")]
+    video_camera: String,
+    /// Camera azimuth and elevation (deg) and distance (in CoM heights).
+    #[arg(long, default_value = "150,-15,3.2", value_parser = parse_view)]
+    video_view: (f64, f64, f64),
+    /// No overlays (forces, CoM, ZMP, support polygon, footsteps, text).
+    #[arg(long)]
+    no_overlays: bool,
+    /// Loops made from the MP4 (`webp`, `gif`), for READMEs.
+    #[arg(long, value_delimiter = ',')]
+    loops: Vec<String>,
+    /// Width of the loops (pixels).
+    #[arg(long, default_value_t = 480)]
+    loop_width: u32,
+    /// Frame rate of the loops.
+    #[arg(long, default_value_t = 15.0)]
+    loop_fps: f64,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}`: WIDTHxHEIGHT, e.g. 960x540"))?;
+    let n = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{s}`: WIDTHxHEIGHT in pixels, e.g. 960x540"))
+    };
+    Ok((n(w)?, n(h)?))
+}
+
+fn parse_view(s: &str) -> Result<(f64, f64, f64), String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("`{s}`: AZIMUTH,ELEVATION,DISTANCE, e.g. 150,-15,3.2"))?;
+    match v[..] {
+        [a, e, d] if d > 0.0 => Ok((a, e, d)),
+        _ => Err(format!(
+            "`{s}`: AZIMUTH,ELEVATION (deg),DISTANCE (CoM heights, > 0)"
+        )),
+    }
+}
+
+impl VideoArgs {
+    /// The recorder's options for a run folder; `None` without `--video`.
+    fn options(&self, dir: &Path) -> Result<Option<VideoOptions>, String> {
+        if !self.video {
+            return Ok(None);
+        }
+        let camera = match self.video_camera.as_str() {
+            "track" => CameraMode::Track,
+            "fixed" => CameraMode::Fixed,
+            other => return Err(format!("--video-camera `{other}`: `track` or `fixed`")),
+        };
+        let loops = self
+            .loops
+            .iter()
+            .map(|l| match l.as_str() {
+                "webp" => Ok((Loop::Webp, self.loop_width, self.loop_fps)),
+                "gif" => Ok((Loop::Gif, self.loop_width, self.loop_fps)),
+                other => Err(format!("--loops `{other}`: `webp` or `gif`")),
+            })
+            .collect::<Result<_, _>>()?;
+        let (azimuth, elevation, distance) = self.video_view;
+        Ok(Some(VideoOptions {
+            width: self.video_size.0,
+            height: self.video_size.1,
+            fps: self.video_fps,
+            camera,
+            azimuth,
+            elevation,
+            distance,
+            overlays: !self.no_overlays,
+            mp4: Some(video::video_path(dir)),
+            loops,
+            keep_frames: false,
+        }))
+    }
+}
+
+/// How a run is watched.
+struct Watch<'a> {
+    video: &'a VideoArgs,
+    viewer: Option<f64>,
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -97,7 +227,30 @@ fn main() -> ExitCode {
             out,
             short,
             save_xml,
-        } => run_all(&scenarios, &out, short, save_xml),
+            video,
+            viewer,
+            viewer_speed,
+        } => {
+            if viewer && video.video {
+                eprintln!("error: --viewer and --video: one at a time");
+                return ExitCode::from(2);
+            }
+            let watch = Watch {
+                video: &video,
+                viewer: viewer.then_some(viewer_speed),
+            };
+            run_all(&scenarios, &out, short, save_xml, &watch)
+        }
+        Command::Report { runs, out } => match page::write_comparison(&runs, &out) {
+            Ok(()) => {
+                println!("wrote {}", out.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
         Command::WritePlant { robot, spec, out } => write_plant(&robot, &spec, &out),
         Command::Robust {
             scenarios,
@@ -255,7 +408,79 @@ fn write_plant(robot: &str, spec: &Path, out: &Path) -> ExitCode {
     }
 }
 
-fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCode {
+/// Runs `scenario`, watched as `watch` asks; prints what the video cost.
+fn run_watched(
+    scenario: &mut Scenario,
+    program: &wbc_runtime::program::Program,
+    dir: &Path,
+    watch: &Watch,
+) -> Result<wbc_sim::run::Recording, String> {
+    let pushes = scenario.push.clone();
+    if let Some(options) = watch.video.options(dir)? {
+        scenario.sim.visual = true;
+        let mut recorder = VideoRecorder::new(options)?;
+        let rec = run_observed(scenario, program, &pushes, Some(&mut recorder))
+            .map_err(|e| e.to_string())?;
+        let r = recorder.report();
+        let o = watch.video;
+        println!(
+            "video: {} frames {}x{} at {} fps, render {:.1} ms/frame ({}), ffmpeg pipe {:.1} ms/frame",
+            r.frames,
+            o.video_size.0,
+            o.video_size.1,
+            o.video_fps,
+            r.ms_per_frame(),
+            r.device,
+            1e3 * r.encode / r.frames.max(1) as f64
+        );
+        for f in &r.files {
+            let kb = std::fs::metadata(f).map_or(0, |m| m.len()) / 1024;
+            println!("wrote {} ({kb} KiB)", f.display());
+        }
+        return Ok(rec);
+    }
+    if let Some(speed) = watch.viewer {
+        scenario.sim.visual = true;
+        return view(scenario, program, &pushes, speed);
+    }
+    run(scenario, program).map_err(|e| e.to_string())
+}
+
+#[cfg(feature = "viewer")]
+fn view(
+    scenario: &Scenario,
+    program: &wbc_runtime::program::Program,
+    pushes: &[wbc_sim::scenario::Push],
+    speed: f64,
+) -> Result<wbc_sim::run::Recording, String> {
+    let mut viewer = wbc_sim::viewer::LiveViewer::new(speed)?;
+    run_observed(scenario, program, pushes, Some(&mut viewer)).map_err(|e| e.to_string())
+}
+
+#[cfg(not(feature = "viewer"))]
+fn view(
+    _: &Scenario,
+    _: &wbc_runtime::program::Program,
+    _: &[wbc_sim::scenario::Push],
+    _: f64,
+) -> Result<wbc_sim::run::Recording, String> {
+    Err(
+        "--viewer: this wbc-sim was built without the `viewer` feature; build it with \
+         `cargo run --release -p wbc-sim --features viewer -- run SCENARIO --viewer` \
+         (or render offscreen with --video)"
+            .into(),
+    )
+}
+
+/// Copies the scenario and task files beside the run's samples, for its page.
+fn copy_sources(path: &Path, scenario: &Scenario, dir: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    std::fs::copy(path, dir.join(page::SCENARIO_COPY))?;
+    std::fs::copy(scenario.spec_path(), dir.join(page::TASK_COPY))?;
+    Ok(())
+}
+
+fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool, watch: &Watch) -> ExitCode {
     let mut all_pass = true;
     let mut rows: Vec<(String, Metrics)> = Vec::new();
     let mut loads: Vec<(String, joint_load::JointLoad)> = Vec::new();
@@ -309,7 +534,9 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
             }
             continue;
         }
-        let rec = match run(&scenario, &program) {
+        // A stale video of an earlier run must not end up on this run's page.
+        let _ = std::fs::remove_file(video::video_path(&dir));
+        let rec = match run_watched(&mut scenario, &program, &dir, watch) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("error: {}: {e}", path.display());
@@ -383,6 +610,16 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool) -> ExitCo
             Ok(files) => println!("\nwrote {} files to {}", files.len(), dir.display()),
             Err(e) => {
                 eprintln!("error: writing {}: {e}", dir.display());
+                return ExitCode::from(2);
+            }
+        }
+        let page = copy_sources(path, &scenario, &dir)
+            .map_err(|e| e.to_string())
+            .and_then(|_| page::write_run_page(&dir));
+        match page {
+            Ok(p) => println!("wrote {}", p.display()),
+            Err(e) => {
+                eprintln!("error: writing the page of {}: {e}", dir.display());
                 return ExitCode::from(2);
             }
         }
