@@ -134,8 +134,12 @@ struct VideoArgs {
     #[arg(long, default_value = "track")]
     video_camera: String,
     /// Camera azimuth and elevation (deg) and distance (in CoM heights).
-    #[arg(long, default_value = "150,-15,3.2", value_parser = parse_view)]
+    #[arg(long, default_value = "150,-15,3.5", value_parser = parse_view)]
     video_view: (f64, f64, f64),
+    /// Opacity of the robot (1: opaque; below, the CoM and the force arrows inside the legs
+    /// show through).
+    #[arg(long, default_value_t = 0.7)]
+    robot_alpha: f32,
     /// No overlays (forces, CoM, ZMP, support polygon, footsteps, text).
     #[arg(long)]
     no_overlays: bool,
@@ -209,6 +213,7 @@ impl VideoArgs {
             mp4: Some(video::video_path(dir)),
             loops,
             keep_frames: false,
+            robot_alpha: self.robot_alpha,
         }))
     }
 }
@@ -424,12 +429,14 @@ fn run_watched(
         let r = recorder.report();
         let o = watch.video;
         println!(
-            "video: {} frames {}x{} at {} fps, render {:.1} ms/frame ({}), ffmpeg pipe {:.1} ms/frame",
+            "video: {} frames {}x{} at {} fps, render {:.1} ms/frame (scene {:.1}, read-back {:.1}; {}), ffmpeg pipe {:.1} ms/frame",
             r.frames,
             o.video_size.0,
             o.video_size.1,
             o.video_fps,
             r.ms_per_frame(),
+            1e3 * r.update / r.frames.max(1) as f64,
+            1e3 * r.readback / r.frames.max(1) as f64,
             r.device,
             1e3 * r.encode / r.frames.max(1) as f64
         );

@@ -50,6 +50,9 @@ pub struct VideoOptions {
     pub loops: Vec<(Loop, u32, f64)>,
     /// Keep every frame in memory (top row first), for tests.
     pub keep_frames: bool,
+    /// Opacity of the robot's visual meshes (1: opaque), so that the CoM and the contact force
+    /// arrows inside its legs show through.
+    pub robot_alpha: f32,
 }
 
 impl Default for VideoOptions {
@@ -61,11 +64,12 @@ impl Default for VideoOptions {
             camera: CameraMode::Track,
             azimuth: 150.0,
             elevation: -15.0,
-            distance: 3.2,
+            distance: 3.5,
             overlays: true,
             mp4: None,
             loops: Vec::new(),
             keep_frames: false,
+            robot_alpha: 0.7,
         }
     }
 }
@@ -86,6 +90,10 @@ pub struct VideoReport {
     pub frames: usize,
     /// Wall time spent rendering and reading back frames (s).
     pub render: f64,
+    /// Of which: building MuJoCo's scene and the overlays (s).
+    pub update: f64,
+    /// Of which: reading the pixels back (s); the rest is `mjr_render` and the text.
+    pub readback: f64,
     /// Wall time spent handing frames to ffmpeg (s): it encodes in parallel, in its own process.
     pub encode: f64,
     /// Files written (MP4 first, then the loops).
@@ -111,6 +119,9 @@ struct Renderer {
     option: MjvOption,
     viewport: MjrRectangle,
     rgb: Vec<u8>,
+    alpha: f32,
+    /// Per model geom: a visual mesh (group 1).
+    visual: Vec<bool>,
 }
 
 impl Renderer {
@@ -146,21 +157,39 @@ impl Renderer {
             option,
             viewport: MjrRectangle::new(0, 0, o.width as i32, o.height as i32),
             rgb: vec![0; 3 * o.width as usize * o.height as usize],
+            alpha: o.robot_alpha.clamp(0.0, 1.0),
+            visual: model
+                .geom_group()
+                .iter()
+                .map(|&g| g == crate::scene::VISUAL_GROUP)
+                .collect(),
         })
     }
 
-    /// Renders `data` with `overlay` into `self.rgb` (bottom row first).
+    /// Renders `data` with `overlay` into `self.rgb` (bottom row first); returns the seconds
+    /// spent building the scene and reading back.
     fn render(
         &mut self,
         data: &mut MjData<&MjModel>,
         overlay: Option<&Overlay>,
-    ) -> Result<(), String> {
+    ) -> Result<(f64, f64), String> {
         self.gl.make_current()?;
+        let start = Instant::now();
         self.scene
             .update(data, &self.option, &MjvPerturb::default(), &mut self.camera);
+        if self.alpha < 1.0 {
+            // SAFETY: only the colour of geoms MuJoCo just wrote is changed.
+            for g in unsafe { self.scene.geoms_mut() } {
+                let id = g.objid as usize;
+                if g.objtype == MjtObj::mjOBJ_GEOM as i32 && self.visual.get(id) == Some(&true) {
+                    g.rgba[3] *= self.alpha;
+                }
+            }
+        }
         if let Some(o) = overlay {
             o.draw(&mut self.scene);
         }
+        let update = start.elapsed().as_secs_f64();
         self.scene.render(&self.viewport, &self.context);
         if let Some(o) = overlay {
             self.context.overlay(
@@ -171,9 +200,11 @@ impl Renderer {
                 None,
             );
         }
+        let read = Instant::now();
         self.context
             .read_pixels(Some(&mut self.rgb), None, &self.viewport)
-            .map_err(|e| format!("reading the frame: {e}"))
+            .map_err(|e| format!("reading the frame: {e}"))?;
+        Ok((update, read.elapsed().as_secs_f64()))
     }
 }
 
@@ -227,8 +258,10 @@ impl VideoRecorder {
     fn take(&mut self, plant: &mut Plant, overlay: Option<&Overlay>) -> Result<(), String> {
         let renderer = self.renderer.as_mut().ok_or("no renderer")?;
         let start = Instant::now();
-        renderer.render(plant.data_mut(), overlay)?;
+        let (update, readback) = renderer.render(plant.data_mut(), overlay)?;
         self.report.render += start.elapsed().as_secs_f64();
+        self.report.update += update;
+        self.report.readback += readback;
         self.report.frames += 1;
         if self.options.keep_frames {
             let row = 3 * self.options.width as usize;
