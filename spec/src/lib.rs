@@ -26,7 +26,8 @@
 //! assert_eq!(spec.levels.len(), 2);
 //! ```
 //!
-//! The keys are documented in `REFERENCE.md`; [`keys::TABLES`] lists them for tools.
+//! The keys are documented in `REFERENCE.md`; [`keys::TABLES`] lists them for tools, and
+//! [`schema::json_schema`] turns both into the JSON Schema editors use.
 
 #![warn(missing_docs)]
 
@@ -36,6 +37,7 @@ pub mod glob;
 pub mod keys;
 pub mod model;
 mod parse;
+pub mod schema;
 pub mod span;
 pub mod suggest;
 

@@ -397,6 +397,11 @@ pub enum Posture {
     Joints(Vec<(Glob, Spanned<f64>)>),
 }
 
+impl Posture {
+    /// The string spellings of `reference.posture` (the other form is a table of angles).
+    pub const KEYWORDS: [&'static str; 2] = ["neutral", "initial"];
+}
+
 /// `[task.reference]`: the default reference of a task (absent parts hold the initial value).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Reference {
