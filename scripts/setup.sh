@@ -3,7 +3,10 @@
 #   .deps/py           example-robot-data 6.0.0 (robot URDFs and meshes) and mujoco 3.17.0 (its
 #                      wheel ships libmujoco), installed with pip --target;
 #   .deps/mujoco/lib   libmujoco.so and libmujoco.so.3.17.0 symlinks to the wheel's library, the
-#                      folder that .cargo/config.toml gives mujoco-rs as MUJOCO_DYNAMIC_LINK_DIR.
+#                      folder that .cargo/config.toml gives mujoco-rs as MUJOCO_DYNAMIC_LINK_DIR;
+#   .deps/npm          the Taplo CLI (npm @taplo/cli 0.7.0, taplo 0.9), which tests/schema.rs runs
+#                      to check the task files against schema/wbc-task.schema.json (needs npm;
+#                      WBC_NPM_DIR installs it elsewhere).
 # Idempotent; prints nothing unless something fails.
 set -euo pipefail
 
@@ -51,4 +54,26 @@ done
 if [[ ! -f $LIB_DIR/libmujoco.so ]]; then
     echo "setup.sh: $LIB_DIR/libmujoco.so does not resolve to a file" >&2
     exit 1
+fi
+
+# Taplo, only when missing (one npm install of a single package, no dependencies: ~10 s).
+TAPLO_VERSION=0.7.0
+NPM_DIR=${WBC_NPM_DIR:-.deps/npm}
+taplo_pkg=$NPM_DIR/node_modules/@taplo/cli/package.json
+if [[ ! -x $NPM_DIR/node_modules/.bin/taplo ]] ||
+    ! grep -q "\"version\": \"$TAPLO_VERSION\"" "$taplo_pkg" 2>/dev/null; then
+    if ! command -v npm >/dev/null; then
+        echo "setup.sh: npm (Node.js) is needed to install the Taplo CLI (@taplo/cli)" >&2
+        exit 1
+    fi
+    mkdir -p "$NPM_DIR"
+    log=$(mktemp)
+    if ! npm install --prefix "$NPM_DIR" --no-audit --no-fund --no-save --loglevel=error \
+        "@taplo/cli@$TAPLO_VERSION" >"$log" 2>&1; then
+        cat "$log" >&2
+        rm -f "$log"
+        echo "setup.sh: npm install @taplo/cli@$TAPLO_VERSION failed" >&2
+        exit 1
+    fi
+    rm -f "$log"
 fi
