@@ -1,8 +1,8 @@
 //! Locations of the real robot models provisioned by `scripts/setup.sh`.
 //!
 //! The URDFs come from PyPI `example-robot-data==6.0.0`, installed under `.deps/py` of the
-//! repository (never committed). `WBC_ROBOTS_DIR` overrides the folder holding `talos_data/` and
-//! `g1_description/`.
+//! repository (never committed). `WBC_ROBOTS_DIR` overrides the folder holding `talos_data/`,
+//! `g1_description/` and `romeo_description/`.
 
 use std::path::PathBuf;
 
@@ -16,17 +16,23 @@ pub enum Robot {
     Talos,
     /// Unitree G1, 29 DoF (nv = 35).
     G1,
+    /// Aldebaran Romeo, small model (31 joints, nv = 37): the tutorial's robot (docs/tutorial.md).
+    Romeo,
 }
 
 impl Robot {
-    /// Both robots, for tests and benchmarks that cover each.
+    /// The two robots every behaviour is validated on, for tests and benchmarks that cover each.
     pub const ALL: [Robot; 2] = [Robot::Talos, Robot::G1];
+
+    /// Every robot the simulator can stand up (`ALL` and the tutorial's).
+    pub const KNOWN: [Robot; 3] = [Robot::Talos, Robot::G1, Robot::Romeo];
 
     /// Short lowercase name (`talos`, `g1`).
     pub fn name(self) -> &'static str {
         match self {
             Robot::Talos => "talos",
             Robot::G1 => "g1",
+            Robot::Romeo => "romeo",
         }
     }
 
@@ -35,6 +41,7 @@ impl Robot {
         match self {
             Robot::Talos => "talos_data/robots/talos_reduced.urdf",
             Robot::G1 => "g1_description/urdf/g1_29dof_rev_1_0.urdf",
+            Robot::Romeo => "romeo_description/urdf/romeo_small.urdf",
         }
     }
 
@@ -53,6 +60,7 @@ impl Robot {
                 "left_rubber_hand",
                 "right_rubber_hand",
             ],
+            Robot::Romeo => ["l_sole", "r_sole", "l_wrist", "r_wrist"],
         }
     }
 
@@ -72,9 +80,9 @@ pub fn robots_dir() -> PathBuf {
 }
 
 impl Robot {
-    /// A standing configuration with both soles flat on the ground plane `z = 0`: TALOS's
-    /// `half_sitting` from its SRDF, G1 with slightly bent knees (hip pitch −0.312, knee 0.669,
-    /// ankle pitch −0.363 rad on both legs, elbows 0.6 rad).
+    /// A standing configuration with both soles flat on the ground plane `z = 0`: TALOS's and
+    /// Romeo's `half_sitting` from their SRDFs, G1 with slightly bent knees (hip pitch −0.312,
+    /// knee 0.669, ankle pitch −0.363 rad on both legs, elbows 0.6 rad).
     pub fn standing(self, model: &Model) -> Vec<f64> {
         let mut q = model.neutral();
         let set = |q: &mut Vec<f64>, name: &str, value: f64| {
@@ -83,8 +91,11 @@ impl Robot {
             }
         };
         match self {
-            Robot::Talos => {
-                let srdf = robots_dir().join("talos_data/srdf/talos.srdf");
+            Robot::Talos | Robot::Romeo => {
+                let srdf = robots_dir().join(match self {
+                    Robot::Romeo => "romeo_description/srdf/romeo_small.srdf",
+                    _ => "talos_data/srdf/talos.srdf",
+                });
                 let text = std::fs::read_to_string(srdf).unwrap_or_default();
                 for (name, value) in group_state(&text, "half_sitting") {
                     set(&mut q, &name, value);
@@ -112,11 +123,11 @@ impl Robot {
         q
     }
 
-    /// Height of the sole plane along the foot frame's `z` (m): 0 for TALOS's sole frames,
-    /// −0.035 for G1's ankle-roll frames.
+    /// Height of the sole plane along the foot frame's `z` (m): 0 for TALOS's and Romeo's sole
+    /// frames, −0.035 for G1's ankle-roll frames.
     pub fn sole_offset(self) -> f64 {
         match self {
-            Robot::Talos => 0.0,
+            Robot::Talos | Robot::Romeo => 0.0,
             Robot::G1 => -0.035,
         }
     }

@@ -8,11 +8,13 @@
 //!   a given stem — TALOS has two `base_link_collision.STL`); after parsing, each mesh gets its
 //!   absolute path back;
 //! * without [`LoadOptions::meshes`], `<collision>` and `<visual>` elements holding a mesh are
-//!   dropped.
+//!   dropped; with it, those whose mesh MuJoCo cannot read (COLLADA `.dae`, as Romeo's and
+//!   iCub's) are (their links keep their inertia; a scene gives the soles boxes).
 //!
 //! After parsing, the compiler is told to keep fixed links as bodies (`fusestatic` off, so frames
 //! such as `left_sole_link` stay bodies), to take inertias only from the URDF `<inertial>`
-//! elements (`inertiafromgeom` off, `balanceinertia` off, no mass or inertia bounds); then the free
+//! elements (`inertiafromgeom` off, `balanceinertia` off unless [`LoadOptions::balance_inertia`],
+//! no mass or inertia bounds); then the free
 //! joint, the floor and the motors are added and the spec is compiled.
 
 use std::collections::HashMap;
@@ -50,6 +52,10 @@ pub struct LoadOptions {
     pub packages: Vec<(String, PathBuf)>,
     /// Write the compiled model as MJCF to this file (for inspection).
     pub save_xml: Option<PathBuf>,
+    /// MuJoCo's `balanceinertia`: an inertia whose principal moments break `A + B ≥ C`, which
+    /// MuJoCo otherwise refuses (Romeo's URDF has two, in the right arm), is made physical. The
+    /// plant's inertia of those links then differs from the URDF's, which the controller uses.
+    pub balance_inertia: bool,
 }
 
 impl Default for LoadOptions {
@@ -63,6 +69,7 @@ impl Default for LoadOptions {
             joint_damping_friction: true,
             packages: Vec::new(),
             save_xml: None,
+            balance_inertia: false,
         }
     }
 }
@@ -169,7 +176,7 @@ pub fn urdf_spec_from_str(
     compiler.set_fusestatic(false);
     compiler.set_discardvisual(options.discard_visual);
     compiler.set_inertiafromgeom(MjtInertiaFromGeom::mjINERTIAFROMGEOM_FALSE);
-    compiler.set_balanceinertia(false);
+    compiler.set_balanceinertia(options.balance_inertia);
     compiler.set_boundmass(0.0);
     compiler.set_boundinertia(0.0);
     compiler.set_alignfree(false);
@@ -257,12 +264,9 @@ struct Prepared {
 }
 
 fn prepare_urdf(urdf: &str, dir: &Path, options: &LoadOptions) -> Result<Prepared, LoadError> {
-    let text = if options.meshes {
-        urdf.to_string()
-    } else {
-        let t = drop_mesh_elements(urdf, "collision");
-        drop_mesh_elements(&t, "visual")
-    };
+    let only_unreadable = options.meshes;
+    let t = drop_mesh_elements(urdf, "collision", only_unreadable);
+    let text = drop_mesh_elements(&t, "visual", only_unreadable);
     let mut packages: Vec<(String, PathBuf)> = options.packages.clone();
     // `package://example-robot-data/robots/…`: the package folder is the parent of `robots/`.
     let robots = wbc_compiler::robots::robots_dir();
@@ -390,8 +394,27 @@ fn placeholder_name(real: &Path, packages: &[(String, PathBuf)], index: usize) -
     format!("{PLACEHOLDER_PREFIX}{index}-{stem}.{ext}")
 }
 
-/// Removes every `<kind>…</kind>` element that contains a `<mesh`.
-fn drop_mesh_elements(text: &str, kind: &str) -> String {
+/// Whether MuJoCo reads the mesh file of an element (STL, OBJ and its MSH; by extension).
+fn mujoco_reads_mesh(element: &str) -> bool {
+    let Some(at) = element.find("<mesh") else {
+        return true;
+    };
+    let tag = &element[at..];
+    let tag = &tag[..tag.find('>').unwrap_or(tag.len())];
+    let Some((s, e)) = attribute_span(tag, "filename") else {
+        return true;
+    };
+    let ext = tag[s..e]
+        .rsplit('.')
+        .next()
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    matches!(ext.as_str(), "stl" | "obj" | "msh")
+}
+
+/// Removes every `<kind>…</kind>` element that contains a `<mesh` (with `only_unreadable`, only
+/// those whose mesh MuJoCo cannot read).
+fn drop_mesh_elements(text: &str, kind: &str, only_unreadable: bool) -> String {
     let open = format!("<{kind}");
     let close = format!("</{kind}>");
     let mut out = String::with_capacity(text.len());
@@ -413,8 +436,10 @@ fn drop_mesh_elements(text: &str, kind: &str) -> String {
         };
         let Some(end) = end else { break };
         out.push_str(&rest[..start]);
-        if !rest[start..end].contains("<mesh") {
-            out.push_str(&rest[start..end]);
+        let element = &rest[start..end];
+        let drop = element.contains("<mesh") && !(only_unreadable && mujoco_reads_mesh(element));
+        if !drop {
+            out.push_str(element);
         }
         rest = &rest[end..];
     }
@@ -438,10 +463,21 @@ mod tests {
     fn drops_only_mesh_elements() {
         let t = "<link><collision><geometry><mesh filename=\"a\"/></geometry></collision>\
                  <collision><geometry><sphere radius=\"1\"/></geometry></collision></link>";
-        let out = drop_mesh_elements(t, "collision");
+        let out = drop_mesh_elements(t, "collision", false);
         assert_eq!(
             out,
             "<link><collision><geometry><sphere radius=\"1\"/></geometry></collision></link>"
+        );
+    }
+
+    #[test]
+    fn keeps_meshes_mujoco_reads() {
+        let t = "<collision><geometry><mesh filename=\"a/b.STL\"/></geometry></collision>\
+                 <collision><geometry><mesh filename=\"a/c.dae\"/></geometry></collision>";
+        let out = drop_mesh_elements(t, "collision", true);
+        assert_eq!(
+            out,
+            "<collision><geometry><mesh filename=\"a/b.STL\"/></geometry></collision>"
         );
     }
 }

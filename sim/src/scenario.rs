@@ -501,7 +501,7 @@ impl Scenario {
         let spec = self.spec_path();
         let text =
             std::fs::read_to_string(&spec).map_err(|e| ScenarioError::Read(spec.clone(), e))?;
-        Robot::ALL
+        Robot::KNOWN
             .into_iter()
             .find(|r| {
                 let file = r.urdf_relative().rsplit('/').next().unwrap_or("");
@@ -509,7 +509,7 @@ impl Scenario {
             })
             .ok_or_else(|| {
                 ScenarioError::Invalid(format!(
-                    "{}: the spec's URDF is neither TALOS's nor G1's",
+                    "{}: the spec's URDF is not TALOS's, G1's or Romeo's",
                     spec.display()
                 ))
             })

@@ -65,6 +65,9 @@ pub struct SimOptions {
     pub save_xml: Option<PathBuf>,
     /// `[sim.pads]`: pads and contact pairs of the `between` contacts ([`crate::pads`]).
     pub pads: PadOptions,
+    /// Let MuJoCo make unphysical URDF inertias physical ([`LoadOptions::balance_inertia`]):
+    /// needed for Romeo, whose URDF MuJoCo refuses otherwise.
+    pub balance_inertia: bool,
 }
 
 impl Default for SimOptions {
@@ -79,6 +82,7 @@ impl Default for SimOptions {
             noslip_iterations: 0,
             save_xml: None,
             pads: PadOptions::default(),
+            balance_inertia: false,
         }
     }
 }
@@ -244,6 +248,7 @@ pub fn build_scene_with(
     let load = LoadOptions {
         meshes: true,
         joint_damping_friction: options.joint_damping_friction,
+        balance_inertia: options.balance_inertia,
         ..LoadOptions::default()
     };
     let mut spec = urdf_spec(urdf, &load)?;
