@@ -63,24 +63,43 @@ fn the_tutorial_blocks_are_the_files() {
     }
 }
 
-fn wbc_compile(spec: &Path) -> (i32, String) {
+/// `wbc-compile SPEC ARGS…`: exit code, stdout, stderr.
+fn wbc_compile(spec: &Path, args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_wbc-compile"))
         .current_dir(root())
         .arg(spec)
+        .args(args)
         .output()
         .unwrap();
     (
         out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// The content of the tutorial's block with this info string.
+fn block(info: &str) -> String {
+    blocks()
+        .into_iter()
+        .find(|(i, _)| i == info)
+        .unwrap_or_else(|| panic!("docs/tutorial.md has no `{info}` block"))
+        .1
 }
 
 #[test]
 fn the_task_file_compiles_and_the_shown_mistake_is_reported_as_shown() {
     let spec = Path::new("docs/tutorial/romeo_balance.toml");
-    let (code, err) = wbc_compile(spec);
+    let (code, out, err) = wbc_compile(spec, &["--explain"]);
     assert_eq!(code, 0, "{err}");
     assert!(err.is_empty(), "warnings: {err}");
+    // The excerpt of `--explain` the tutorial shows: each of its lines is one of the output's.
+    for line in block("text explain").lines() {
+        assert!(
+            out.lines().any(|l| l == line),
+            "not in --explain: `{line}`\n{out}"
+        );
+    }
 
     // The tutorial's typo, `l_sol`, and the diagnostic it shows (a `text wbc-compile` block).
     let text = std::fs::read_to_string(root().join(spec)).unwrap();
@@ -91,13 +110,9 @@ fn the_task_file_compiles_and_the_shown_mistake_is_reported_as_shown() {
         .replacen("frame = \"l_sole\"", "frame = \"l_sol\"", 1)
         .replace("\"../../.deps", &format!("\"{}", deps.display()));
     std::fs::write(&typo, text).unwrap();
-    let (code, err) = wbc_compile(&typo);
+    let (code, _, err) = wbc_compile(&typo, &[]);
     assert_eq!(code, 1, "{err}");
-    let shown = blocks()
-        .into_iter()
-        .find(|(info, _)| info == "text wbc-compile")
-        .expect("a `text wbc-compile` block")
-        .1;
+    let shown = block("text wbc-compile");
     let _ = std::fs::remove_file(&typo);
     let err = err.replace(
         &typo.display().to_string(),

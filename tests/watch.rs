@@ -30,6 +30,14 @@ fn until(lines: &Receiver<String>, want: &str) -> Vec<String> {
     );
 }
 
+/// Saves `text` as an editor does: a new file renamed over the old one (no half-written file
+/// for the watcher to read).
+fn save(path: &Path, text: &str) {
+    let tmp = path.with_extension("toml.tmp");
+    std::fs::write(&tmp, text).unwrap();
+    std::fs::rename(&tmp, path).unwrap();
+}
+
 #[test]
 fn watch_rechecks_on_save_and_stops_on_sigint() {
     let dir = std::env::temp_dir().join(format!("wbc-watch-{}", std::process::id()));
@@ -66,7 +74,7 @@ fn watch_rechecks_on_save_and_stops_on_sigint() {
         .replacen("mu = ", "muu = ", 1)
         .replacen("kp = 10.0", "kp = -10.0", 1);
     assert_ne!(bad, good);
-    std::fs::write(&spec, &bad).unwrap();
+    save(&spec, &bad);
     let second = until(&rx, "error");
     let second = [second, until(&rx, "errors,")].concat().join("\n");
     assert!(second.contains("balance.toml:"), "{second}");
@@ -75,7 +83,7 @@ fn watch_rechecks_on_save_and_stops_on_sigint() {
     assert!(second.contains("error[E007]"), "{second}");
 
     // Fixed again: ok again.
-    std::fs::write(&spec, &good).unwrap();
+    save(&spec, &good);
     until(&rx, ": ok");
 
     // SAFETY: signalling our own child process.

@@ -1,4 +1,4 @@
-//! docs/tutorial.md, step 6: Romeo's balancing controller in a Rust program. It checks the task
+//! docs/tutorial.md, step 7: Romeo's balancing controller in a Rust program. It checks the task
 //! file as `wbc-compile` does, runs one tick of the controller at the standing posture, then
 //! the closed loop in MuJoCo (the scenario `wbc-sim run` runs) and prints its metrics.
 //!

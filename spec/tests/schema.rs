@@ -95,3 +95,21 @@ fn posture_keywords_parse() {
         assert!(r.is_ok(), "{word}: {}", r.unwrap_err().render(&sources));
     }
 }
+
+/// Taplo's directive is a TOML comment: the parser ignores it and locates diagnostics on the
+/// lines below it as without it, one line further down.
+#[test]
+fn the_schema_directive_leaves_diagnostics_in_place() {
+    let body = "[robot]\nurdf = 1\n";
+    let locate = |src: &str| {
+        let mut sources = wbc_spec::SourceMap::new();
+        let diags = wbc_spec::parse_str(src, "d.toml", &mut sources).unwrap_err();
+        let d = diags.iter().find(|d| d.code == "E003").expect("E003");
+        let span = d.span.unwrap();
+        sources.get(span.file).unwrap().line_col(span.start)
+    };
+    let (line, col) = locate(body);
+    let with = format!("#:schema ../schema/wbc-task.schema.json\n{body}");
+    assert_eq!(locate(&with), (line + 1, col));
+    assert_eq!((line, col), (2, 8));
+}

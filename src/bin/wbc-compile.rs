@@ -92,8 +92,8 @@ fn main() -> ExitCode {
 /// one small file). A file that cannot be read is reported once per change, like any other
 /// result.
 fn watch(args: &Args, spec: &Path) -> ExitCode {
-    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
     let handler = request_stop as extern "C" fn(libc::c_int) as *const () as libc::sighandler_t;
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
     unsafe {
         libc::signal(libc::SIGINT, handler);
         libc::signal(libc::SIGTERM, handler);
