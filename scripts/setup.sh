@@ -8,6 +8,9 @@
 #                      Mesa (offscreen OpenGL, software rendering without a GPU), ffmpeg (H.264,
 #                      WebP) and Chromium (the page's headless check); on Debian/Ubuntu, installed
 #                      with apt-get when missing and run as root, else listed with the command.
+#   .deps/npm          the Taplo CLI (npm @taplo/cli 0.7.0, taplo 0.9), which tests/schema.rs runs
+#                      to check the task files against schema/wbc-task.schema.json (needs npm;
+#                      WBC_NPM_DIR installs it elsewhere).
 # Idempotent; prints nothing unless something fails or is missing.
 set -euo pipefail
 
@@ -82,4 +85,26 @@ if command -v dpkg-query >/dev/null; then
     fi
 elif ! command -v ffmpeg >/dev/null; then
     echo "setup.sh: --video needs ffmpeg (libx264, libwebp), EGL + Mesa and Chromium" >&2
+fi
+
+# Taplo, only when missing (one npm install of a single package, no dependencies: ~10 s).
+TAPLO_VERSION=0.7.0
+NPM_DIR=${WBC_NPM_DIR:-.deps/npm}
+taplo_pkg=$NPM_DIR/node_modules/@taplo/cli/package.json
+if [[ ! -x $NPM_DIR/node_modules/.bin/taplo ]] ||
+    ! grep -q "\"version\": \"$TAPLO_VERSION\"" "$taplo_pkg" 2>/dev/null; then
+    if ! command -v npm >/dev/null; then
+        echo "setup.sh: npm (Node.js) is needed to install the Taplo CLI (@taplo/cli)" >&2
+        exit 1
+    fi
+    mkdir -p "$NPM_DIR"
+    log=$(mktemp)
+    if ! npm install --prefix "$NPM_DIR" --no-audit --no-fund --no-save --loglevel=error \
+        "@taplo/cli@$TAPLO_VERSION" >"$log" 2>&1; then
+        cat "$log" >&2
+        rm -f "$log"
+        echo "setup.sh: npm install @taplo/cli@$TAPLO_VERSION failed" >&2
+        exit 1
+    fi
+    rm -f "$log"
 fi

@@ -76,6 +76,9 @@ pub struct SimOptions {
     /// group 3; the dynamics do not change ([`crate::video`]).
     #[serde(skip)]
     pub visual: bool,
+    /// Let MuJoCo make unphysical URDF inertias physical ([`LoadOptions::balance_inertia`]):
+    /// needed for Romeo, whose URDF MuJoCo refuses otherwise.
+    pub balance_inertia: bool,
 }
 
 impl Default for SimOptions {
@@ -91,6 +94,7 @@ impl Default for SimOptions {
             save_xml: None,
             pads: PadOptions::default(),
             visual: false,
+            balance_inertia: false,
         }
     }
 }
@@ -257,6 +261,7 @@ pub fn build_scene_with(
         meshes: true,
         joint_damping_friction: options.joint_damping_friction,
         discard_visual: !options.visual,
+        balance_inertia: options.balance_inertia,
         ..LoadOptions::default()
     };
     let mut spec = urdf_spec(urdf, &load)?;
