@@ -32,6 +32,18 @@ pub const NULLSPACE_SELF_CONTACT: &str = "E112";
 pub const NO_LEVEL: &str = "E114";
 /// A contact `regularization` with `formulation = "nullspace"`.
 pub const NULLSPACE_CONTACT_REGULARIZATION: &str = "E115";
+/// `formulation = "position"` with the clarabel backend or an exact friction cone (it solves with
+/// the condensed dense backend).
+pub const POSITION_BACKEND: &str = "E116";
+/// A task the position formulation cannot command: angular momentum, integral action or a
+/// disturbance estimate (acceleration-level terms).
+pub const POSITION_TASK: &str = "E117";
+/// `[compensation]` (torque additions) with `formulation = "position"`.
+pub const POSITION_COMPENSATION: &str = "E118";
+/// A position-formulation contact key on a contact that cannot have it: `[contact.line]` on a
+/// point or self-contact, `[contact.relieve]` on a contact without `between`,
+/// `[contact.approach]` on a self-contact.
+pub const POSITION_CONTACT_KEY: &str = "E119";
 /// The runtime's `Controller::new` refuses the compiled program (a gap in these checks).
 pub const RUNTIME_REFUSES: &str = "E113";
 
@@ -54,6 +66,9 @@ pub const DOF_BUDGET: &str = "W101";
 pub const LOCKED_ONLY: &str = "W102";
 /// A task or contact on a frame that no DoF moves (its Jacobian is zero).
 pub const IMMOBILE_FRAME: &str = "W103";
+/// A position-formulation key (`[contact.damping]`, `line`, `approach`, `relieve`) under another
+/// formulation, which ignores it.
+pub const POSITION_ONLY: &str = "W104";
 
 /// Every compiler code, in order.
 pub const ALL: &[&str] = &[
@@ -72,6 +87,10 @@ pub const ALL: &[&str] = &[
     NULLSPACE_SELF_CONTACT,
     NULLSPACE_CONTACT_REGULARIZATION,
     NO_LEVEL,
+    POSITION_BACKEND,
+    POSITION_TASK,
+    POSITION_COMPENSATION,
+    POSITION_CONTACT_KEY,
     RUNTIME_REFUSES,
     FORCE_BOUNDS_VS_WEIGHT,
     TORQUE_BELOW_GRAVITY,
@@ -81,4 +100,5 @@ pub const ALL: &[&str] = &[
     DOF_BUDGET,
     LOCKED_ONLY,
     IMMOBILE_FRAME,
+    POSITION_ONLY,
 ];

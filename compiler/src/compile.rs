@@ -1,6 +1,9 @@
 //! Spec + URDF → [`Program`]: every name resolved once, limits and solver settled, the QP layout
 //! decided. URDF-level findings use the codes of [`crate::codes`].
 
+#[path = "position.rs"]
+mod position;
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -194,6 +197,7 @@ pub fn compile_cached(
         formulation: match spec.controller.formulation.value {
             wbc_spec::Formulation::InverseDynamics => prog::Formulation::InverseDynamics,
             wbc_spec::Formulation::Nullspace => prog::Formulation::Nullspace,
+            wbc_spec::Formulation::Position => prog::Formulation::Position,
         },
         solver: built.solver,
         controlled: built.controlled,
@@ -365,6 +369,7 @@ impl Compiler<'_, '_> {
         let compensation = self.compensation();
         let solver = self.solver();
         self.runtime_contract(&controlled);
+        self.position_checks();
         let levels = spec
             .levels
             .iter()
@@ -646,6 +651,7 @@ impl Compiler<'_, '_> {
                     moment: r.moment.value,
                     yaw: r.yaw.value,
                 }),
+            position: self.position_contact(c),
         })
     }
 

@@ -663,7 +663,7 @@ pub struct SolvedSize {
 /// second-order cones (`Controller::new`), and the QP formulation (the nullspace baseline solves
 /// no QP).
 pub fn condensed(program: &Program) -> bool {
-    program.formulation == Formulation::InverseDynamics
+    program.formulation != Formulation::Nullspace
         && program.solver.backend == Backend::Dense
         && program.contacts.iter().all(|c| c.cone == Cone::Pyramid)
 }

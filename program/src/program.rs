@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
 /// Version of the program format; the runtime refuses other versions.
-pub const PROGRAM_VERSION: u32 = 5;
+pub const PROGRAM_VERSION: u32 = 6;
 
 /// How tasks become joint torques.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -26,6 +26,9 @@ pub enum Formulation {
     InverseDynamics,
     /// Pseudoinverse + null-space projection baseline (docs/method.md §3).
     Nullspace,
+    /// Position-controlled multi-contact QP over the joint-angle increment (docs/method.md
+    /// §6.8, Hiraoka et al. eqs. 2–24): joint-angle commands for position servos.
+    Position,
 }
 
 /// Which QP backend solves each level.
@@ -103,6 +106,80 @@ pub struct ContactProgram {
     /// `None` when off.
     #[serde(default)]
     pub regularization: Option<ContactRegularization>,
+    /// Settings of the position formulation (damping control, line contacts, approach, gain
+    /// switching; docs/method.md §6.8); the defaults when the spec gives none.
+    #[serde(default)]
+    pub position: PositionContact,
+}
+
+/// A contact's settings in the position formulation (docs/method.md §6.8).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PositionContact {
+    /// Damping gain `D_P` of the force rows of eq. 10 (N s/m).
+    pub damping_force: f64,
+    /// Damping gain `D_R` of the moment rows of eq. 12 (N m s/rad).
+    pub damping_moment: f64,
+    /// Time constant `T` (both `T_P` and `T_R`) pulling the offset back (s).
+    pub time_constant: f64,
+    /// Line-contact handling (eq. 18), surface contacts only.
+    pub line: Option<LineContact>,
+    /// The approach rule of eq. 23.
+    pub approach: Option<Approach>,
+    /// Gain switching: joints whose servo gains are lowered while this (self-)contact carries
+    /// load.
+    pub relieve: Option<Relieve>,
+}
+
+impl Default for PositionContact {
+    fn default() -> Self {
+        PositionContact {
+            damping_force: 1.0e4,
+            damping_moment: 1.0e2,
+            time_constant: 1.0,
+            line: None,
+            approach: None,
+            relieve: None,
+        }
+    }
+}
+
+/// Line-contact detection and recovery of a sole (eq. 18).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LineContact {
+    /// The measured CoP along an axis, as a fraction of the half-size, beyond which the
+    /// contact is a line contact about the other axis.
+    pub threshold: f64,
+    /// The fraction below which it is a plane contact again (`≤ threshold`).
+    pub release: f64,
+    /// Angular velocity `v_r` of the recovery rotation (rad/s).
+    pub rate: f64,
+    /// Weight `W_psup` of the recovery row (level 0).
+    pub weight: f64,
+    /// Smallest measured normal force at which the CoP is read (N).
+    pub min_force: f64,
+}
+
+/// The approach rule of eq. 23: an active contact measuring less than `threshold` moves along
+/// its `−z` at `speed` until it touches.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Approach {
+    /// Normal-force threshold (N).
+    pub threshold: f64,
+    /// Approach speed `v_z` (m/s).
+    pub speed: f64,
+    /// Weight `W_pint` of the approach rows (level 0).
+    pub weight: f64,
+}
+
+/// Gain switching of the joints a self-contact relieves ([H] §IV).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Relieve {
+    /// Controlled joints (indices in the joint order) whose gains are scaled.
+    pub joints: Vec<usize>,
+    /// Gain scale while relieved (0..=1).
+    pub gain: f64,
+    /// Commanded normal force above which the joints are relieved (N).
+    pub force: f64,
 }
 
 /// Weights of `‖W^½ w_o‖²`, `w_o = (f, n)` the contact's resultant wrench at its frame origin

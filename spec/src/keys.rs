@@ -39,7 +39,19 @@ pub const CONTACT: &[&str] = &[
     "position",
     "active",
     "regularization",
+    "damping",
+    "line",
+    "approach",
+    "relieve",
 ];
+/// Keys of `[contact.damping]` (position formulation).
+pub const CONTACT_DAMPING: &[&str] = &["force", "moment", "time_constant"];
+/// Keys of `[contact.line]` (position formulation).
+pub const CONTACT_LINE: &[&str] = &["threshold", "release", "rate", "weight", "min_force"];
+/// Keys of `[contact.approach]` (position formulation).
+pub const CONTACT_APPROACH: &[&str] = &["threshold", "speed", "weight"];
+/// Keys of `[contact.relieve]` (position formulation).
+pub const CONTACT_RELIEVE: &[&str] = &["joints", "gain", "force"];
 /// Keys of `[contact.regularization]`.
 pub const CONTACT_REGULARIZATION: &[&str] = &["tangential", "moment", "yaw"];
 /// Keys of each `[[task]]`.
@@ -113,6 +125,10 @@ pub const TABLES: &[(&str, &[&str])] = &[
     ("controller.solver", SOLVER),
     ("contact", CONTACT),
     ("contact.regularization", CONTACT_REGULARIZATION),
+    ("contact.damping", CONTACT_DAMPING),
+    ("contact.line", CONTACT_LINE),
+    ("contact.approach", CONTACT_APPROACH),
+    ("contact.relieve", CONTACT_RELIEVE),
     ("task", TASK),
     ("task.reference", REFERENCE),
     ("task.integral", INTEGRAL),

@@ -54,6 +54,8 @@ keyword_enum! {
         InverseDynamics = "inverse_dynamics",
         /// Pseudoinverse with null-space projection (docs/method.md §3 baseline).
         Nullspace = "nullspace",
+        /// Position-controlled QP over the joint-angle increment (docs/method.md §6.8).
+        Position = "position",
     }
 }
 
@@ -305,7 +307,71 @@ pub struct Contact {
     /// `[contact.regularization]`: weights on the contact's resultant wrench about its frame
     /// origin; `None` when absent.
     pub regularization: Option<ContactRegularization>,
+    /// `[contact.damping]`: damping control of the position formulation (eqs. 10–13).
+    pub damping: Option<ContactDamping>,
+    /// `[contact.line]`: line-contact handling of the position formulation (eq. 18).
+    pub line: Option<ContactLine>,
+    /// `[contact.approach]`: the approach rule of the position formulation (eq. 23).
+    pub approach: Option<ContactApproach>,
+    /// `[contact.relieve]`: servo gains lowered while the contact carries load.
+    pub relieve: Option<ContactRelieve>,
     /// The table header.
+    pub span: Span,
+}
+
+/// `[contact.damping]`: the damping controller of a contacting end-effector (eqs. 10–13).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ContactDamping {
+    /// `force`: `D_P` (N s/m).
+    pub force: Spanned<f64>,
+    /// `moment`: `D_R` (N m s/rad).
+    pub moment: Spanned<f64>,
+    /// `time_constant`: `T_P = T_R` (s).
+    pub time_constant: Spanned<f64>,
+    /// The table.
+    pub span: Span,
+}
+
+/// `[contact.line]`: line-contact detection and recovery (eq. 18).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ContactLine {
+    /// `threshold`: CoP fraction of the half-size entering a line contact.
+    pub threshold: Spanned<f64>,
+    /// `release`: CoP fraction below which the contact is flat again.
+    pub release: Spanned<f64>,
+    /// `rate`: recovery angular velocity (rad/s).
+    pub rate: Spanned<f64>,
+    /// `weight`: weight of the recovery rows.
+    pub weight: Spanned<f64>,
+    /// `min_force`: smallest normal force at which the CoP is read (N).
+    pub min_force: Spanned<f64>,
+    /// The table.
+    pub span: Span,
+}
+
+/// `[contact.approach]`: the approach rule (eq. 23).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ContactApproach {
+    /// `threshold`: measured normal force below which the end-effector approaches (N).
+    pub threshold: Spanned<f64>,
+    /// `speed`: approach speed along the frame's `−z` (m/s).
+    pub speed: Spanned<f64>,
+    /// `weight`: weight of the approach rows.
+    pub weight: Spanned<f64>,
+    /// The table.
+    pub span: Span,
+}
+
+/// `[contact.relieve]`: gain switching of the joints a self-contact relieves.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ContactRelieve {
+    /// `joints`: joint patterns.
+    pub joints: Option<Vec<Glob>>,
+    /// `gain`: servo-gain scale while relieved (0..=1).
+    pub gain: Spanned<f64>,
+    /// `force`: commanded normal force above which the joints are relieved (N).
+    pub force: Spanned<f64>,
+    /// The table.
     pub span: Span,
 }
 

@@ -77,3 +77,37 @@ pub fn euler_plant(
     wbc_runtime::configuration::integrate(model, q, v, dt, qn);
     q.copy_from_slice(qn);
 }
+
+/// The program of `examples/<name>.toml` with its `controller.formulation` line replaced by
+/// `formulation` (the file's other lines unchanged): the twins of one task file.
+pub fn compile_example_as(name: &str, formulation: &str) -> Program {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(format!("{name}.toml"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut found = false;
+    let text: String = text
+        .lines()
+        .map(|l| {
+            if l.trim_start().starts_with("formulation") {
+                found = true;
+                format!("formulation = \"{formulation}\"")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(found, "examples/{name}.toml has no `formulation` line");
+    let mut sources = wbc_spec::SourceMap::new();
+    let mut cache = wbc_compiler::compile::UrdfCache::new();
+    match wbc_compiler::compile::compile_source(
+        &text,
+        path.to_str().unwrap(),
+        &mut sources,
+        &mut cache,
+    ) {
+        Ok((program, _)) => program,
+        Err(d) => panic!("{name} as {formulation}:\n{}", d.render(&sources)),
+    }
+}

@@ -35,6 +35,9 @@ pub enum Block {
     /// An equality inherited from a higher level's load term: the torque of joint `row`, or the
     /// minimax bound `t` (row `usize::MAX`).
     HigherLevelLoad,
+    /// An equality inherited from level 0's contact objective rows of the position formulation
+    /// (line-contact recovery, approach; row = index among them).
+    HigherLevelContact,
 }
 
 /// One row of a block.
@@ -120,6 +123,9 @@ impl RowRef {
                     Some(j) => format!("load-ratio bound of joint `{}`", joint(j)),
                     None => format!("load-ratio bound row {}", self.row),
                 }
+            }
+            Block::HigherLevelContact => {
+                format!("higher-level line-contact or approach row {}", self.row)
             }
             Block::HigherLevelLoad if self.row == usize::MAX => {
                 "higher-level minimax load ratio `t`".to_string()

@@ -32,6 +32,61 @@ pub(crate) enum RowSrc {
     Torque(usize),
     /// The epigraph variable `t` (minimax load term).
     Epigraph,
+    /// Row `i` of the position formulation's contact rows ([`ContactObjective`]: line-contact
+    /// recovery, approach), level 0.
+    Contact(usize),
+}
+
+/// One objective row of the position formulation over `Δq` about a contact frame
+/// (docs/method.md §6.8): the line-contact recovery (eq. 18, fourth term of eq. 2) or the
+/// approach rule (eq. 23, sixth term). Sized once; zero while the contact is flat or in touch.
+pub(crate) struct ContactObjective {
+    /// The contact (program order).
+    pub contact: usize,
+    /// Row of the contact's local Jacobian (0–2 linear, 3–5 angular).
+    pub jac_row: usize,
+    /// Columns the row may touch (the contact frame's ancestors).
+    pub support: Vec<usize>,
+    /// Coefficients over `Δq` (`nv`; zero off the support).
+    pub coef: Vec<f64>,
+    /// Target increment.
+    pub b: f64,
+    /// Weight in level 0.
+    pub weight: f64,
+}
+
+/// The position formulation's contact objective rows of `program` (none for the others): two
+/// per contact with `[contact.line]` (about x and y), three per contact with
+/// `[contact.approach]`.
+pub(crate) fn contact_objectives(program: &Program) -> Vec<ContactObjective> {
+    if program.formulation != crate::program::Formulation::Position {
+        return Vec::new();
+    }
+    let model = &program.model;
+    let mut out = Vec::new();
+    for (ci, c) in program.contacts.iter().enumerate() {
+        let support = super::task::frame_support(model, c.frame);
+        let mut add = |jac_row: usize, weight: f64| {
+            out.push(ContactObjective {
+                contact: ci,
+                jac_row,
+                support: support.clone(),
+                coef: vec![0.0; model.nv()],
+                b: 0.0,
+                weight,
+            })
+        };
+        if let Some(l) = &c.position.line {
+            add(3, l.weight);
+            add(4, l.weight);
+        }
+        if let Some(a) = &c.position.approach {
+            for r in 0..3 {
+                add(r, a.weight);
+            }
+        }
+    }
+    out
 }
 
 /// The joint-load state of a controller: the epigraph's place, the load joints and the weights
@@ -52,6 +107,8 @@ pub(crate) struct Loads {
     pub all_cols: Vec<usize>,
     /// `[t_col]`: the support of the epigraph row.
     pub t_cols: [usize; 1],
+    /// The position formulation's contact objective rows (level 0).
+    pub contact_rows: Vec<ContactObjective>,
 }
 
 impl Loads {
@@ -75,6 +132,7 @@ impl Loads {
             w_weighted: vec![0.0; nj],
             all_cols: (0..n).collect(),
             t_cols: [t_col.unwrap_or(0)],
+            contact_rows: contact_objectives(program),
         }
     }
 
@@ -148,7 +206,13 @@ pub(crate) fn level_rows<'a>(
                     .map(move |&j| (RowSrc::Torque(j), loads.w_weighted[j])),
             )
         });
-    tasks.chain(terms)
+    let contact = loads
+        .contact_rows
+        .iter()
+        .enumerate()
+        .filter(move |_| k == 0)
+        .map(|(i, r)| (RowSrc::Contact(i), r.weight));
+    tasks.chain(terms).chain(contact)
 }
 
 /// Number of rows of each level (tasks and load terms).
@@ -166,7 +230,20 @@ pub(crate) fn level_row_count(program: &Program, k: usize) -> usize {
             })
             .sum()
     });
-    tasks + loads
+    let contact = if k == 0 {
+        program
+            .contacts
+            .iter()
+            .filter(|_| program.formulation == crate::program::Formulation::Position)
+            .map(|c| {
+                2 * usize::from(c.position.line.is_some())
+                    + 3 * usize::from(c.position.approach.is_some())
+            })
+            .sum()
+    } else {
+        0
+    };
+    tasks + loads + contact
 }
 
 /// One objective row `a x − b`, read in place: its structural support and coefficients.
@@ -186,6 +263,7 @@ enum View<'a> {
         b: f64,
     },
     Unit,
+    Contact(&'a ContactObjective),
 }
 
 impl<'a> RowView<'a> {
@@ -215,6 +293,13 @@ impl<'a> RowView<'a> {
                 support: &loads.t_cols,
                 kind: View::Unit,
             },
+            RowSrc::Contact(i) => {
+                let r = &loads.contact_rows[i];
+                RowView {
+                    support: &r.support,
+                    kind: View::Contact(r),
+                }
+            }
         }
     }
 
@@ -225,6 +310,7 @@ impl<'a> RowView<'a> {
             View::Task(t, r) => t.j(r, c),
             View::Torque { tmat, nj, j, .. } => tmat[c * nj + j],
             View::Unit => 1.0,
+            View::Contact(r) => r.coef[c],
         }
     }
 
@@ -234,6 +320,7 @@ impl<'a> RowView<'a> {
             View::Task(t, r) => t.rhs(r),
             View::Torque { b, .. } => b,
             View::Unit => 0.0,
+            View::Contact(r) => r.b,
         }
     }
 

@@ -66,7 +66,7 @@ mod task;
 mod workspace;
 
 pub use error::{Block, RowRef, StateField, StepError};
-pub use formulation::NullspaceReport;
+pub use formulation::{NullspaceReport, PositionReport};
 pub use reference::{Orientation, Pose, Position, SetError, Target};
 
 use crate::dynamics;
@@ -128,6 +128,8 @@ pub struct Command {
     forces: Vec<f64>,
     load_ratio: Option<f64>,
     safe: bool,
+    q: Vec<f64>,
+    gains: Vec<f64>,
     owner: u64,
 }
 
@@ -156,6 +158,19 @@ impl Command {
     /// Whether [`Command::tau`] is the safe command (the tick failed).
     pub fn is_safe(&self) -> bool {
         self.safe
+    }
+
+    /// Position formulation: the commanded joint angles `q^c` (nj, eq. 9) to send to position
+    /// servos. After a failed tick they are the last commanded angles (the safe command holds
+    /// them); before the first tick, zeros. Zeros under the other formulations.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Position formulation: per joint, the scale of the servo gains (1, or the `gain` of a
+    /// `[contact.relieve]` while its self-contact carries load). Ones otherwise.
+    pub fn gains(&self) -> &[f64] {
+        &self.gains
     }
 }
 
@@ -297,6 +312,9 @@ impl Controller {
                 "a contact wrench regularisation with formulation = \"nullspace\"",
             ));
         }
+        if program.formulation == crate::program::Formulation::Position {
+            position_contract(program)?;
+        }
         if program.controlled.len() != nj {
             return Err(ProgramError::Unsupported(
                 "locked (uncontrolled) joints: list every joint in robot.controlled_joints",
@@ -408,6 +426,8 @@ impl Controller {
             forces: vec![0.0; self.plan.nw_end - nv],
             load_ratio: None,
             safe: true,
+            q: vec![0.0; self.program.model.nj()],
+            gains: vec![1.0; self.program.model.nj()],
             owner: self.id,
         }
     }
@@ -639,6 +659,56 @@ impl Controller {
         self.formulation.nullspace_report()
     }
 
+    /// The position formulation's damping offsets, line and approach states as of the last
+    /// tick (`None` for the other formulations).
+    pub fn position_report(&self) -> Option<PositionReport<'_>> {
+        self.formulation.position()
+    }
+
+    /// Position formulation: the wrench `(f, n)` measured on a contact (force/torque sensor),
+    /// on the robot, in the contact frame at its origin (6 values; a point contact takes 3, the
+    /// force). Held until set again. A contact never measured uses its last commanded wrench
+    /// (open loop, docs/method.md §6.8). Changes nothing on an error.
+    #[must_use = "a rejected wrench leaves the previous one"]
+    pub fn set_measured_wrench(&mut self, h: ContactHandle, w: &[f64]) -> Result<(), SetError> {
+        self.own(h.owner)?;
+        let expected = self.program.contacts[h.index].motion_dim();
+        if w.len() != expected {
+            return Err(SetError::Length {
+                expected,
+                got: w.len(),
+            });
+        }
+        if !w.iter().all(|x| x.is_finite()) {
+            return Err(SetError::NonFinite);
+        }
+        let m = &mut self.state.measured;
+        m.wrench[h.index] = [0.0; 6];
+        m.wrench[h.index][..w.len()].copy_from_slice(w);
+        m.wrench_set[h.index] = true;
+        Ok(())
+    }
+
+    /// Position formulation: the measured joint torques `τ^a` (nj, N m; e.g. from the servo
+    /// model or current sensing), held until set again. Without them `τ^a` is the quasi-static
+    /// `g_a − Σ J_aᵀ w^a`. Changes nothing on an error.
+    #[must_use = "rejected torques leave the previous ones"]
+    pub fn set_measured_torques(&mut self, tau: &[f64]) -> Result<(), SetError> {
+        let nj = self.program.model.nj();
+        if tau.len() != nj {
+            return Err(SetError::Length {
+                expected: nj,
+                got: tau.len(),
+            });
+        }
+        if !tau.iter().all(|x| x.is_finite()) {
+            return Err(SetError::NonFinite);
+        }
+        self.state.measured.torque.copy_from_slice(tau);
+        self.state.measured.torque_set = true;
+        Ok(())
+    }
+
     /// Describes an error with block and task names (allocates: for logs).
     pub fn describe(&self, e: &StepError) -> String {
         e.describe(&self.program)
@@ -764,6 +834,31 @@ impl Controller {
         cmd.load_ratio = None;
         cmd.safe = true;
     }
+}
+
+/// What the position formulation cannot execute (the compiler refuses it first, `E116`–`E119`).
+fn position_contract(program: &Program) -> Result<(), ProgramError> {
+    use crate::program::{Backend, Cone, TaskKind};
+    if program.solver.backend != Backend::Dense
+        || program.contacts.iter().any(|c| c.cone == Cone::Exact)
+    {
+        return Err(ProgramError::Unsupported(
+            "formulation = \"position\" with clarabel or an exact cone (it solves on the dense backend)",
+        ));
+    }
+    if program.compensation.is_some() {
+        return Err(ProgramError::Unsupported(
+            "[compensation] with formulation = \"position\"",
+        ));
+    }
+    if program.tasks.iter().any(|t| {
+        t.kind == TaskKind::AngularMomentum || t.integral.is_some() || t.disturbance.is_some()
+    }) {
+        return Err(ProgramError::Unsupported(
+            "angular momentum tasks, integral action or disturbance estimates with formulation = \"position\"",
+        ));
+    }
+    Ok(())
 }
 
 /// The compiler's variable layout is the one this controller executes: `v̇`, then each

@@ -23,6 +23,10 @@ impl Controller {
     /// hold the robot where it is: `q_d = q`, `v_d = 0`, so that a servo adds only damping to
     /// the safe torques.
     ///
+    /// Under `formulation = "position"` the targets are the command itself: `q_d = q^c`
+    /// ([`Command::q`]), `v_d = q̇^c`, and on a safe command `q_d` holds the last `q^c`,
+    /// `v_d = 0`.
+    ///
     /// Allocates nothing. Errors, with the buffers left untouched: a command of another
     /// controller ([`SetError::ForeignHandle`]), a state, `q_d` or `v_d` of the wrong length
     /// ([`SetError::Length`], the first wrong one), a non-finite state ([`SetError::NonFinite`]).
@@ -53,6 +57,19 @@ impl Controller {
             return Err(SetError::NonFinite);
         }
         let dt = self.program.dt;
+        if self.program.formulation == crate::program::Formulation::Position {
+            // The position formulation commands the angles themselves (docs/method.md §6.8):
+            // q_d = q^c, q̇_d = q̇^c; a safe command holds the last q^c.
+            for k in 0..nj {
+                q_d[k] = cmd.q[k];
+                v_d[k] = if cmd.safe {
+                    0.0
+                } else {
+                    cmd.vdot[model.joint_v_index(k)]
+                };
+            }
+            return Ok(());
+        }
         for k in 0..nj {
             let (iq, iv) = (model.joint_q_index(k), model.joint_v_index(k));
             if cmd.safe {

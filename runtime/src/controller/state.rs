@@ -70,6 +70,23 @@ pub(crate) struct State {
     pub torque_upper: Vec<f64>,
     /// The motor temperature estimate (programs with `[thermal]`), stepped with every command.
     pub thermal: Option<ThermalModel>,
+    /// Measured contact wrenches and joint torques (position formulation, docs/method.md §6.8).
+    pub measured: Measured,
+}
+
+/// What the position formulation reads from the robot's sensors: the superscript `a` of
+/// docs/method.md §6 (held until set again).
+#[derive(Clone, Debug)]
+pub(crate) struct Measured {
+    /// Per contact, the measured wrench `(f, n)` on the robot in the contact frame at its origin
+    /// (a point contact: the force, moments zero).
+    pub wrench: Vec<[f64; 6]>,
+    /// Whether each contact's wrench was ever set.
+    pub wrench_set: Vec<bool>,
+    /// Measured joint torques (N m).
+    pub torque: Vec<f64>,
+    /// Whether the torques were ever set.
+    pub torque_set: bool,
 }
 
 impl State {
@@ -85,6 +102,12 @@ impl State {
                 .thermal
                 .as_ref()
                 .and_then(|t| ThermalModel::new(t, program.dt).ok()),
+            measured: Measured {
+                wrench: vec![[0.0; 6]; program.contacts.len()],
+                wrench_set: vec![false; program.contacts.len()],
+                torque: vec![0.0; program.model.nj()],
+                torque_set: false,
+            },
         }
     }
 }

@@ -37,6 +37,9 @@ pub(crate) struct Workspace {
     /// Per contact, the scale `m g / max(f̂_n, m g / 100)` of its wrench regularisation this
     /// tick, `f̂_n` its normal force in the last accepted solution (docs/method.md eq. (5.2)).
     pub cost_scale: Vec<f64>,
+    /// The torques at `x = 0` of the torque map (`τ = T x + τ₀`): the actuated nonlinear terms
+    /// `n_a` (inverse dynamics), `τ^a + J_aᵀ w^a` (position formulation, docs/method.md §6.8).
+    pub tau0: Vec<f64>,
     /// Per contact, the normal force `f̂_n` of the last accepted solution (N).
     normal: Vec<f64>,
     /// The robot's weight `m g` (N).
@@ -67,6 +70,7 @@ impl Workspace {
             tmat: vec![0.0; nj * n],
             hard: QpProblem::with_cones(n, rows.eq, rows.ineq, &rows.cone_dims),
             cost_scale: vec![1.0; plan.contacts.len()],
+            tau0: vec![0.0; nj],
             // Before any solution: the weight shared by the contacts active at start.
             normal: {
                 let active = program.contacts.iter().filter(|c| c.active).count();
@@ -82,10 +86,9 @@ impl Workspace {
         }
     }
 
-    /// The actuated nonlinear terms `n_a`.
-    pub fn na(&self, program: &Program) -> &[f64] {
-        let (nj, bnv) = (program.model.nj(), program.model.base_nv());
-        &self.data.nonlinear[bnv..bnv + nj]
+    /// The torques at `x = 0`, `τ₀` ([`Self::tau0`]): `n_a` after [`Self::assemble`].
+    pub fn na(&self, _program: &Program) -> &[f64] {
+        &self.tau0
     }
 
     /// The tick's shared assembly after the dynamics update: load weights, contact Jacobians,
@@ -112,6 +115,7 @@ impl Workspace {
         }
         // T = [M_a, −K_aᵀ] (torques as a function of x, docs/method.md §1 eq. (1.4)).
         let data = &self.data;
+        self.tau0.copy_from_slice(&data.nonlinear[bnv..bnv + nj]);
         for col in 0..nv {
             self.tmat[col * nj..(col + 1) * nj]
                 .copy_from_slice(&data.mass_matrix[col * nv + bnv..col * nv + bnv + nj]);

@@ -847,6 +847,99 @@ fn contact(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Contact {
             r.finish(cx);
             reg
         });
+    let damping = t.table(cx, "damping", "contact.damping").map(|r| {
+        let d = ContactDamping {
+            force: r.f64_or(cx, "force", 1.0e4, Check::Positive),
+            moment: r.f64_or(cx, "moment", 1.0e2, Check::Positive),
+            time_constant: r.f64_or(cx, "time_constant", 1.0, Check::Positive),
+            span: r.span,
+        };
+        r.finish(cx);
+        d
+    });
+    let line = t.table(cx, "line", "contact.line").map(|r| {
+        let l = ContactLine {
+            threshold: r.f64_or(cx, "threshold", 0.9, Check::Positive),
+            release: r.f64_or(cx, "release", 0.5, Check::NonNeg),
+            rate: r.f64_or(cx, "rate", 0.1, Check::Positive),
+            weight: r.f64_or(cx, "weight", 10.0, Check::Positive),
+            min_force: r.f64_or(cx, "min_force", 20.0, Check::Positive),
+            span: r.span,
+        };
+        for (v, what) in [(&l.threshold, "threshold"), (&l.release, "release")] {
+            if v.value > 1.0 {
+                cx.emit(
+                    Diagnostic::error(
+                        codes::OUT_OF_RANGE,
+                        v.span,
+                        format!("`contact.line.{what}` = {} is not a fraction of the sole's half-size", v.value),
+                    )
+                    .with_label("above 1")
+                    .with_hint("a fraction in (0, 1]: 0.9 enters a line contact when the CoP is within 10 % of the edge"),
+                );
+            }
+        }
+        if l.release.value > l.threshold.value {
+            cx.emit(
+                Diagnostic::error(
+                    codes::BAD_BOUNDS,
+                    l.release.span,
+                    format!(
+                        "`contact.line.release` ({}) is above `contact.line.threshold` ({})",
+                        l.release.value, l.threshold.value
+                    ),
+                )
+                .with_label("release above the threshold")
+                .with_hint("the contact is flat again below `release`; it must not exceed `threshold`")
+                .with_note(l.threshold.span, "`threshold` given here"),
+            );
+        }
+        r.finish(cx);
+        l
+    });
+    let approach = t.table(cx, "approach", "contact.approach").map(|r| {
+        let a = ContactApproach {
+            threshold: r.f64_or(cx, "threshold", 10.0, Check::Positive),
+            speed: r.f64_or(cx, "speed", 0.05, Check::Positive),
+            weight: r.f64_or(cx, "weight", 1.0, Check::Positive),
+            span: r.span,
+        };
+        r.finish(cx);
+        a
+    });
+    let relieve = t.table(cx, "relieve", "contact.relieve").map(|r| {
+        let joints = match r.get("joints") {
+            Some(v) => globs(cx, v, "contact.relieve.joints"),
+            None => {
+                r.missing(
+                    cx,
+                    "joints",
+                    "add the joints the contact relieves, e.g. `joints = [\"leg_*_4_joint\"]`",
+                );
+                None
+            }
+        };
+        let gain = r.f64_or(cx, "gain", 0.1, Check::NonNeg);
+        if gain.value > 1.0 {
+            cx.emit(
+                Diagnostic::error(
+                    codes::OUT_OF_RANGE,
+                    gain.span,
+                    format!("`contact.relieve.gain` = {} is not a scale in [0, 1]", gain.value),
+                )
+                .with_label("above 1")
+                .with_hint("the servo gains are multiplied by this scale while the contact carries load, e.g. 0.1"),
+            );
+        }
+        let x = ContactRelieve {
+            joints,
+            gain,
+            force: r.f64_or(cx, "force", 20.0, Check::NonNeg),
+            span: r.span,
+        };
+        r.finish(cx);
+        x
+    });
     t.finish(cx);
     Contact {
         name: name.unwrap_or_else(|| placeholder(t.span)),
@@ -862,6 +955,10 @@ fn contact(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Contact {
         position,
         active,
         regularization,
+        damping,
+        line,
+        approach,
+        relieve,
         span: t.span,
     }
 }

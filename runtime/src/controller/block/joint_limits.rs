@@ -6,13 +6,17 @@ use crate::model::Model;
 use crate::program::LimitsProgram;
 use crate::qp::kernels::copy;
 
-/// Writes the joint-limit rows `r0..r0 + nj` at the state `(q, v)`.
+/// Writes the joint-limit rows `r0..r0 + nj` at the state `(q, v)`; with `increment = Some(dt)`
+/// (position formulation) `q` is the last command `q^c_prev` and the rows bound `Δq^c` by
+/// eqs. 7–8 ([`increment_bounds`]).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn fill(
     r0: usize,
     model: &Model,
     lim: &LimitsProgram,
     q: &[f64],
     v: &[f64],
+    increment: Option<f64>,
     p: &Param<'_>,
     out: &mut IneqRows<'_>,
 ) {
@@ -26,7 +30,11 @@ pub(crate) fn fill(
         Basis::Null(ns) => copy(ns.z().subrows(bnv, nj), out.c.as_mut().subrows_mut(r0, nj)),
     }
     for j in 0..nj {
-        let (lo, hi) = acceleration_bounds(lim, j, q[model.joint_q_index(j)], v[bnv + j]);
+        let qj = q[model.joint_q_index(j)];
+        let (lo, hi) = match increment {
+            Some(dt) => increment_bounds(lim, j, qj, dt),
+            None => acceleration_bounds(lim, j, qj, v[bnv + j]),
+        };
         let cx = p.x0(bnv + j);
         out.l[r0 + j] = lo - cx;
         out.u[r0 + j] = hi - cx;
@@ -58,6 +66,34 @@ pub(crate) fn acceleration_bounds(lim: &LimitsProgram, j: usize, q: f64, v: f64)
         } else {
             (lo, lo)
         }
+    } else {
+        (lo, hi)
+    }
+}
+
+/// Bounds of the increment rate `q̇_j = Δq_j/dt` of the position formulation (docs/method.md
+/// §6.1): `q̇min ≤ Δq_j/dt ≤ q̇max` (eq. 7) and `q_min ≤ q^c_prev + Δq_j ≤ q_max` (eq. 8). A
+/// command already outside its limits is moved back as fast as the velocity limit allows.
+pub(crate) fn increment_bounds(lim: &LimitsProgram, j: usize, qc: f64, dt: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    let vstep = if lim.velocity && lim.v_max[j].is_finite() {
+        lim.v_max[j]
+    } else {
+        f64::INFINITY
+    };
+    lo = lo.max(-vstep);
+    hi = hi.min(vstep);
+    if lim.position {
+        lo = lo.max((lim.q_lower[j] - qc) / dt);
+        hi = hi.min((lim.q_upper[j] - qc) / dt);
+    }
+    if lo > hi {
+        let back = if qc > lim.q_upper[j] {
+            ((lim.q_upper[j] - qc) / dt).max(-vstep)
+        } else {
+            ((lim.q_lower[j] - qc) / dt).min(vstep)
+        };
+        (back, back)
     } else {
         (lo, hi)
     }

@@ -114,6 +114,7 @@ impl RowMap {
                 Some(&RowSrc::Torque(j)) => at(Block::HigherLevelLoad, j),
                 Some(RowSrc::Epigraph) => at(Block::HigherLevelLoad, usize::MAX),
                 Some(&RowSrc::Task { task, row }) => at(Block::HigherLevelTask(task), row),
+                Some(&RowSrc::Contact(r)) => at(Block::HigherLevelContact, r),
                 None => at(Block::HigherLevelTask(0), 0),
             },
             ConstraintRef::Lower(i) | ConstraintRef::Upper(i) => {
@@ -213,7 +214,9 @@ pub(crate) fn fill_inequalities(
         out,
     );
     if let Some(r0) = rows.joint_limits {
-        joint_limits::fill(r0, &program.model, &program.limits, q, v, p, out);
+        let increment = (program.formulation == crate::program::Formulation::Position)
+            .then_some(program.dt);
+        joint_limits::fill(r0, &program.model, &program.limits, q, v, increment, p, out);
     }
     epigraph::fill(rows, loads, p, out);
 }

@@ -5,6 +5,7 @@
 //! | `condensed.rs` | dense backend: hard equalities eliminated, one QP over `z` per level   |
 //! | `full.rs`      | conic backend (and the dense one facing exact cones): the full QP      |
 //! | `nullspace.rs` | `formulation = "nullspace"`: pseudoinverse and null-space projection   |
+//! | `position/`    | `formulation = "position"`: the increment QP of docs/method.md §6.8    |
 //! | `levels.rs`    | what the QP formulations share: a level's QP, backend and solution     |
 //!
 //! Before a formulation runs, the controller has updated the dynamics and assembled the
@@ -14,6 +15,7 @@ pub(crate) mod condensed;
 pub(crate) mod full;
 pub(crate) mod levels;
 pub(crate) mod nullspace;
+pub(crate) mod position;
 
 use super::state::State;
 use super::workspace::Workspace;
@@ -21,6 +23,7 @@ use super::{Command, Plan, StepError, TickInfo};
 use crate::program::{Backend, Formulation as Kind, Program};
 use crate::qp::QpProblem;
 pub use nullspace::NullspaceReport;
+pub use position::PositionReport;
 
 /// What a formulation reads in a tick: the constant program and its layout, the settable state,
 /// and the workspace assembled for this tick (which it may use as scratch).
@@ -63,12 +66,20 @@ pub(crate) trait Formulation: Send {
     fn nullspace_report(&self) -> Option<&NullspaceReport> {
         None
     }
+
+    /// The damping offsets, line and approach states (position formulation).
+    fn position(&self) -> Option<PositionReport<'_>> {
+        None
+    }
 }
 
 /// The formulation `program` asks for.
 pub(crate) fn select(program: &Program, plan: &Plan, ws: &Workspace) -> Box<dyn Formulation> {
     if program.formulation == Kind::Nullspace {
         return Box::new(nullspace::Nullspace::new(program, &plan.contacts, plan.n));
+    }
+    if program.formulation == Kind::Position {
+        return Box::new(position::PositionQp::new(program, plan, ws));
     }
     // The dense backend solves every level in the null space of the hard equalities; the conic
     // backend (and the dense one facing cones, which it rejects) gets the full QP.

@@ -271,4 +271,10 @@ impl TaskRows {
     pub fn error(&self) -> &[f64] {
         &self.rows.error
     }
+
+    /// The right-hand sides, for a formulation that states its own (the position formulation's
+    /// increment targets, docs/method.md eq. 21).
+    pub fn rhs_mut(&mut self) -> &mut [f64] {
+        &mut self.rows.rhs
+    }
 }

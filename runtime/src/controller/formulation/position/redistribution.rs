@@ -1,0 +1,60 @@
+//! Only internal wrenches are redistributed, docs/method.md §6.3 (eq. 4).
+//!
+//! The variation of the dynamics at rest, `[0₆ ; Δτ^c] + Jᵀ Δw^c = 0` with `Δw^c = G w^c − w^a`:
+//!
+//! * its six base rows keep the net wrench on the floating base: `Σ_i J_fb,iᵀ G_i w^c_i =
+//!   Σ_i J_fb,iᵀ w^a_i`, written over the inverse-dynamics floating-base rows
+//!   `M_b v̇ − K_bᵀ w = −n_b` (whose force columns are `−K_bᵀ` already) with the `v̇` columns
+//!   zeroed and `−n_b` replaced by `−Σ J_fbᵀ w^a`;
+//! * its joint rows give the torque the command implies, `τ^c = τ^a + Δτ^c = τ₀ − K_aᵀ w^c` with
+//!   `τ₀ = τ^a + Σ_i J_a,iᵀ w^a_i`: the torque map `T = [0, −K_aᵀ]` and `τ₀` that the torque
+//!   limits (6), the load terms and the command read.
+//!
+//! Without a measured wrench on some active contact (open loop), its `w^a` is the last commanded
+//! wrench and the base rows take the model's `−n_b` (the net wrench that holds the robot at this
+//! state), so a first tick without sensors is the quasi-static distribution.
+
+use crate::dynamics::Data;
+use crate::qp::{col_slice_mut, QpProblem};
+
+/// `out += J_cᵀ w` over the columns `cols` of the local contact Jacobian `jac` (`6 × nv`,
+/// column-major), `out[k]` for column `cols.start + k`.
+pub(crate) fn jt_w(jac: &[f64], w: &[f64; 6], cols: std::ops::Range<usize>, out: &mut [f64]) {
+    for (o, col) in out.iter_mut().zip(cols) {
+        *o += (0..6).map(|r| jac[6 * col + r] * w[r]).sum::<f64>();
+    }
+}
+
+/// Rewrites the `fb` base rows of the hard equalities for eq. 4: `v̇` (here `q̇^c`) columns zero,
+/// right-hand side `−Σ J_fbᵀ w^a` (or `−n_b` in open loop); `scratch` has `fb` entries.
+pub(crate) fn fill_base_rows(
+    fb: usize,
+    nv: usize,
+    data: &Data,
+    jacs: &[Vec<f64>],
+    wa: &[[f64; 6]],
+    open_loop: bool,
+    scratch: &mut [f64],
+    qp: &mut QpProblem,
+) {
+    if fb == 0 {
+        return;
+    }
+    {
+        let mut a = qp.a_mut();
+        for col in 0..nv {
+            col_slice_mut(a.as_mut(), col)[..fb].fill(0.0);
+        }
+    }
+    scratch.fill(0.0);
+    if open_loop {
+        scratch.copy_from_slice(&data.nonlinear[..fb]);
+    } else {
+        for (jac, w) in jacs.iter().zip(wa) {
+            jt_w(jac, w, 0..fb, scratch);
+        }
+    }
+    for r in 0..fb {
+        qp.b_mut()[r] = -scratch[r];
+    }
+}
