@@ -184,6 +184,10 @@ impl Locator<'_> {
             Block::HigherLevelTask(t) => {
                 (spec.tasks[t].name.span, "kept from a higher level".into())
             }
+            Block::HigherLevelContact => (
+                spec.robot.span,
+                "a line-contact or approach row of level 0".into(),
+            ),
             Block::LoadRatio | Block::HigherLevelLoad => (
                 spec.thermal.as_ref().map_or(self.limits, |t| t.span),
                 "joint-load term".into(),

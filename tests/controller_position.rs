@@ -59,7 +59,8 @@ fn eq4_net_base_wrench_unchanged_and_torque_follows_the_wrench_change() {
     let mut cmd = c.command();
     let names = ["left_foot", "right_foot", "right_hand"];
     for (i, n) in names.iter().enumerate().take(2) {
-        c.set_measured_wrench(c.contact(n).unwrap(), &wa[i]).unwrap();
+        c.set_measured_wrench(c.contact(n).unwrap(), &wa[i])
+            .unwrap();
     }
     c.step(&q, &v, &mut cmd).unwrap();
     let com = c.task("com").unwrap();
@@ -98,10 +99,21 @@ fn eq4_net_base_wrench_unchanged_and_torque_follows_the_wrench_change() {
             worst_tau = worst_tau.max((cmd.tau()[j] - want).abs());
         }
     }
-    assert!(moved > 1.0, "the commanded wrenches did not move: {moved} N");
-    assert!(worst_base < 1e-9, "net base wrench changed by {worst_base:e}");
-    assert!(worst_tau < 1e-9, "torque off the wrench change by {worst_tau:e}");
-    eprintln!("eq. 4: |J_fbᵀ Δw| ≤ {worst_base:.2e} with |Δw| up to {moved:.1}; τ error {worst_tau:.2e}");
+    assert!(
+        moved > 1.0,
+        "the commanded wrenches did not move: {moved} N"
+    );
+    assert!(
+        worst_base < 1e-9,
+        "net base wrench changed by {worst_base:e}"
+    );
+    assert!(
+        worst_tau < 1e-9,
+        "torque off the wrench change by {worst_tau:e}"
+    );
+    eprintln!(
+        "eq. 4: |J_fbᵀ Δw| ≤ {worst_base:.2e} with |Δw| up to {moved:.1}; τ error {worst_tau:.2e}"
+    );
 }
 
 /// Eq. 18: the left sole measuring its CoP at 95 % of its half-length toward the toe becomes a
@@ -113,7 +125,10 @@ fn line_contact_switch_statics_and_recovery() {
     let wa = rest_wrenches(&q);
     let mut c = Controller::new(&p).unwrap();
     let mut cmd = c.command();
-    let (left, right) = (c.contact("left_foot").unwrap(), c.contact("right_foot").unwrap());
+    let (left, right) = (
+        c.contact("left_foot").unwrap(),
+        c.contact("right_foot").unwrap(),
+    );
     let fz = wa[0][2];
     let mut toe = wa[0];
     toe[4] = -0.095 * fz;
@@ -122,14 +137,23 @@ fn line_contact_switch_statics_and_recovery() {
     c.step(&q, &v, &mut cmd).unwrap();
     assert_eq!(c.position_report().unwrap().line[0], [1, 0]);
     let w = c.contact_wrench(left, &cmd);
-    assert!((w[4] + 0.1 * w[2]).abs() < 1e-6, "CoP not on the toe edge: {w:?}");
+    assert!(
+        (w[4] + 0.1 * w[2]).abs() < 1e-6,
+        "CoP not on the toe edge: {w:?}"
+    );
     // The sole's commanded rotation rate about y is toward heel-down.
     let model = &p.model;
     let mut data = Data::new(model);
     dynamics::compute_all(model, &mut data, &q, &v);
     let nv = model.nv();
     let mut jac = vec![0.0; 6 * nv];
-    dynamics::frame_jacobian(model, &data, p.contacts[0].frame, Reference::Local, &mut jac);
+    dynamics::frame_jacobian(
+        model,
+        &data,
+        p.contacts[0].frame,
+        Reference::Local,
+        &mut jac,
+    );
     let wy: f64 = (0..nv).map(|col| jac[6 * col + 4] * cmd.vdot()[col]).sum();
     assert!(wy < 0.0, "sole rotation rate about y {wy}");
     eprintln!("line contact: sole ω_y = {wy:.4} rad/s (target −0.1)");
@@ -163,7 +187,13 @@ fn approach_rule_moves_the_hand_until_it_touches() {
     dynamics::compute_all(model, &mut data, &q, &v);
     let nv = model.nv();
     let mut jac = vec![0.0; 6 * nv];
-    dynamics::frame_jacobian(model, &data, p.contacts[2].frame, Reference::Local, &mut jac);
+    dynamics::frame_jacobian(
+        model,
+        &data,
+        p.contacts[2].frame,
+        Reference::Local,
+        &mut jac,
+    );
     let vel: Vec<f64> = (0..3)
         .map(|r| (0..nv).map(|col| jac[6 * col + r] * cmd.vdot()[col]).sum())
         .collect();
@@ -201,5 +231,8 @@ fn safe_command_holds_the_last_angles() {
         .iter()
         .zip(&from_q)
         .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(dmax < 1e-3, "first command {dmax} rad from the measured joints");
+    assert!(
+        dmax < 1e-3,
+        "first command {dmax} rad from the measured joints"
+    );
 }

@@ -241,6 +241,9 @@ pub fn program_summary(p: &Program) -> String {
         wbc_runtime::program::Formulation::InverseDynamics => {
             format!("{:?} backend", p.solver.backend)
         }
+        wbc_runtime::program::Formulation::Position => {
+            format!("position formulation, {:?} backend", p.solver.backend)
+        }
     };
     format!(
         "{model}, {cone} cone, {solver}, {} levels, {} tasks",

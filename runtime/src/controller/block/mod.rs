@@ -214,8 +214,8 @@ pub(crate) fn fill_inequalities(
         out,
     );
     if let Some(r0) = rows.joint_limits {
-        let increment = (program.formulation == crate::program::Formulation::Position)
-            .then_some(program.dt);
+        let increment =
+            (program.formulation == crate::program::Formulation::Position).then_some(program.dt);
         joint_limits::fill(r0, &program.model, &program.limits, q, v, increment, p, out);
     }
     epigraph::fill(rows, loads, p, out);

@@ -71,16 +71,22 @@ pub(crate) struct PositionQp {
 
 impl PositionQp {
     /// Storage for `program` laid out by `plan`.
-    pub fn new(program: &Program, plan: &Plan, ws: &crate::controller::workspace::Workspace) -> Self {
+    pub fn new(
+        program: &Program,
+        plan: &Plan,
+        ws: &crate::controller::workspace::Workspace,
+    ) -> Self {
         let nc = program.contacts.len();
         let half = program
             .contacts
             .iter()
             .map(|c| match &c.model {
                 ContactModel::WrenchCone { half_size } => *half_size,
-                ContactModel::FourForces { corners } => corners.iter().fold([0.0_f64, 0.0_f64], |h, p| {
-                    [h[0].max(p[0].abs()), h[1].max(p[1].abs())]
-                }),
+                ContactModel::FourForces { corners } => {
+                    corners.iter().fold([0.0_f64, 0.0_f64], |h, p| {
+                        [h[0].max(p[0].abs()), h[1].max(p[1].abs())]
+                    })
+                }
                 ContactModel::Point => [0.0, 0.0],
             })
             .collect();
@@ -126,9 +132,7 @@ impl PositionQp {
             let n = self.normal[ci];
             let fn_ = (0..3).map(|k| n[k] * self.wa[ci][k]).sum::<f64>();
             self.approach[ci] = match &c.position.approach {
-                Some(a) if measured && s.active => {
-                    approach::approaching(a, self.approach[ci], fn_)
-                }
+                Some(a) if measured && s.active => approach::approaching(a, self.approach[ci], fn_),
                 _ => false,
             };
             if self.approach[ci] {
@@ -148,7 +152,14 @@ impl PositionQp {
     }
 
     /// Rewrites the shared assembly for the position problem.
-    fn rewrite(&mut self, program: &Program, plan: &Plan, state: &State, ws: &mut crate::controller::workspace::Workspace, open_loop: bool) {
+    fn rewrite(
+        &mut self,
+        program: &Program,
+        plan: &Plan,
+        state: &State,
+        ws: &mut crate::controller::workspace::Workspace,
+        open_loop: bool,
+    ) {
         let model = &program.model;
         let (nv, nj, bnv, n) = (model.nv(), model.nj(), model.base_nv(), plan.n);
         // Eq. 4, joint rows: T = [0, −K_aᵀ], τ₀ = τ^a + Σ J_aᵀ w^a with τ^a measured or, without
@@ -181,7 +192,16 @@ impl PositionQp {
             if s.active {
                 let keep = line::keep(&self.line[ci]);
                 let pc = &program.contacts[ci].position;
-                damping::fill(c, pc, &ws.cjac[ci], &self.wa[ci], &self.e[ci], keep, r0, &mut ws.hard);
+                damping::fill(
+                    c,
+                    pc,
+                    &ws.cjac[ci],
+                    &self.wa[ci],
+                    &self.e[ci],
+                    keep,
+                    r0,
+                    &mut ws.hard,
+                );
                 line::fill_statics(
                     &self.line[ci],
                     self.half[ci],
