@@ -27,6 +27,7 @@ pub(crate) fn jt_w(jac: &[f64], w: &[f64; 6], cols: std::ops::Range<usize>, out:
 
 /// Rewrites the `fb` base rows of the hard equalities for eq. 4: `v̇` (here `q̇^c`) columns zero,
 /// right-hand side `−Σ J_fbᵀ w^a` (or `−n_b` in open loop); `scratch` has `fb` entries.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn fill_base_rows(
     fb: usize,
     nv: usize,
