@@ -16,3 +16,6 @@ WBC_KERNELS=portable cargo test -p wbc-runtime -p wbc --lib \
     --test controller_talos --test controller_zero_alloc --test controller_nullspace \
     --test controller_nullspace_alloc --test controller_thermal --test controller_thermal_alloc \
     --test controller_soak "$@"
+# The Python bindings: a venv under .deps/, `pip install ./python`, pytest, the MuJoCo example
+# (the C ABI's C++ example ran above, as `cargo test -p wbc-capi --test cpp_example`).
+bash scripts/test_python.sh

@@ -33,6 +33,7 @@
 //! | task kinds              | `task/`, one file per kind                                   |
 //! | constraint blocks       | `block/`, one file per block                                 |
 //! | the formulation         | `formulation/`: one `Formulation` trait, three implementations |
+//! | live retuning           | `retune.rs`: weights, gains, friction, limits, program swap  |
 //!
 //! # Condensing (dense backend)
 //!
@@ -57,9 +58,11 @@ mod block;
 mod compensation;
 mod contact_cost;
 mod error;
+mod flat;
 mod formulation;
 mod load;
 mod reference;
+mod retune;
 mod servo;
 mod state;
 mod task;
@@ -68,6 +71,7 @@ mod workspace;
 pub use error::{Block, RowRef, StateField, StepError};
 pub use formulation::NullspaceReport;
 pub use reference::{Orientation, Pose, Position, SetError, Target};
+pub use retune::SwapError;
 
 use crate::dynamics;
 use crate::program::{Program, PROGRAM_VERSION};

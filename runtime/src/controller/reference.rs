@@ -220,6 +220,8 @@ pub enum SetError {
     NonFinite,
     /// Bounds out of order or out of range (`lower > upper`, a negative force bound, NaN).
     Bounds,
+    /// The program has no such term to retune (e.g. joint position limits switched off).
+    NotInProgram(&'static str),
 }
 
 impl std::fmt::Display for SetError {
@@ -232,6 +234,7 @@ impl std::fmt::Display for SetError {
             }
             SetError::NonFinite => write!(f, "a value is NaN or infinite"),
             SetError::Bounds => write!(f, "bounds out of order or out of range"),
+            SetError::NotInProgram(what) => write!(f, "the program has no {what}"),
         }
     }
 }

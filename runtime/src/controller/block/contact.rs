@@ -78,14 +78,81 @@ fn normal_rotation(normal: Option<V3>) -> M3 {
         .matrix()
 }
 
-/// Appends the 4 rows of the linear friction pyramid `|f_x|, |f_y| ≤ μ̄ f_z` of the 3D force at
-/// variables `k..k+3` (rows of width `d`).
-fn pyramid_rows(rows: &mut Vec<f64>, d: usize, k: usize, mu_bar: f64) {
-    for (t, s) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)] {
-        let mut r = vec![0.0; d];
-        r[k + t] = s;
-        r[k + 2] = -mu_bar;
-        rows.extend(r);
+/// Number of linear cone rows of a contact of `model` (the normal-force row included).
+fn cone_row_count(model: &ContactModel, exact: bool) -> usize {
+    let (pyramids, sole) = match model {
+        ContactModel::WrenchCone { .. } => (1, 4 + 8),
+        ContactModel::FourForces { corners } => (corners.len(), 0),
+        ContactModel::Point => (1, 0),
+    };
+    let friction = if exact { 0 } else { 4 * pyramids };
+    friction + sole + 1
+}
+
+/// Writes the linear cone rows of a contact of `model` (row-major, width `d`,
+/// [`cone_row_count`] rows) for friction coefficient `mu`, the normal-force row last. Shared by
+/// construction and [`ContactRows::set_mu`], so that retuning `μ` rewrites the same rows in
+/// place.
+fn write_cone_rows(model: &ContactModel, exact: bool, d: usize, mu: f64, out: &mut [f64]) {
+    out.fill(0.0);
+    let mut r = 0;
+    // Inner pyramid: |f_t| ≤ μ f_n holds whenever |f_x|, |f_y| ≤ μ/√2 f_n.
+    let mu_bar = mu / std::f64::consts::SQRT_2;
+    // The 4 rows |f_x|, |f_y| ≤ μ̄ f_z of the 3D force at variables `k..k+3`, from row `r`.
+    let pyramid = |out: &mut [f64], r: usize, k: usize| {
+        for (i, (t, s)) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)].into_iter().enumerate() {
+            let row = &mut out[(r + i) * d..(r + i + 1) * d];
+            row[k + t] = s;
+            row[k + 2] = -mu_bar;
+        }
+    };
+    match model {
+        ContactModel::WrenchCone { half_size } => {
+            let [dx, dy] = *half_size;
+            // w = (fx, fy, fz, τx, τy, τz) in the normal frame.
+            let mut row = |coef: [f64; 6]| {
+                out[r * d..(r + 1) * d].copy_from_slice(&coef);
+                r += 1;
+            };
+            if !exact {
+                row([1.0, 0.0, -mu_bar, 0.0, 0.0, 0.0]);
+                row([-1.0, 0.0, -mu_bar, 0.0, 0.0, 0.0]);
+                row([0.0, 1.0, -mu_bar, 0.0, 0.0, 0.0]);
+                row([0.0, -1.0, -mu_bar, 0.0, 0.0, 0.0]);
+            }
+            // Centre of pressure inside the sole.
+            row([0.0, 0.0, -dx, 0.0, 1.0, 0.0]);
+            row([0.0, 0.0, -dx, 0.0, -1.0, 0.0]);
+            row([0.0, 0.0, -dy, 1.0, 0.0, 0.0]);
+            row([0.0, 0.0, -dy, -1.0, 0.0, 0.0]);
+            // Yaw torque: τmin ≤ τz ≤ τmax, each |a| + |b| bound as four rows.
+            let m = mu_bar;
+            for s1 in [1.0, -1.0] {
+                for s2 in [1.0, -1.0] {
+                    row([s1 * dy, s2 * dx, -m * (dx + dy), -s1 * m, -s2 * m, -1.0]);
+                    row([s1 * dy, s2 * dx, -m * (dx + dy), s1 * m, s2 * m, 1.0]);
+                }
+            }
+            row([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        }
+        ContactModel::FourForces { corners } => {
+            if !exact {
+                for k in 0..corners.len() {
+                    pyramid(out, r, 3 * k);
+                    r += 4;
+                }
+            }
+            for k in 0..corners.len() {
+                out[r * d + 3 * k + 2] = 1.0;
+            }
+        }
+        ContactModel::Point => {
+            if !exact {
+                pyramid(out, r, 0);
+                r += 4;
+            }
+            out[r * d + 2] = 1.0;
+        }
     }
 }
 
@@ -96,44 +163,21 @@ impl ContactRows {
         let rn = normal_rotation(c.normal);
         let mut g = vec![0.0; 6 * d];
         let exact = c.cone == Cone::Exact;
-        // Inner pyramid: |f_t| ≤ μ f_n holds whenever |f_x|, |f_y| ≤ μ/√2 f_n.
-        let mu_bar = c.mu / std::f64::consts::SQRT_2;
-        let mut cone = Vec::new();
+        let mut cone = vec![0.0; cone_row_count(&c.model, exact) * d];
+        write_cone_rows(&c.model, exact, d, c.mu, &mut cone);
         let mut soc = Vec::new();
         let put = |g: &mut Vec<f64>, r: usize, col: usize, v: f64| g[6 * col + r] = v;
         match &c.model {
-            ContactModel::WrenchCone { half_size } => {
+            ContactModel::WrenchCone { .. } => {
                 for i in 0..3 {
                     for j in 0..3 {
                         put(&mut g, i, j, rn[(i, j)]);
                         put(&mut g, 3 + i, 3 + j, rn[(i, j)]);
                     }
                 }
-                let [dx, dy] = *half_size;
-                // w = (fx, fy, fz, τx, τy, τz) in the normal frame.
-                let mut row = |coef: [f64; 6]| cone.extend_from_slice(&coef);
                 if exact {
                     soc.push(0);
-                } else {
-                    row([1.0, 0.0, -mu_bar, 0.0, 0.0, 0.0]);
-                    row([-1.0, 0.0, -mu_bar, 0.0, 0.0, 0.0]);
-                    row([0.0, 1.0, -mu_bar, 0.0, 0.0, 0.0]);
-                    row([0.0, -1.0, -mu_bar, 0.0, 0.0, 0.0]);
                 }
-                // Centre of pressure inside the sole.
-                row([0.0, 0.0, -dx, 0.0, 1.0, 0.0]);
-                row([0.0, 0.0, -dx, 0.0, -1.0, 0.0]);
-                row([0.0, 0.0, -dy, 1.0, 0.0, 0.0]);
-                row([0.0, 0.0, -dy, -1.0, 0.0, 0.0]);
-                // Yaw torque: τmin ≤ τz ≤ τmax, each |a| + |b| bound as four rows.
-                let m = mu_bar;
-                for s1 in [1.0, -1.0] {
-                    for s2 in [1.0, -1.0] {
-                        row([s1 * dy, s2 * dx, -m * (dx + dy), -s1 * m, -s2 * m, -1.0]);
-                        row([s1 * dy, s2 * dx, -m * (dx + dy), s1 * m, s2 * m, 1.0]);
-                    }
-                }
-                row([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
             }
             ContactModel::FourForces { corners } => {
                 for (k, p) in corners.iter().enumerate() {
@@ -146,15 +190,8 @@ impl ContactRows {
                     }
                     if exact {
                         soc.push(3 * k);
-                    } else {
-                        pyramid_rows(&mut cone, d, 3 * k, mu_bar);
                     }
                 }
-                let mut sum = vec![0.0; d];
-                for k in 0..corners.len() {
-                    sum[3 * k + 2] = 1.0;
-                }
-                cone.extend(sum);
             }
             ContactModel::Point => {
                 for i in 0..3 {
@@ -164,10 +201,7 @@ impl ContactRows {
                 }
                 if exact {
                     soc.push(0);
-                } else {
-                    pyramid_rows(&mut cone, d, 0, mu_bar);
                 }
-                cone.extend([0.0, 0.0, 1.0]);
             }
         }
         let cone_rows = cone.len() / d;
@@ -187,6 +221,14 @@ impl ContactRows {
             jac_rows: c.motion_dim(),
             cost,
         }
+    }
+
+    /// Changes the friction coefficient of contact `c` (the program entry this was built
+    /// from) to `mu`: rewrites the linear cone rows in place (same rows, same sparsity for
+    /// `mu > 0`) and the second-order cones' `μ`. Allocates nothing.
+    pub fn set_mu(&mut self, c: &ContactProgram, mu: f64) {
+        write_cone_rows(&c.model, c.cone == Cone::Exact, self.d, mu, &mut self.cone);
+        self.mu = mu;
     }
 
     /// Makes this a self-contact against body `other`, the contact frame being on body `body`.
