@@ -84,8 +84,14 @@ fn weights_and_gains_changed_mid_run_change_the_motion() {
         e_stiff * 1e3,
         e_weak * 1e3
     );
-    assert!(e_stiff < 0.5 * e_base, "stiffer gains: {e_stiff} vs {e_base}");
-    assert!(e_weak > 1.5 * e_base, "a lighter CoM weight: {e_weak} vs {e_base}");
+    assert!(
+        e_stiff < 0.5 * e_base,
+        "stiffer gains: {e_stiff} vs {e_base}"
+    );
+    assert!(
+        e_weak > 1.5 * e_base,
+        "a lighter CoM weight: {e_weak} vs {e_base}"
+    );
 }
 
 #[test]
@@ -113,7 +119,10 @@ fn retuning_setters_check_their_input() {
         Err(SetError::ForeignHandle)
     );
     assert_eq!(c.set_contact_friction(left, 0.0), Err(SetError::Bounds));
-    assert_eq!(c.set_joint_position_limits(knee, 1.0, 0.0), Err(SetError::Bounds));
+    assert_eq!(
+        c.set_joint_position_limits(knee, 1.0, 0.0),
+        Err(SetError::Bounds)
+    );
     assert_eq!(
         c.set_joint_friction(knee, 1.0, 0.1),
         Err(SetError::NotInProgram("joint friction compensation"))
@@ -159,7 +168,10 @@ fn friction_coefficient_bounds_the_planned_forces() {
     let _ = c.step(&q, &v, &mut cmd);
     let after = ratio(&c, &cmd);
     println!("max |f_t|/f_n planned: μ 0.3 → {before:.4}, μ {mu} → {after:.4}");
-    assert!(before > mu / 2f64.sqrt(), "the test needs a tangential load: {before}");
+    assert!(
+        before > mu / 2f64.sqrt(),
+        "the test needs a tangential load: {before}"
+    );
     assert!(after <= mu / 2f64.sqrt() + 1e-6, "{after}");
 }
 

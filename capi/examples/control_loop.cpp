@@ -72,7 +72,7 @@ int main(int argc, char **argv) {
   int failed = 0, status = 0;
   double worst_force = 0.0, max_tau = 0.0;
   for (int i = 0; i < ticks; ++i) {
-    const double t = i * 1e-3, w = M_PI, s = std::sin(w * t), c = std::cos(w * t);
+    const double t = i * 1e-3, w = 3.14159265358979323846, s = std::sin(w * t), c = std::cos(w * t);
     ref[0] = c0[0];
     ref[1] = c0[1] + 0.02 * s;
     ref[2] = c0[2];
@@ -113,7 +113,7 @@ int main(int argc, char **argv) {
   wbc_copy_tau(ctl, tau.data(), tau.size());
   bool zero = true;
   for (double x : tau) zero = zero && x == 0.0;
-  std::printf("control_loop: NaN state -> status %d (%s), zero torques %s\n", nan_state,
+  std::printf("control_loop: NaN state -> status %d (%s), zero torques %s\n", static_cast<int>(nan_state),
               wbc_last_error(ctl), zero ? "yes" : "no");
 
   wbc_controller_free(ctl);

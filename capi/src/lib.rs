@@ -275,7 +275,11 @@ pub extern "C" fn wbc_controller_new(
         match Controller::new(&p.program) {
             Ok(ctl) => {
                 let prog = ctl.program();
-                let tasks = prog.tasks.iter().filter_map(|t| ctl.task(&t.name)).collect();
+                let tasks = prog
+                    .tasks
+                    .iter()
+                    .filter_map(|t| ctl.task(&t.name))
+                    .collect();
                 let contacts = prog
                     .contacts
                     .iter()
@@ -419,7 +423,10 @@ struct BadHandle;
 
 impl std::fmt::Display for BadHandle {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "handle index out of range (or a null array with a non-zero length)")
+        write!(
+            f,
+            "handle index out of range (or a null array with a non-zero length)"
+        )
     }
 }
 
@@ -651,7 +658,10 @@ pub extern "C" fn wbc_set_task_gains(
 /// (see `Controller::swap_program`); [`WbcStatus::Swap`] with the reason in
 /// [`wbc_last_error`] when its structure differs (nothing changed then).
 #[no_mangle]
-pub extern "C" fn wbc_swap_program(ctl: *mut WbcController, program: *const WbcProgram) -> WbcStatus {
+pub extern "C" fn wbc_swap_program(
+    ctl: *mut WbcController,
+    program: *const WbcProgram,
+) -> WbcStatus {
     let Some(p) = (unsafe { program.as_ref() }) else {
         return WbcStatus::InvalidArgument;
     };
@@ -741,14 +751,18 @@ pub extern "C" fn wbc_tau(ctl: *const WbcController) -> *const f64 {
 /// Copies the joint torques of the last tick into `out` (`nj` values).
 #[no_mangle]
 pub extern "C" fn wbc_copy_tau(ctl: *const WbcController, out: *mut f64, nj: usize) -> WbcStatus {
-    unsafe { ctl.as_ref() }.map_or(WbcStatus::InvalidArgument, |c| copy_out(c.cmd.tau(), out, nj))
+    unsafe { ctl.as_ref() }.map_or(WbcStatus::InvalidArgument, |c| {
+        copy_out(c.cmd.tau(), out, nj)
+    })
 }
 
 /// Copies the accelerations `v̇` of the last tick into `out` (`nv` values; zeros on a safe
 /// command).
 #[no_mangle]
 pub extern "C" fn wbc_copy_vdot(ctl: *const WbcController, out: *mut f64, nv: usize) -> WbcStatus {
-    unsafe { ctl.as_ref() }.map_or(WbcStatus::InvalidArgument, |c| copy_out(c.cmd.vdot(), out, nv))
+    unsafe { ctl.as_ref() }.map_or(WbcStatus::InvalidArgument, |c| {
+        copy_out(c.cmd.vdot(), out, nv)
+    })
 }
 
 /// Copies the contact force variables of the last tick into `out` (`nforces` values, contact
@@ -778,7 +792,10 @@ pub extern "C" fn wbc_servo_targets(
     nj: usize,
 ) -> WbcStatus {
     set_with(ctl, |c| {
-        let (q, v) = (unsafe { slice(q, nq) }.ok_or(())?, unsafe { slice(v, nv) }.ok_or(())?);
+        let (q, v) = (
+            unsafe { slice(q, nq) }.ok_or(())?,
+            unsafe { slice(v, nv) }.ok_or(())?,
+        );
         let qd = unsafe { slice_mut(q_d, nj) }.ok_or(())?;
         let vd = unsafe { slice_mut(v_d, nj) }.ok_or(())?;
         Ok(c.ctl.servo_targets(q, v, &c.cmd, qd, vd))

@@ -43,7 +43,10 @@ fn cpp_control_loop_runs_a_thousand_ticks_without_allocating() {
         .arg(&out)
         .status()
         .expect("a C++ compiler (set CXX)");
-    assert!(status.success(), "{cxx} failed on examples/control_loop.cpp");
+    assert!(
+        status.success(),
+        "{cxx} failed on examples/control_loop.cpp"
+    );
     let run = Command::new(&out)
         .arg(root.join("examples/talos_balance.toml"))
         .arg("1000")

@@ -41,8 +41,15 @@ impl Diagnostic {
             (Some(f), Some(l), Some(c)) => format!("{f}:{l}:{c}: "),
             _ => String::new(),
         };
-        let hint = self.hint.as_deref().map(|h| format!(" (hint: {h})")).unwrap_or_default();
-        format!("{at}{}[{}]: {}{hint}", self.severity, self.code, self.message)
+        let hint = self
+            .hint
+            .as_deref()
+            .map(|h| format!(" (hint: {h})"))
+            .unwrap_or_default();
+        format!(
+            "{at}{}[{}]: {}{hint}",
+            self.severity, self.code, self.message
+        )
     }
 }
 

@@ -178,7 +178,11 @@ fn handle<H: Copy>(handles: &[H], i: usize, what: &str) -> PyResult<H> {
 }
 
 /// Resolves `name` among `names` to its index (the handle), or a `KeyError` listing them.
-fn resolve<'a>(mut names: impl Iterator<Item = &'a str> + Clone, name: &str, what: &str) -> PyResult<usize> {
+fn resolve<'a>(
+    mut names: impl Iterator<Item = &'a str> + Clone,
+    name: &str,
+    what: &str,
+) -> PyResult<usize> {
     names.clone().position(|n| n == name).ok_or_else(|| {
         let known: Vec<&str> = names.by_ref().collect();
         PyKeyError::new_err(format!("no {what} `{name}` (known: {})", known.join(", ")))
@@ -203,7 +207,11 @@ impl Controller {
         let ctl = Ctl::new(&program.program).map_err(|e| PyValueError::new_err(e.to_string()))?;
         let p = ctl.program();
         let tasks = p.tasks.iter().filter_map(|t| ctl.task(&t.name)).collect();
-        let contacts = p.contacts.iter().filter_map(|c| ctl.contact(&c.name)).collect();
+        let contacts = p
+            .contacts
+            .iter()
+            .filter_map(|c| ctl.contact(&c.name))
+            .collect();
         let joints = (0..p.model.nj())
             .filter_map(|k| ctl.joint(&p.model.joint(k).name))
             .collect();
@@ -253,23 +261,41 @@ impl Controller {
     /// Task names (handle = index).
     #[getter]
     fn task_names(&self) -> Vec<String> {
-        self.ctl.program().tasks.iter().map(|t| t.name.clone()).collect()
+        self.ctl
+            .program()
+            .tasks
+            .iter()
+            .map(|t| t.name.clone())
+            .collect()
     }
 
     /// Contact names (handle = index).
     #[getter]
     fn contact_names(&self) -> Vec<String> {
-        self.ctl.program().contacts.iter().map(|c| c.name.clone()).collect()
+        self.ctl
+            .program()
+            .contacts
+            .iter()
+            .map(|c| c.name.clone())
+            .collect()
     }
 
     /// The handle of the task named `name` (`KeyError` if none).
     fn task(&self, name: &str) -> PyResult<usize> {
-        resolve(self.ctl.program().tasks.iter().map(|t| t.name.as_str()), name, "task")
+        resolve(
+            self.ctl.program().tasks.iter().map(|t| t.name.as_str()),
+            name,
+            "task",
+        )
     }
 
     /// The handle of the contact named `name`.
     fn contact(&self, name: &str) -> PyResult<usize> {
-        resolve(self.ctl.program().contacts.iter().map(|t| t.name.as_str()), name, "contact")
+        resolve(
+            self.ctl.program().contacts.iter().map(|t| t.name.as_str()),
+            name,
+            "contact",
+        )
     }
 
     /// The handle (index in `tau`) of the controlled joint named `name`.
@@ -292,16 +318,18 @@ impl Controller {
         let h = handle(&self.tasks, task, "task")?;
         let zeros = [0.0; 64];
         let dim = self.ctl.task_dim(h);
-        let z = zeros.get(..dim).ok_or_else(|| {
-            PyValueError::new_err("give vel and acc explicitly for a task of more than 64 rows")
-        });
+        let zero = || {
+            zeros.get(..dim).ok_or_else(|| {
+                PyValueError::new_err("give vel and acc explicitly for a task of more than 64 rows")
+            })
+        };
         let vel_s = match &vel {
             Some(a) => view(a, "vel")?,
-            None => z.clone()?,
+            None => zero()?,
         };
         let acc_s = match &acc {
             Some(a) => view(a, "acc")?,
-            None => z?,
+            None => zero()?,
         };
         self.ctl
             .set_reference_flat(h, view(&target, "target")?, vel_s, acc_s)
@@ -339,13 +367,17 @@ impl Controller {
 
     /// Whether a contact is active.
     fn contact_active(&self, contact: usize) -> PyResult<bool> {
-        Ok(self.ctl.contact_active(handle(&self.contacts, contact, "contact")?))
+        Ok(self
+            .ctl
+            .contact_active(handle(&self.contacts, contact, "contact")?))
     }
 
     /// Sets a contact's normal-force bounds (N, `0 ≤ fmin ≤ fmax`, `fmax` may be `inf`).
     fn set_contact_force_bounds(&mut self, contact: usize, fmin: f64, fmax: f64) -> PyResult<()> {
         let h = handle(&self.contacts, contact, "contact")?;
-        self.ctl.set_contact_force_bounds(h, fmin, fmax).map_err(set_err)
+        self.ctl
+            .set_contact_force_bounds(h, fmin, fmax)
+            .map_err(set_err)
     }
 
     /// Sets a contact's friction coefficient (> 0), live.
@@ -355,9 +387,16 @@ impl Controller {
     }
 
     /// The net wrench `(f, n)` of a contact in its frame, from the last command.
-    fn contact_wrench<'py>(&self, py: Python<'py>, contact: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn contact_wrench<'py>(
+        &self,
+        py: Python<'py>,
+        contact: usize,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let h = handle(&self.contacts, contact, "contact")?;
-        Ok(PyArray1::from_slice(py, &self.ctl.contact_wrench(h, &self.cmd)))
+        Ok(PyArray1::from_slice(
+            py,
+            &self.ctl.contact_wrench(h, &self.cmd),
+        ))
     }
 
     /// Sets a joint's torque bounds (N m).
@@ -369,7 +408,9 @@ impl Controller {
     /// Sets a joint's position limits (the program must enforce position limits).
     fn set_joint_position_limits(&mut self, joint: usize, lower: f64, upper: f64) -> PyResult<()> {
         let h = handle(&self.joints, joint, "joint")?;
-        self.ctl.set_joint_position_limits(h, lower, upper).map_err(set_err)
+        self.ctl
+            .set_joint_position_limits(h, lower, upper)
+            .map_err(set_err)
     }
 
     /// Sets a joint's velocity limit (the program must enforce velocity limits).
@@ -381,13 +422,17 @@ impl Controller {
     /// Sets a joint's friction compensation (Coulomb N m, viscous N m s/rad; `[compensation]`).
     fn set_joint_friction(&mut self, joint: usize, coulomb: f64, viscous: f64) -> PyResult<()> {
         let h = handle(&self.joints, joint, "joint")?;
-        self.ctl.set_joint_friction(h, coulomb, viscous).map_err(set_err)
+        self.ctl
+            .set_joint_friction(h, coulomb, viscous)
+            .map_err(set_err)
     }
 
     /// Sets a task's per-row weights (task dimension, ≥ 0), live.
     fn set_task_weight(&mut self, task: usize, weight: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let h = handle(&self.tasks, task, "task")?;
-        self.ctl.set_task_weight(h, view(&weight, "weight")?).map_err(set_err)
+        self.ctl
+            .set_task_weight(h, view(&weight, "weight")?)
+            .map_err(set_err)
     }
 
     /// Sets a task's PD gains (task dimension each, ≥ 0), live.

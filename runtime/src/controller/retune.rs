@@ -293,8 +293,7 @@ fn same_structure(old: &Program, new: &Program) -> Result<(), SwapError> {
     }
     let levels = old.levels.len() == new.levels.len()
         && old.levels.iter().zip(&new.levels).all(|(o, n)| {
-            o.tasks.len() == n.tasks.len()
-                && o.tasks.iter().zip(&n.tasks).all(|(a, b)| a.0 == b.0)
+            o.tasks.len() == n.tasks.len() && o.tasks.iter().zip(&n.tasks).all(|(a, b)| a.0 == b.0)
         });
     if !levels {
         return refuse("the stack's levels or their tasks changed");

@@ -100,7 +100,10 @@ fn write_cone_rows(model: &ContactModel, exact: bool, d: usize, mu: f64, out: &m
     let mu_bar = mu / std::f64::consts::SQRT_2;
     // The 4 rows |f_x|, |f_y| ≤ μ̄ f_z of the 3D force at variables `k..k+3`, from row `r`.
     let pyramid = |out: &mut [f64], r: usize, k: usize| {
-        for (i, (t, s)) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)].into_iter().enumerate() {
+        for (i, (t, s)) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)]
+            .into_iter()
+            .enumerate()
+        {
             let row = &mut out[(r + i) * d..(r + i + 1) * d];
             row[k + t] = s;
             row[k + 2] = -mu_bar;
