@@ -1,26 +1,40 @@
-//! Live retuning (`runtime/src/controller/retune.rs`): weights and gains changed mid-run change
-//! the motion; a recompiled task file of the same structure swaps in between two ticks without
-//! allocating; one of another structure is refused with the reason.
+//! Live retuning (`runtime/src/controller/retune.rs`) through the Rust API: weights and gains
+//! changed mid-run change the motion; a lower μ bounds the planned forces; a recompiled task
+//! file of the same structure swaps in between two ticks without allocating; one of another
+//! structure is refused with the reason. (Here rather than in the root `tests/`: it counts with
+//! this crate's allocator, [`wbc_capi::wbc_allocations`], the one C callers read.)
 
-mod common;
+use wbc::compiler::compile::{compile_source, UrdfCache};
+use wbc::compiler::robots::Robot;
+use wbc::runtime::controller::{Command, Controller, Position, SetError, Target};
+use wbc::runtime::program::Program;
+use wbc_capi::wbc_allocations as allocations;
 
-use common::alloc::allocations;
-use common::compile_example;
-use wbc_compiler::compile::{compile_source, UrdfCache};
-use wbc_compiler::robots::Robot;
-use wbc_runtime::controller::{Controller, Position, SetError, Target};
-use wbc_runtime::program::Program;
+const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
 
-#[global_allocator]
-static GLOBAL: common::alloc::Counting = common::alloc::Counting;
+/// The program of `examples/<name>.toml`.
+fn compile_example(name: &str) -> Program {
+    let mut sources = wbc::spec::SourceMap::new();
+    match wbc::compiler::compile_file(format!("{EXAMPLES}/{name}.toml"), &mut sources) {
+        Ok((p, _)) => p,
+        Err(d) => panic!("{}", d.render(&sources)),
+    }
+}
 
-const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+/// The controller's own model as the plant: `v += v̇ dt`, `q ← q ⊕ v dt`.
+fn euler_plant(p: &Program, cmd: &Command, q: &mut [f64], v: &mut [f64], qn: &mut [f64]) {
+    for (vi, ai) in v.iter_mut().zip(cmd.vdot()) {
+        *vi += ai * p.dt;
+    }
+    wbc::runtime::configuration::integrate(&p.model, q, v, p.dt, qn);
+    q.copy_from_slice(qn);
+}
 
 /// `examples/talos_tick.toml` with `edit` applied, compiled as if it sat beside it.
 fn compile_edited(edit: impl Fn(&str) -> String) -> Program {
     let text = std::fs::read_to_string(format!("{EXAMPLES}/talos_tick.toml")).unwrap();
     let name = format!("{EXAMPLES}/talos_tick_edited.toml");
-    let mut sources = wbc_spec::SourceMap::new();
+    let mut sources = wbc::spec::SourceMap::new();
     match compile_source(&edit(&text), &name, &mut sources, &mut UrdfCache::new()) {
         Ok((p, _)) => p,
         Err(d) => panic!("{}", d.render(&sources)),
@@ -35,7 +49,7 @@ fn run(c: &mut Controller, p: &Program, q: &mut [f64], v: &mut [f64], ticks: usi
     let com = c.task("com").unwrap();
     for _ in 0..ticks {
         c.step(q, v, &mut cmd).unwrap();
-        common::euler_plant(&p.model, &cmd, p.dt, q, v, &mut qn);
+        euler_plant(p, &cmd, q, v, &mut qn);
     }
     let e = c.task_error(com);
     e.iter().map(|x| x * x).sum::<f64>().sqrt()
@@ -150,7 +164,7 @@ fn friction_coefficient_bounds_the_planned_forces() {
     let target = Target::Position(Position([c0[0], c0[1] + 0.05, c0[2]]));
     c.set_reference(com, target, &[0.0; 3], &[0.0, 3.0, 0.0])
         .unwrap();
-    let ratio = |c: &Controller, cmd: &wbc_runtime::controller::Command| {
+    let ratio = |c: &Controller, cmd: &Command| {
         ["left_foot", "right_foot"]
             .map(|n| {
                 let w = c.contact_forces(c.contact(n).unwrap(), cmd);
