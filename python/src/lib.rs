@@ -14,7 +14,7 @@ mod alloc;
 mod diagnostics;
 
 use numpy::ndarray::ArrayView1;
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1};
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use wbc::runtime::controller::{
@@ -159,15 +159,33 @@ fn set_err(e: SetError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// A float64 array argument. Read without numpy's dynamic borrow tracking, whose bookkeeping
+/// allocates on every borrow: the slices below live only inside one call, which holds the GIL,
+/// and a written array is checked not to be one that is read.
+type Arr<'py> = Bound<'py, PyArray1<f64>>;
+
 /// A contiguous float64 view, or a `ValueError` naming the argument.
-fn view<'a>(a: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
-    a.as_slice()
+fn view<'a>(a: &'a Arr<'_>, name: &str) -> PyResult<&'a [f64]> {
+    // SAFETY: see `Arr`; nothing writes this array during the call.
+    unsafe { a.as_slice() }
         .map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
 }
 
-fn view_mut<'a>(a: &'a mut PyReadwriteArray1<'_, f64>, name: &str) -> PyResult<&'a mut [f64]> {
-    a.as_slice_mut()
+/// A contiguous, writeable float64 view.
+fn view_mut<'a>(a: &'a Arr<'_>, name: &str) -> PyResult<&'a mut [f64]> {
+    // SAFETY: reads the flags of a live array object.
+    let flags = unsafe { (*a.as_array_ptr()).flags };
+    if flags & numpy::npyffi::NPY_ARRAY_WRITEABLE == 0 {
+        return Err(PyValueError::new_err(format!("{name} is read-only")));
+    }
+    // SAFETY: see `Arr`; callers check that no other argument aliases it.
+    unsafe { a.as_slice_mut() }
         .map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
+}
+
+/// Whether two arrays share their data pointer (an output given as an input).
+fn same(a: &Arr<'_>, b: &Arr<'_>) -> bool {
+    a.data() == b.data()
 }
 
 fn handle<H: Copy>(handles: &[H], i: usize, what: &str) -> PyResult<H> {
@@ -195,7 +213,8 @@ fn output<'py>(owner: &Bound<'py, Controller>, data: &[f64]) -> Bound<'py, PyArr
     // the array holds a reference to the controller, so the buffer outlives it.
     let a = unsafe { ArrayView1::from_shape_ptr(data.len(), data.as_ptr()) };
     let arr = unsafe { PyArray1::borrow_from_array(&a, owner.clone().into_any()) };
-    arr.readwrite().make_nonwriteable();
+    // Read-only for Python: only `step` writes these buffers.
+    let _ = arr.getattr("setflags").and_then(|f| f.call1((false,)));
     arr
 }
 
@@ -311,9 +330,9 @@ impl Controller {
     fn set_reference(
         &mut self,
         task: usize,
-        target: PyReadonlyArray1<'_, f64>,
-        vel: Option<PyReadonlyArray1<'_, f64>>,
-        acc: Option<PyReadonlyArray1<'_, f64>>,
+        target: Arr<'_>,
+        vel: Option<Arr<'_>>,
+        acc: Option<Arr<'_>>,
     ) -> PyResult<()> {
         let h = handle(&self.tasks, task, "task")?;
         let zeros = [0.0; 64];
@@ -428,7 +447,7 @@ impl Controller {
     }
 
     /// Sets a task's per-row weights (task dimension, ≥ 0), live.
-    fn set_task_weight(&mut self, task: usize, weight: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+    fn set_task_weight(&mut self, task: usize, weight: Arr<'_>) -> PyResult<()> {
         let h = handle(&self.tasks, task, "task")?;
         self.ctl
             .set_task_weight(h, view(&weight, "weight")?)
@@ -439,8 +458,8 @@ impl Controller {
     fn set_task_gains(
         &mut self,
         task: usize,
-        kp: PyReadonlyArray1<'_, f64>,
-        kd: PyReadonlyArray1<'_, f64>,
+        kp: Arr<'_>,
+        kd: Arr<'_>,
     ) -> PyResult<()> {
         let h = handle(&self.tasks, task, "task")?;
         self.ctl
@@ -463,9 +482,9 @@ impl Controller {
     #[pyo3(signature = (q, v, tau_out = None))]
     fn step(
         &mut self,
-        q: PyReadonlyArray1<'_, f64>,
-        v: PyReadonlyArray1<'_, f64>,
-        tau_out: Option<PyReadwriteArray1<'_, f64>>,
+        q: Arr<'_>,
+        v: Arr<'_>,
+        tau_out: Option<Arr<'_>>,
     ) -> PyResult<bool> {
         let (qs, vs) = (view(&q, "q")?, view(&v, "v")?);
         let m = &self.ctl.program().model;
@@ -478,8 +497,11 @@ impl Controller {
                 vs.len()
             )));
         }
-        let mut out = tau_out;
-        if let Some(o) = &mut out {
+        let out = tau_out;
+        if let Some(o) = &out {
+            if same(o, &q) || same(o, &v) {
+                return Err(PyValueError::new_err("tau_out must not be q or v"));
+            }
             if view_mut(o, "tau_out")?.len() != self.cmd.tau().len() {
                 return Err(PyValueError::new_err(format!(
                     "tau_out must have {} values",
@@ -499,7 +521,7 @@ impl Controller {
                 false
             }
         };
-        if let Some(o) = &mut out {
+        if let Some(o) = &out {
             view_mut(o, "tau_out")?.copy_from_slice(self.cmd.tau());
         }
         Ok(ok)
@@ -511,8 +533,8 @@ impl Controller {
     fn time_steps<'py>(
         &mut self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'_, f64>,
-        v: PyReadonlyArray1<'_, f64>,
+        q: Arr<'_>,
+        v: Arr<'_>,
         ticks: usize,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (qs, vs) = (view(&q, "q")?, view(&v, "v")?);
@@ -532,18 +554,21 @@ impl Controller {
     /// and `v_d` (nj each).
     fn servo_targets(
         &self,
-        q: PyReadonlyArray1<'_, f64>,
-        v: PyReadonlyArray1<'_, f64>,
-        mut q_d: PyReadwriteArray1<'_, f64>,
-        mut v_d: PyReadwriteArray1<'_, f64>,
+        q: Arr<'_>,
+        v: Arr<'_>,
+        q_d: Arr<'_>,
+        v_d: Arr<'_>,
     ) -> PyResult<()> {
+        if same(&q_d, &v_d) || [&q, &v].iter().any(|a| same(a, &q_d) || same(a, &v_d)) {
+            return Err(PyValueError::new_err("q_d and v_d must be distinct from q, v and each other"));
+        }
         self.ctl
             .servo_targets(
                 view(&q, "q")?,
                 view(&v, "v")?,
                 &self.cmd,
-                view_mut(&mut q_d, "q_d")?,
-                view_mut(&mut v_d, "v_d")?,
+                view_mut(&q_d, "q_d")?,
+                view_mut(&v_d, "v_d")?,
             )
             .map_err(set_err)
     }
