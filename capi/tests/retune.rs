@@ -87,7 +87,10 @@ fn weights_and_gains_changed_mid_run_change_the_motion() {
     let kd = 2.0 * kp.sqrt();
     stiff.0.set_task_gains(com, &[kp; 3], &[kd; 3]).unwrap();
     let prog = stiff.0.program();
-    assert_eq!(prog.tasks.iter().find(|t| t.name == "com").unwrap().kp, vec![kp; 3]);
+    assert_eq!(
+        prog.tasks.iter().find(|t| t.name == "com").unwrap().kp,
+        vec![kp; 3]
+    );
     let com_w = weak.0.task("com").unwrap();
     weak.0.set_task_weight(com_w, &[1e-7; 3]).unwrap();
     let [e_base, e_stiff, e_weak] = [base, stiff, weak].map(|(c, q, v)| run(c, &p, q, v, 200));

@@ -455,12 +455,7 @@ impl Controller {
     }
 
     /// Sets a task's PD gains (task dimension each, ≥ 0), live.
-    fn set_task_gains(
-        &mut self,
-        task: usize,
-        kp: Arr<'_>,
-        kd: Arr<'_>,
-    ) -> PyResult<()> {
+    fn set_task_gains(&mut self, task: usize, kp: Arr<'_>, kd: Arr<'_>) -> PyResult<()> {
         let h = handle(&self.tasks, task, "task")?;
         self.ctl
             .set_task_gains(h, view(&kp, "kp")?, view(&kd, "kd")?)
@@ -480,12 +475,7 @@ impl Controller {
     /// (send it) and `error` says why. Torques are also copied into `tau_out` when given.
     /// Raises `ValueError` for arrays of the wrong length or layout.
     #[pyo3(signature = (q, v, tau_out = None))]
-    fn step(
-        &mut self,
-        q: Arr<'_>,
-        v: Arr<'_>,
-        tau_out: Option<Arr<'_>>,
-    ) -> PyResult<bool> {
+    fn step(&mut self, q: Arr<'_>, v: Arr<'_>, tau_out: Option<Arr<'_>>) -> PyResult<bool> {
         let (qs, vs) = (view(&q, "q")?, view(&v, "v")?);
         let m = &self.ctl.program().model;
         if qs.len() != m.nq() || vs.len() != m.nv() {
@@ -552,15 +542,11 @@ impl Controller {
 
     /// Joint targets for joint PD servos from the last command at `(q, v)`, written into `q_d`
     /// and `v_d` (nj each).
-    fn servo_targets(
-        &self,
-        q: Arr<'_>,
-        v: Arr<'_>,
-        q_d: Arr<'_>,
-        v_d: Arr<'_>,
-    ) -> PyResult<()> {
+    fn servo_targets(&self, q: Arr<'_>, v: Arr<'_>, q_d: Arr<'_>, v_d: Arr<'_>) -> PyResult<()> {
         if same(&q_d, &v_d) || [&q, &v].iter().any(|a| same(a, &q_d) || same(a, &v_d)) {
-            return Err(PyValueError::new_err("q_d and v_d must be distinct from q, v and each other"));
+            return Err(PyValueError::new_err(
+                "q_d and v_d must be distinct from q, v and each other",
+            ));
         }
         self.ctl
             .servo_targets(
