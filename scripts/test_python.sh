@@ -6,8 +6,9 @@
 #
 # Environment:
 #   WBC_VENV=DIR          the virtual environment (default .deps/venv)
-#   WBC_WHEEL_PROFILE=P   cargo profile of the wheel built here (default test: it reuses the
-#                         optimised build `cargo test` made; `pip install ./python`
+#   WBC_WHEEL_PROFILE=P   cargo profile of the wheel built here (default dev: it reuses the
+#                         optimised dependencies `cargo test` built (not `test`: that profile
+#                         builds a test harness, which Python cannot load); `pip install ./python`
 #                         outside this script builds release)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -24,8 +25,8 @@ reqs=(maturin==1.16.0 numpy==2.4.6 pytest==9.2.0 mujoco==3.17.0)
 if ! "$VENV/bin/python" -c 'import maturin, numpy, pytest, mujoco' 2>/dev/null; then
     "${pip[@]}" install "${reqs[@]}"
 fi
-echo "== pip install ./python (wbc wheel, cargo profile ${WBC_WHEEL_PROFILE:-test})"
-MATURIN_PEP517_ARGS="--profile ${WBC_WHEEL_PROFILE:-test}" \
+echo "== pip install ./python (wbc wheel, cargo profile ${WBC_WHEEL_PROFILE:-dev})"
+MATURIN_PEP517_ARGS="--profile ${WBC_WHEEL_PROFILE:-dev}" \
     PATH="$PWD/$VENV/bin:$PATH" "${pip[@]}" install --no-build-isolation ./python
 echo "== pytest python/tests"
 # Exit code 5 (no test collected) is a failure like any other non-zero code.
