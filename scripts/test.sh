@@ -4,6 +4,8 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/setup.sh
+# A fresh build gains nothing from incremental-compilation caches, and they cost gigabytes of disk.
+export CARGO_INCREMENTAL=${CARGO_INCREMENTAL:-0}
 cargo test --workspace --all-targets "$@"
 # Once more on the portable linear-algebra kernels (what ARM robot computers run; on x86-64 the
 # AVX2 ones ran above), reusing the binaries built above (both packages selected, so the features
