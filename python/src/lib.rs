@@ -172,13 +172,20 @@ fn view<'a>(a: &'a Arr<'_>, name: &str) -> PyResult<&'a [f64]> {
 }
 
 /// A contiguous, writeable float64 view.
-fn view_mut<'a>(a: &'a Arr<'_>, name: &str) -> PyResult<&'a mut [f64]> {
+///
+/// # Safety
+/// No other view of the same array may be alive while the returned one is (the callers check
+/// with [`same`] that no other argument is this array); the GIL is held for the call.
+// A NumPy array is shared by nature (Python holds references to it): a `&mut` into its buffer
+// from a `&` to the object is the point, and the contract above is what makes it sound.
+#[allow(clippy::mut_from_ref)]
+unsafe fn view_mut<'a>(a: &'a Arr<'_>, name: &str) -> PyResult<&'a mut [f64]> {
     // SAFETY: reads the flags of a live array object.
     let flags = unsafe { (*a.as_array_ptr()).flags };
     if flags & numpy::npyffi::NPY_ARRAY_WRITEABLE == 0 {
         return Err(PyValueError::new_err(format!("{name} is read-only")));
     }
-    // SAFETY: see `Arr`; callers check that no other argument aliases it.
+    // SAFETY: the function's contract.
     unsafe { a.as_slice_mut() }
         .map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
 }
@@ -492,7 +499,8 @@ impl Controller {
             if same(o, &q) || same(o, &v) {
                 return Err(PyValueError::new_err("tau_out must not be q or v"));
             }
-            if view_mut(o, "tau_out")?.len() != self.cmd.tau().len() {
+            // SAFETY: `o` is neither `q` nor `v` (checked above), and this view ends here.
+            if unsafe { view_mut(o, "tau_out")? }.len() != self.cmd.tau().len() {
                 return Err(PyValueError::new_err(format!(
                     "tau_out must have {} values",
                     self.cmd.tau().len()
@@ -512,7 +520,8 @@ impl Controller {
             }
         };
         if let Some(o) = &out {
-            view_mut(o, "tau_out")?.copy_from_slice(self.cmd.tau());
+            // SAFETY: as above; `qs` and `vs` view other arrays.
+            unsafe { view_mut(o, "tau_out")? }.copy_from_slice(self.cmd.tau());
         }
         Ok(ok)
     }
@@ -548,14 +557,10 @@ impl Controller {
                 "q_d and v_d must be distinct from q, v and each other",
             ));
         }
+        // SAFETY: the four arrays are distinct (checked above).
+        let (q_d, v_d) = unsafe { (view_mut(&q_d, "q_d")?, view_mut(&v_d, "v_d")?) };
         self.ctl
-            .servo_targets(
-                view(&q, "q")?,
-                view(&v, "v")?,
-                &self.cmd,
-                view_mut(&q_d, "q_d")?,
-                view_mut(&v_d, "v_d")?,
-            )
+            .servo_targets(view(&q, "q")?, view(&v, "v")?, &self.cmd, q_d, v_d)
             .map_err(set_err)
     }
 
