@@ -23,7 +23,6 @@
 // the C boundary and cannot be `unsafe` to C callers.
 #![allow(clippy::missing_safety_doc, clippy::not_unsafe_ptr_arg_deref)]
 
-mod alloc;
 mod message;
 
 use message::Message;
@@ -806,5 +805,5 @@ pub extern "C" fn wbc_servo_targets(
 /// wraps the system one): read it around a control loop to check that it allocates nothing.
 #[no_mangle]
 pub extern "C" fn wbc_allocations() -> u64 {
-    alloc::allocations()
+    wbc::runtime::alloc_count::allocations()
 }

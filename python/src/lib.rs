@@ -10,7 +10,6 @@
 
 #![warn(missing_docs)]
 
-mod alloc;
 mod diagnostics;
 
 use numpy::ndarray::ArrayView1;
@@ -608,7 +607,7 @@ impl Controller {
 /// read it around a loop to check that `step` allocates nothing.
 #[pyfunction]
 fn allocations() -> u64 {
-    alloc::allocations()
+    wbc::runtime::alloc_count::allocations()
 }
 
 /// The wbc controller: compile a task file, run it on NumPy arrays, retune it live.

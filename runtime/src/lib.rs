@@ -19,6 +19,7 @@
 #![allow(clippy::needless_range_loop)]
 #![warn(missing_docs)]
 
+pub mod alloc_count;
 pub mod configuration;
 pub mod controller;
 pub mod dynamics;

@@ -127,9 +127,13 @@ impl Observer for LiveViewer {
         let viewer = self.viewer.as_mut().ok_or("no viewer")?;
         // The viewer's mouse perturbation lands in the plant's `xfrc_applied` here.
         viewer.sync_data(plant.data_mut());
-        let scene = viewer.user_scene_mut();
-        scene.clear_geom();
-        overlay.draw(scene);
+        viewer
+            .with_state_lock(|mut state| {
+                let scene = state.user_scene_mut();
+                scene.clear_geom();
+                overlay.draw(scene);
+            })
+            .map_err(|_| "viewer: its state lock is poisoned".to_string())?;
         viewer.render().map_err(|e| format!("viewer: {e}"))?;
         self.pace(info.t)
     }

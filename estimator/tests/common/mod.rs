@@ -4,9 +4,8 @@
 #![allow(dead_code)]
 #![allow(clippy::needless_range_loop)]
 
-/// The workspace's counting allocator (the root package's test helper).
-#[path = "../../../tests/common/alloc.rs"]
-pub mod alloc;
+/// The runtime's counting allocator.
+pub use wbc_runtime::alloc_count as alloc;
 
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;

@@ -18,16 +18,7 @@ impl Controller {
         acc: &[f64],
     ) -> Result<(), SetError> {
         self.own(h.owner)?;
-        let expected = self.reference_len(h);
-        if target.len() != expected {
-            return Err(SetError::Length {
-                expected,
-                got: target.len(),
-            });
-        }
-        if !target.iter().all(|x| x.is_finite()) {
-            return Err(SetError::NonFinite);
-        }
+        SetError::check_finite(self.reference_len(h), &[target])?;
         let t = match &self.program.tasks[h.index].kind {
             TaskKind::Com | TaskKind::Position { .. } | TaskKind::AngularMomentum => {
                 Position::from_slice(target).map(Target::Position)

@@ -510,15 +510,8 @@ impl Controller {
             return Err(SetError::WrongKind);
         }
         let t = &mut self.state.tasks[h.index];
-        for s in [vel, acc] {
-            if s.len() != t.vel.len() {
-                return Err(SetError::Length {
-                    expected: t.vel.len(),
-                    got: s.len(),
-                });
-            }
-        }
-        if !target.finite() || !vel.iter().chain(acc).all(|x| x.is_finite()) {
+        SetError::check_finite(t.vel.len(), &[vel, acc])?;
+        if !target.finite() {
             return Err(SetError::NonFinite);
         }
         let len = t.pos.len();
@@ -676,16 +669,7 @@ impl Controller {
     #[must_use = "a rejected wrench leaves the previous one"]
     pub fn set_measured_wrench(&mut self, h: ContactHandle, w: &[f64]) -> Result<(), SetError> {
         self.own(h.owner)?;
-        let expected = self.program.contacts[h.index].motion_dim();
-        if w.len() != expected {
-            return Err(SetError::Length {
-                expected,
-                got: w.len(),
-            });
-        }
-        if !w.iter().all(|x| x.is_finite()) {
-            return Err(SetError::NonFinite);
-        }
+        SetError::check_finite(self.program.contacts[h.index].motion_dim(), &[w])?;
         let m = &mut self.state.measured;
         m.wrench[h.index] = [0.0; 6];
         m.wrench[h.index][..w.len()].copy_from_slice(w);
@@ -698,16 +682,7 @@ impl Controller {
     /// `g_a − Σ J_aᵀ w^a`. Changes nothing on an error.
     #[must_use = "rejected torques leave the previous ones"]
     pub fn set_measured_torques(&mut self, tau: &[f64]) -> Result<(), SetError> {
-        let nj = self.program.model.nj();
-        if tau.len() != nj {
-            return Err(SetError::Length {
-                expected: nj,
-                got: tau.len(),
-            });
-        }
-        if !tau.iter().all(|x| x.is_finite()) {
-            return Err(SetError::NonFinite);
-        }
+        SetError::check_finite(self.program.model.nj(), &[tau])?;
         self.state.measured.torque.copy_from_slice(tau);
         self.state.measured.torque_set = true;
         Ok(())

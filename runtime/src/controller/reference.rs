@@ -240,3 +240,25 @@ impl std::fmt::Display for SetError {
 }
 
 impl std::error::Error for SetError {}
+
+impl SetError {
+    /// `Ok` when every slice has `expected` values, else the first wrong length.
+    pub(crate) fn check_lengths(expected: usize, slices: &[&[f64]]) -> Result<(), SetError> {
+        match slices.iter().find(|s| s.len() != expected) {
+            Some(s) => Err(SetError::Length {
+                expected,
+                got: s.len(),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// As [`SetError::check_lengths`], then every value finite.
+    pub(crate) fn check_finite(expected: usize, slices: &[&[f64]]) -> Result<(), SetError> {
+        SetError::check_lengths(expected, slices)?;
+        match slices.iter().all(|s| s.iter().all(|x| x.is_finite())) {
+            true => Ok(()),
+            false => Err(SetError::NonFinite),
+        }
+    }
+}

@@ -51,12 +51,7 @@ impl Controller {
     pub fn set_task_weight(&mut self, h: TaskHandle, weight: &[f64]) -> Result<(), SetError> {
         self.own(h.owner)?;
         let t = &mut self.program.tasks[h.index];
-        if weight.len() != t.weight.len() {
-            return Err(SetError::Length {
-                expected: t.weight.len(),
-                got: weight.len(),
-            });
-        }
+        SetError::check_lengths(t.weight.len(), &[weight])?;
         if !nonnegative(weight) {
             return Err(SetError::Bounds);
         }
@@ -75,14 +70,7 @@ impl Controller {
     ) -> Result<(), SetError> {
         self.own(h.owner)?;
         let t = &mut self.program.tasks[h.index];
-        for s in [kp, kd] {
-            if s.len() != t.kp.len() {
-                return Err(SetError::Length {
-                    expected: t.kp.len(),
-                    got: s.len(),
-                });
-            }
-        }
+        SetError::check_lengths(t.kp.len(), &[kp, kd])?;
         if !nonnegative(kp) || !nonnegative(kd) {
             return Err(SetError::Bounds);
         }

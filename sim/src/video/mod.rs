@@ -192,11 +192,12 @@ impl Renderer {
         let update = start.elapsed().as_secs_f64();
         self.scene.render(&self.viewport, &self.context);
         if let Some(o) = overlay {
+            let max = (self.viewport.width.max(0) as u32 / overlay::CHAR_WIDTH_PX) as usize;
             self.context.overlay(
                 MjtFont::mjFONT_NORMAL,
                 MjtGridPos::mjGRID_TOPLEFT,
                 self.viewport,
-                &o.text,
+                &overlay::wrap(&o.text, max),
                 None,
             );
         }

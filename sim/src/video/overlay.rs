@@ -199,6 +199,38 @@ fn ascii(s: &str) -> String {
         .collect()
 }
 
+/// Pixels per character of MuJoCo's normal font at the 150 % scale the renderer loads (measured
+/// on a frame: 74 characters over 640 px).
+pub const CHAR_WIDTH_PX: u32 = 9;
+
+/// `text` broken into lines of at most `max` characters, at the `", "` between two contact
+/// names or the `"   "` between two fields, continuation lines indented; a single word longer
+/// than `max` stays whole (MuJoCo clips it).
+pub fn wrap(text: &str, max: usize) -> String {
+    let max = max.max(8);
+    let mut out = String::new();
+    let mut line = 0;
+    // Pieces that end with their separator, so the joins stay where they were.
+    let mut rest = text;
+    while !rest.is_empty() {
+        let cut = [", ", "   "]
+            .iter()
+            .filter_map(|sep| rest.find(sep).map(|i| i + sep.len()))
+            .min()
+            .unwrap_or(rest.len());
+        let (piece, tail) = rest.split_at(cut);
+        if line > 0 && line + piece.trim_end().len() > max {
+            out.truncate(out.trim_end().len());
+            out.push_str("\n    ");
+            line = 4;
+        }
+        out.push_str(piece);
+        line += piece.len();
+        rest = tail;
+    }
+    out
+}
+
 /// Adds decoration geoms to a scene.
 struct Drawer<'s> {
     scene: &'s mut MjvScene,
@@ -254,5 +286,25 @@ impl Drawer<'_> {
                 rgba,
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap;
+
+    #[test]
+    fn long_text_lines_wrap_between_names() {
+        let t = "t =  4.07 s   contacts: left_foot, right_foot, left_thigh_on_calf, right_thigh_on_calf";
+        let w = wrap(t, 40);
+        assert_eq!(
+            w,
+            "t =  4.07 s   contacts: left_foot,\n    right_foot, left_thigh_on_calf,\n    right_thigh_on_calf"
+        );
+        assert!(w.lines().all(|l| l.len() <= 40), "{w}");
+        assert_eq!(
+            wrap("t =  1.00 s   contacts: left_foot", 80),
+            "t =  1.00 s   contacts: left_foot"
+        );
     }
 }
