@@ -1,6 +1,7 @@
-//! Python bindings of wbc (module `wbc`, PyO3 abi3): compile a task file, load a
-//! `program.json`, run the controller on NumPy arrays and retune it live. The stubs in
-//! `python/wbc.pyi` document the Python side; `docs/embedding.md` shows a loop.
+//! Python bindings of wbc (the extension `wbc._wbc` of the package `wbc`, PyO3 abi3): compile a
+//! task file, load a `program.json`, run the controller on NumPy arrays and retune it live, run
+//! a scenario in MuJoCo. The stubs in `python/wbc/_wbc.pyi` document the Python side;
+//! `docs/embedding.md` shows a loop.
 //!
 //! The state goes in without a copy (read-only views of contiguous float64 arrays); the outputs
 //! come out as views of the controller's own buffers (`Controller.tau`, `.vdot`, `.forces`,
@@ -11,6 +12,7 @@
 #![warn(missing_docs)]
 
 mod diagnostics;
+mod scenario;
 
 use numpy::ndarray::ArrayView1;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
@@ -612,7 +614,7 @@ fn allocations() -> u64 {
 
 /// The wbc controller: compile a task file, run it on NumPy arrays, retune it live.
 #[pymodule]
-#[pyo3(name = "wbc")]
+#[pyo3(name = "_wbc")]
 fn wbc_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Program>()?;
     m.add_class::<Controller>()?;
@@ -620,6 +622,8 @@ fn wbc_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compile, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(allocations, m)?)?;
+    m.add_class::<scenario::ScenarioResult>()?;
+    m.add_function(wrap_pyfunction!(scenario::run_scenario, m)?)?;
     diagnostics::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

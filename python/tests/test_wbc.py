@@ -154,3 +154,23 @@ def test_the_loop_allocates_nothing_in_rust(program):
         ctl.set_reference(com, ref, vel, acc)
         assert ctl.step(q, v, out)
     assert wbc.allocations() - before == 0
+
+
+def test_run_scenario_runs_the_closed_loop_and_writes_its_page(tmp_path):
+    r = wbc.run_scenario(str(ROOT / "scenarios/talos_stand_sway.toml"), short=True, out=str(tmp_path))
+    assert r.passed and not r.fell, r.text
+    n = r.t.size
+    assert n > 2000 and r.com.shape == (n, 3) and r.com_ref.shape == (n, 3)
+    assert r.tau.shape == (n, len(r.joint_names))
+    # The CoM follows its swaying reference (the scenario's bound is 5 mm RMS).
+    rms = np.sqrt(np.mean(np.sum((r.com - r.com_ref) ** 2, axis=1)))
+    assert rms < 0.005 and 0 < r.metrics["com_rms"] < 0.005
+    assert np.ptp(r.com_ref[:, 1]) > 0.02  # it did sway
+    assert all(ok for (_, _, _, ok) in r.criteria) and "| criterion |" in r.text
+    page = tmp_path / "talos_stand_sway" / "report.html"
+    assert str(page) in r.files and "<table" in page.read_text()
+
+
+def test_run_scenario_reports_a_missing_file():
+    with pytest.raises(RuntimeError, match="no_such_scenario.toml"):
+        wbc.run_scenario(str(ROOT / "scenarios/no_such_scenario.toml"))

@@ -19,7 +19,8 @@
 //! * [`run`]: the closed loop, which sequences [`plant`] (the MuJoCo model and data: state,
 //!   torques, pushes, substeps, sensors), [`schedule`] (contact events and force ramps,
 //!   reference plans, the walker, the handover) and [`recorder`] (samples, failures, falls, the
-//!   recording); [`metrics`]: metrics and pass criteria; [`report`]: CSV and SVG plots;
+//!   recording); [`metrics`]: metrics and pass criteria; [`outcome`]: a run's metrics,
+//!   criteria and files as values (a scenario file run in one call); [`report`]: CSV and SVG plots;
 //!   [`push`]: push-recovery search; [`robustness`]: bisection of each factor alone and
 //!   Monte-Carlo batches over randomised plants.
 //! * [`observe`]: the hook that watches a run frame by frame; [`video`]: `--video`, the run
@@ -46,6 +47,7 @@ pub mod mjcf;
 pub mod model_error;
 pub mod nontwin;
 pub mod observe;
+pub mod outcome;
 pub mod pads;
 pub mod page;
 pub mod plant;

@@ -25,9 +25,9 @@ use wbc_sim::endurance;
 use wbc_sim::joint_load;
 use wbc_sim::metrics::{self, Metrics};
 use wbc_sim::nontwin;
+use wbc_sim::outcome::{self, Outcome};
 use wbc_sim::page;
 use wbc_sim::push::{search_all, PushResult};
-use wbc_sim::report;
 use wbc_sim::robustness;
 use wbc_sim::run::{run, run_observed};
 use wbc_sim::scenario::{self, Scenario};
@@ -479,14 +479,6 @@ fn view(
     )
 }
 
-/// Copies the scenario and task files beside the run's samples, for its page.
-fn copy_sources(path: &Path, scenario: &Scenario, dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    std::fs::copy(path, dir.join(page::SCENARIO_COPY))?;
-    std::fs::copy(scenario.spec_path(), dir.join(page::TASK_COPY))?;
-    Ok(())
-}
-
 fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool, watch: &Watch) -> ExitCode {
     let mut all_pass = true;
     let mut rows: Vec<(String, Metrics)> = Vec::new();
@@ -550,9 +542,9 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool, watch: &W
                 return ExitCode::from(2);
             }
         };
-        let m = metrics::compute(&rec);
-        let table = metrics::table(&rec, &m);
-        print!("{table}");
+        let outcome = Outcome::of(rec, &scenario, &program);
+        let (rec, m) = (&outcome.recording, &outcome.metrics);
+        print!("{}", metrics::table(rec, m));
         for n in &rec.plant_notes {
             println!("plant {n}");
         }
@@ -562,7 +554,7 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool, watch: &W
         for (t, f) in rec.failures.iter().take(3) {
             println!("failure at {t:.3} s: {f}");
         }
-        let landings = metrics::landing_table(&rec);
+        let landings = metrics::landing_table(rec);
         if !landings.is_empty() {
             print!("\n{landings}");
         }
@@ -570,75 +562,33 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool, watch: &W
         if !heat.is_empty() {
             print!("\n{heat}");
         }
-        let checks = metrics::check(&m, &scenario.criteria);
-        let mut text = table.clone();
-        if let Some(spec) = &scenario.joint_load {
-            let normals: Vec<Option<[f64; 3]>> = program
-                .contacts
-                .iter()
-                .map(|c| c.normal.map(|n| [n.x, n.y, n.z]))
-                .collect();
-            let l = joint_load::compute(&rec, spec, &normals);
-            let t = joint_load::table(&l);
-            print!("{t}");
-            text.push_str(&t);
-            loads.push((scenario.name.clone(), l));
+        if let Some(l) = &outcome.joint_load {
+            print!("{}", joint_load::table(l));
+            loads.push((scenario.name.clone(), l.clone()));
         }
-        if !landings.is_empty() {
-            text.push('\n');
-            text.push_str(&landings);
-        }
-        if !heat.is_empty() {
-            text.push('\n');
-            text.push_str(&heat);
-        }
-        text.push_str("\n| criterion | value | bound | pass |\n|---|---|---|---|\n");
-        for c in &checks {
-            text.push_str(&format!(
-                "| {} | {} | {} | {} |\n",
-                c.name,
-                c.value,
-                c.bound,
-                if c.pass { "yes" } else { "**NO**" }
-            ));
-            all_pass &= c.pass;
-        }
-        println!("\n| criterion | value | bound | pass |\n|---|---|---|---|");
-        for c in &checks {
-            println!(
-                "| {} | {} | {} | {} |",
-                c.name,
-                c.value,
-                c.bound,
-                if c.pass { "yes" } else { "**NO**" }
-            );
-        }
-        match report::write_all(&rec, &m, &text, &dir) {
-            Ok(files) => println!("\nwrote {} files to {}", files.len(), dir.display()),
+        all_pass &= outcome.passed();
+        println!("\n{}", outcome::criteria_table(&outcome.checks).trim_end());
+        match outcome.write(path, &scenario, &dir) {
+            Ok(files) => println!(
+                "\nwrote {} files to {}\nwrote {}",
+                files.len() - 1,
+                dir.display(),
+                dir.join(page::PAGE).display()
+            ),
             Err(e) => {
-                eprintln!("error: writing {}: {e}", dir.display());
-                return ExitCode::from(2);
-            }
-        }
-        let page = copy_sources(path, &scenario, &dir)
-            .map_err(|e| e.to_string())
-            .and_then(|_| page::write_run_page(&dir));
-        match page {
-            Ok(p) => println!("wrote {}", p.display()),
-            Err(e) => {
-                eprintln!("error: writing the page of {}: {e}", dir.display());
+                eprintln!("error: {e}");
                 return ExitCode::from(2);
             }
         }
         let after = rec.handover.as_ref().map(|(t, summary)| {
-            let ma = metrics::compute_after(&rec, *t);
+            let ma = metrics::compute_after(rec, *t);
             println!(
                 "\nafter the handover at {t:.3} s to {summary}:\n\n{}",
-                metrics::table(&rec, &ma)
+                metrics::table(rec, &ma)
             );
             (format!("{} after {t:.1} s ({summary})", scenario.name), ma)
         });
-        rows.push((format!("{} ({})", scenario.name, rec.program), m));
+        rows.push((format!("{} ({})", scenario.name, rec.program), m.clone()));
         rows.extend(after);
     }
     if rows.len() > 1 {

@@ -18,7 +18,7 @@ Quaternions are ``[x y z w]`` everywhere. ``q = [x y z, qx qy qz qw, joints]``,
 ``v = [v_lin, omega (base frame), joint rates]``.
 """
 
-from typing import List, Optional
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -172,3 +172,50 @@ class Controller:
     @property
     def error(self) -> Optional[str]:
         """Why the last tick failed (named blocks and tasks), ``None`` after a success."""
+
+class ScenarioResult:
+    """The outcome of ``run_scenario``: what ``wbc-sim run`` prints and writes, as values."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def passed(self) -> bool:
+        """Every pass criterion of the scenario holds."""
+    @property
+    def fell(self) -> bool: ...
+    @property
+    def criteria(self) -> List[Tuple[str, str, str, bool]]:
+        """``(name, value, bound, passed)``, value and bound formatted with units."""
+    @property
+    def metrics(self) -> Dict[str, float]:
+        """Summary numbers in SI units (m, N, s, rad; ``*_use`` ratios): simulated, com_rms,
+        com_max, max_slip, max_foot_tilt, min_normal, min_cop_margin, max_friction_use,
+        max_torque_use, min_support_margin, solve_p50, solve_p99, solve_max, cpu_p50, cpu_p99,
+        failures, steps_planned, steps_landed, max_landing_error, max_landing_yaw (NaN where
+        the run has no such thing)."""
+    @property
+    def text(self) -> str:
+        """``metrics.md``: the metrics and criteria tables."""
+    @property
+    def files(self) -> List[str]:
+        """The files written (with ``out``), else empty."""
+    @property
+    def t(self) -> Array:
+        """Sample times (s), one per control tick."""
+    @property
+    def com(self) -> Array:
+        """CoM (n × 3, m, world)."""
+    @property
+    def com_ref(self) -> Array:
+        """CoM reference (n × 3, m)."""
+    @property
+    def tau(self) -> Array:
+        """Commanded joint torques (n × nj, N m, ``joint_names`` order)."""
+    @property
+    def joint_names(self) -> List[str]: ...
+
+def run_scenario(path: str, short: bool = False, out: Optional[str] = None) -> ScenarioResult:
+    """Runs a scenario file closed loop in MuJoCo, as ``wbc-sim run`` does (its ``[short]``
+    variant with ``short=True``); with ``out``, writes the run into ``out/<name>/``
+    (samples.csv, plots, metrics.md, report.html). Releases the GIL while it runs. Raises
+    ``RuntimeError`` with the reason when the scenario, its task file or the plant cannot be
+    loaded."""
