@@ -50,7 +50,12 @@ fn files() -> BTreeMap<String, Vec<String>> {
 #[test]
 fn the_tutorial_blocks_are_the_files() {
     let files = files();
-    for name in ["romeo_balance.toml", "romeo_stand_sway.toml", "romeo.rs"] {
+    for name in [
+        "romeo_balance.toml",
+        "romeo_stand_sway.toml",
+        "romeo.rs",
+        "romeo.py",
+    ] {
         let pieces = files
             .get(name)
             .unwrap_or_else(|| panic!("docs/tutorial.md writes no `{name}`"));

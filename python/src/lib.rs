@@ -46,6 +46,12 @@ impl Program {
         PyArray1::from_slice(py, &self.initial_q)
     }
 
+    /// The robot's total mass (kg), from its URDF.
+    #[getter]
+    fn mass(&self) -> f64 {
+        self.program.model.mass()
+    }
+
     /// Writes the program as `program.json` (what `wbc-compile -o` writes).
     fn save(&self, path: &str) -> PyResult<()> {
         let text = wbc::program::json::to_string(&self.program)

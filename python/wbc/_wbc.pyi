@@ -56,6 +56,9 @@ class Program:
     def dt(self) -> float:
         """The control period (s)."""
     @property
+    def mass(self) -> float:
+        """The robot's total mass (kg), from its URDF."""
+    @property
     def initial_q(self) -> Array:
         """The compiler's initial state (spec posture, active soles flat on z = 0) for a compiled
         task file; the neutral configuration for a loaded ``program.json``. A copy."""
