@@ -8,12 +8,10 @@ use wbc_compiler::urdf::load_model;
 use wbc_runtime::dynamics::{self as dyn_, Data, Reference};
 use wbc_runtime::model::Root;
 
-#[path = "../../tests/common/alloc.rs"]
-mod alloc;
-use alloc::allocations;
+use wbc_runtime::alloc_count::{allocations, Counting};
 
 #[global_allocator]
-static GLOBAL: alloc::Counting = alloc::Counting;
+static GLOBAL: Counting = Counting;
 
 #[test]
 fn full_dynamics_updates_allocate_nothing() {

@@ -5,6 +5,7 @@
 #![allow(clippy::needless_range_loop)]
 
 /// The runtime's counting allocator.
+#[allow(unused_imports)] // not every test binary counts allocations
 pub use wbc_runtime::alloc_count as alloc;
 
 use nalgebra::{DMatrix, DVector};
