@@ -49,6 +49,9 @@ timer = np.empty(10000)
 for i in range(timer.size):
     t0 = clock()
     timer[i] = clock() - t0
+# Paired estimate, robust to the machine's load drifting between blocks: per block, the median
+# Python tick minus the median Rust tick of the block just before it; then the median of those.
+paired = np.median([np.median(p) - np.median(r) for r, p in zip(rust, py)]) / 1e3
 rust, py, py_out = (np.concatenate(x) / 1e3 for x in (rust, py, py_out))
 stats = lambda x: {"median_us": float(np.median(x)), "p99_us": float(np.percentile(x, 99))}
 res = {
@@ -62,9 +65,11 @@ res = {
 }
 res["overhead_median_us"] = res["python_step"]["median_us"] - res["rust"]["median_us"]
 res["overhead_p99_us"] = res["python_step"]["p99_us"] - res["rust"]["p99_us"]
+res["overhead_paired_median_us"] = float(paired)
 for k in ("rust", "python_step", "python_step_tau_out"):
     print(f"{k:22s} median {res[k]['median_us']:7.2f} us   p99 {res[k]['p99_us']:7.2f} us")
-print(f"python overhead: median {res['overhead_median_us']:.2f} us, p99 {res['overhead_p99_us']:.2f} us "
+print(f"python overhead: median {res['overhead_median_us']:.2f} us, p99 {res['overhead_p99_us']:.2f} us, "
+      f"paired per block {res['overhead_paired_median_us']:.2f} us "
       f"(timer pair {res['timer_us']:.3f} us; load {res['load'][0]:.1f})")
 if a.json:
     Path(a.json).write_text(json.dumps(res, indent=1))
