@@ -3,7 +3,7 @@
 //!
 //! ```toml
 //! [plant.actuator]
-//! kind = "pd_servo"        # "torque" (ideal, the default), "lag", "pd_servo"
+//! kind = "pd_servo"        # "torque" (ideal, the default), "lag", "pd_servo", "position_servo"
 //! kp = 300.0               # N m/rad, every joint …
 //! kd = 3.0                 # N m s/rad
 //! saturation = true        # clamp at the URDF effort ∩ the MJCF actuator's range
@@ -16,6 +16,8 @@
 //! * `pd_servo`: `τ = kp (q_d − q) + kd (q̇_d − q̇) + τ_ff` with the substep's measured `q, q̇`;
 //!   `q_d, q̇_d` come from `Controller::servo_targets`, `τ_ff` is the tick's `τ`; the targets
 //!   are held over the period (a zero-order hold, as a robot's bus delivers them).
+//! * `position_servo`: `τ = kp (q_d − q) + kd (q̇_d − q̇)`, the same targets without the
+//!   feed-forward: a servo that takes joint angles only (the position formulation's robots).
 //!
 //! With `saturation`, the torque (after the lag or the PD law) is clamped to the joint's
 //! effort from the URDF intersected with the range of its MuJoCo actuator (`ctrlrange` times
@@ -39,6 +41,16 @@ pub enum ActuatorKind {
     Lag,
     /// Joint PD servo around the controller's targets, plus its torque as feed-forward.
     PdServo,
+    /// Joint position servo: PD around the controller's targets, no feed-forward (a servo
+    /// that takes only angles, as HRP-2's; stiff or soft by its gains).
+    PositionServo,
+}
+
+impl ActuatorKind {
+    /// The joints track targets from `Controller::servo_targets`.
+    pub fn is_servo(self) -> bool {
+        matches!(self, ActuatorKind::PdServo | ActuatorKind::PositionServo)
+    }
 }
 
 /// Per-joint gain overrides of `[plant.actuator.joint.<name>]`.
@@ -55,7 +67,7 @@ pub struct JointGains {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActuatorSpec {
-    /// `"torque"` (default), `"lag"` or `"pd_servo"`.
+    /// `"torque"` (default), `"lag"`, `"pd_servo"` or `"position_servo"`.
     pub kind: ActuatorKind,
     /// `lag`: time constant `T` (s, > 0); default 0.005.
     pub time_constant: f64,
@@ -192,6 +204,7 @@ impl Actuators {
                 self.lagged[k]
             }
             ActuatorKind::PdServo => self.kp[k] * (q_d - q) + self.kd[k] * (v_d - qd) + tau,
+            ActuatorKind::PositionServo => self.kp[k] * (q_d - q) + self.kd[k] * (v_d - qd),
         };
         t.clamp(self.lower[k], self.upper[k])
     }
@@ -240,5 +253,19 @@ mod tests {
         s.joint.insert("c".into(), JointGains::default());
         let e = Actuators::new(&s, &names, 5e-4, &[0.0; 2], &[0.0; 2]).unwrap_err();
         assert!(e.to_string().contains("joint.c"), "{e}");
+    }
+
+    #[test]
+    fn position_servo_has_no_feed_forward() {
+        let names = vec!["j".to_string()];
+        let s = spec(ActuatorKind::PositionServo);
+        let mut a = Actuators::new(&s, &names, 5e-4, &[-50.0], &[50.0]).unwrap();
+        // The command's torque (7 N m) does not reach the joint: only the PD law does.
+        let t = a.torque(0, 7.0, 0.01, 0.5, 0.0, 1.0);
+        assert!(
+            (t - (300.0 * 0.01 + 3.0 * (0.5 - 1.0))).abs() < 1e-12,
+            "{t}"
+        );
+        assert!(ActuatorKind::PositionServo.is_servo() && !ActuatorKind::Lag.is_servo());
     }
 }

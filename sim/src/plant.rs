@@ -311,6 +311,8 @@ impl<'a> Plant<'a> {
         let nfeet = scene.feet.len();
         let mut force = vec![Vector3::zeros(); nfeet];
         let mut moment_xy = vec![[0.0f64; 2]; nfeet];
+        // The contact forces' moment about the world origin.
+        let mut moment = vec![Vector3::zeros(); nfeet];
         let mut fz_sum = vec![0.0f64; nfeet];
         let mut touching = vec![false; nfeet];
         let mut non_foot = false;
@@ -373,6 +375,7 @@ impl<'a> Plant<'a> {
                 fw = -fw;
             }
             force[f] += fw;
+            moment[f] += Vector3::new(c.pos[0], c.pos[1], c.pos[2]).cross(&fw);
             fz_sum[f] += fw.z;
             moment_xy[f][0] += fw.z * c.pos[0];
             moment_xy[f][1] += fw.z * c.pos[1];
@@ -436,6 +439,10 @@ impl<'a> Plant<'a> {
                 sole: [o.x, o.y, o.z],
                 yaw: rot[(1, 0)].atan2(rot[(0, 0)]),
                 tilt: rot[(2, 2)].clamp(-1.0, 1.0).acos(),
+                wrench: (!table_foot).then(|| {
+                    let n = rot.transpose() * (moment[f] - o.cross(&force[f]));
+                    [fl.x, fl.y, fl.z, n.x, n.y, n.z]
+                }),
                 ..FootSample::default()
             });
             if normal > FORCE_FLOOR && !table_foot {

@@ -50,6 +50,10 @@ pub struct FootSample {
     pub yaw: f64,
     /// Angle between the contact normal (sole frame z) and world z (rad).
     pub tilt: f64,
+    /// What a force/torque sensor at the sole would read: the floor's wrench `(f, n)` on the
+    /// foot in the sole frame's axes, the moment about its origin; `None` for self-contacts
+    /// and table contacts.
+    pub wrench: Option<[f64; 6]>,
 }
 
 /// One control tick.
@@ -514,6 +518,12 @@ fn plant_notes(scenario: &Scenario, scene: &crate::scene::Scene) -> Vec<String> 
             }
             crate::actuator::ActuatorKind::PdServo => format!(
                 "actuators: PD servo, kp = {} N m/rad, kd = {} N m s/rad ({} joint overrides)",
+                a.kp,
+                a.kd,
+                a.joint.len()
+            ),
+            crate::actuator::ActuatorKind::PositionServo => format!(
+                "actuators: position servo (no feed-forward), kp = {} N m/rad, kd = {} N m s/rad ({} joint overrides)",
                 a.kp,
                 a.kd,
                 a.joint.len()

@@ -7,10 +7,9 @@
 
 use std::time::Instant;
 
-use wbc_runtime::controller::Controller;
+use wbc_runtime::controller::{ContactHandle, Controller};
 use wbc_runtime::program::Program;
 
-use crate::actuator::ActuatorKind;
 use crate::mjcf::build_mjcf_scene;
 use crate::observe::{Flow, Footprint, FrameInfo, Observer};
 use crate::plant::Plant;
@@ -99,6 +98,25 @@ pub fn run_with_pushes(
     run_observed(scenario, program, pushes, None)
 }
 
+/// Position formulation: each floor contact's wrench as its sole's force/torque sensor reads it
+/// (the last substep's), and the torques the servos applied. Self-contacts and table contacts
+/// have no sensor: they stay on their commanded wrench.
+fn feed_measurements(
+    controller: &mut Controller,
+    handles: &[ContactHandle],
+    program: &Program,
+    plant: &Plant,
+) {
+    let sensed = plant.sense();
+    for ((foot, h), c) in sensed.feet.iter().zip(handles).zip(&program.contacts) {
+        if let Some(w) = foot.wrench {
+            // The lengths are the contacts' own and the values finite: it cannot be refused.
+            let _ = controller.set_measured_wrench(*h, &w[..c.motion_dim()]);
+        }
+    }
+    let _ = controller.set_measured_torques(&plant.applied_torques());
+}
+
 /// Same as [`run_with_pushes`], watched by `observer` ([`crate::observe`]): once at the start,
 /// then after every tick that ends one of its frame periods (outside the timed step).
 pub fn run_observed(
@@ -142,7 +160,7 @@ pub fn run_observed(
     let model = &program.model;
     let (mut q, mut v) = (vec![0.0; model.nq()], vec![0.0; model.nv()]);
     let (mut q_true, mut v_true) = (q.clone(), v.clone());
-    let servo = plant.actuators().kind() == ActuatorKind::PdServo;
+    let servo = plant.actuators().kind().is_servo();
     let nj = model.nj();
     let (mut q_d, mut v_d) = (vec![0.0; nj], vec![0.0; nj]);
     let mut sensing = match &scenario.sensors {
@@ -153,6 +171,14 @@ pub fn run_observed(
     // Frames every `period` of simulated time, at the first tick ending at or after each.
     let mut next_frame = 0.0;
     let names = recorder_names(program);
+    // The position formulation closes damping control (docs/method.md §6.8) on the soles'
+    // force/torque sensors and the servos' torques.
+    let measured_wrenches = program.formulation == wbc_runtime::program::Formulation::Position;
+    let contact_handles: Vec<_> = program
+        .contacts
+        .iter()
+        .filter_map(|c| controller.contact(&c.name))
+        .collect();
     if let Some(o) = observer.as_deref_mut() {
         let steps = footprints(&schedule, &plant);
         o.start(&mut plant, &steps).map_err(RunError::Observer)?;
@@ -179,6 +205,9 @@ pub fn run_observed(
         };
         let mut refs =
             schedule.apply(t, &mut controller, &mut cmd, &q, &v, recorder.last_feet())?;
+        if measured_wrenches {
+            feed_measurements(&mut controller, &contact_handles, program, &plant);
+        }
         // The controller's tick, timed (wall clock and thread CPU).
         let cpu0 = thread_cpu_time();
         let start = Instant::now();
