@@ -205,7 +205,7 @@ pub fn run_observed(
         };
         let mut refs =
             schedule.apply(t, &mut controller, &mut cmd, &q, &v, recorder.last_feet())?;
-        if measured_wrenches {
+        if measured_wrenches && index > 0 {
             feed_measurements(&mut controller, &contact_handles, program, &plant);
         }
         // The controller's tick, timed (wall clock and thread CPU).
