@@ -3,7 +3,7 @@
 //! with the overlays of [`crate::video::overlay`] drawn into its scene.
 //!
 //! Mouse: MuJoCo's (drag to orbit, right-drag to pan, scroll to zoom, double-click selects a
-//! body, Ctrl + right-drag pushes it: the force reaches the plant at the next frame). Keys:
+//! body, Ctrl + Alt + drag pulls it: the force reaches the plant at the next frame). Keys:
 //! Space pauses, `-` / `=` halve / double the speed (0.03–2× real time); F1 shows the viewer's
 //! own keys. Closing the window ends the run there (the recording stops at that tick).
 
