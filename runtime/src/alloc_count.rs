@@ -29,7 +29,8 @@ static TRACE: AtomicBool = AtomicBool::new(false);
 fn count() {
     // `try_with`: during thread teardown the slot may be gone; those allocations are no loop's.
     let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-    if TRACE.swap(false, Ordering::SeqCst) {
+    // A plain load first: no shared write on every allocation of the embedding program.
+    if TRACE.load(Ordering::Relaxed) && TRACE.swap(false, Ordering::SeqCst) {
         // The capture allocates too; `TRACE` is already off, so it prints once.
         eprintln!("{}", std::backtrace::Backtrace::force_capture());
     }

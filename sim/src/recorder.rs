@@ -243,6 +243,8 @@ pub struct Recorder<'a> {
     slip_origin: Vec<Option<[f64; 2]>>,
     /// Each foot's normal force measured after the last tick (N), for the sensors.
     normals: Vec<f64>,
+    /// Each foot's force/torque-sensor wrench after the last tick, for the position formulation.
+    wrenches: Vec<Option<[f64; 6]>>,
     normals_valid: bool,
 }
 
@@ -338,6 +340,7 @@ impl<'a> Recorder<'a> {
             base0: plant.base_height(),
             slip_origin: vec![None; scene.feet.len()],
             normals: vec![0.0; scene.feet.len()],
+            wrenches: vec![None; scene.feet.len()],
             normals_valid: false,
         }
     }
@@ -351,6 +354,12 @@ impl<'a> Recorder<'a> {
     /// `None` before the first.
     pub fn last_normal_forces(&self) -> Option<&[f64]> {
         self.normals_valid.then_some(self.normals.as_slice())
+    }
+
+    /// Each foot's sensor wrench after the last tick, recorded or not ([`FootSample::wrench`]);
+    /// `None` before the first.
+    pub fn last_wrenches(&self) -> Option<&[Option<[f64; 6]>]> {
+        self.normals_valid.then_some(self.wrenches.as_slice())
     }
 
     /// Records `tick` with the plant's measurements after it (a sample every
@@ -380,8 +389,8 @@ impl<'a> Recorder<'a> {
             }
         }
         let mut feet = sensors.feet;
-        for (n, x) in self.normals.iter_mut().zip(&feet) {
-            *n = x.normal;
+        for ((n, w), x) in self.normals.iter_mut().zip(&mut self.wrenches).zip(&feet) {
+            (*n, *w) = (x.normal, x.wrench);
         }
         self.normals_valid = true;
         for (f, x) in feet.iter_mut().enumerate() {

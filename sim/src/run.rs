@@ -98,20 +98,19 @@ pub fn run_with_pushes(
     run_observed(scenario, program, pushes, None)
 }
 
-/// Position formulation: each floor contact's wrench as its sole's force/torque sensor reads it
-/// (the last substep's), and the torques the servos applied. Self-contacts and table contacts
-/// have no sensor: they stay on their commanded wrench.
+/// Position formulation: each floor contact's wrench as its sole's force/torque sensor read it
+/// after the last tick (`wrenches`, per contact), and the torques the servos applied.
+/// Self-contacts and table contacts have no sensor: they stay on their commanded wrench.
 fn feed_measurements(
     controller: &mut Controller,
-    handles: &[ContactHandle],
-    program: &Program,
+    contacts: &[(ContactHandle, usize)],
+    wrenches: &[Option<[f64; 6]>],
     plant: &Plant,
 ) {
-    let sensed = plant.sense();
-    for ((foot, h), c) in sensed.feet.iter().zip(handles).zip(&program.contacts) {
-        if let Some(w) = foot.wrench {
+    for (&(h, dim), w) in contacts.iter().zip(wrenches) {
+        if let Some(w) = w {
             // The lengths are the contacts' own and the values finite: it cannot be refused.
-            let _ = controller.set_measured_wrench(*h, &w[..c.motion_dim()]);
+            let _ = controller.set_measured_wrench(h, &w[..dim]);
         }
     }
     let _ = controller.set_measured_torques(&plant.applied_torques());
@@ -174,10 +173,11 @@ pub fn run_observed(
     // The position formulation closes damping control (docs/method.md §6.8) on the soles'
     // force/torque sensors and the servos' torques.
     let measured_wrenches = program.formulation == wbc_runtime::program::Formulation::Position;
-    let contact_handles: Vec<_> = program
+    // Per contact (program order, as the sensor wrenches): its handle and wrench dimension.
+    let contacts: Vec<(ContactHandle, usize)> = program
         .contacts
         .iter()
-        .filter_map(|c| controller.contact(&c.name))
+        .map_while(|c| Some((controller.contact(&c.name)?, c.motion_dim())))
         .collect();
     if let Some(o) = observer.as_deref_mut() {
         let steps = footprints(&schedule, &plant);
@@ -205,8 +205,9 @@ pub fn run_observed(
         };
         let mut refs =
             schedule.apply(t, &mut controller, &mut cmd, &q, &v, recorder.last_feet())?;
-        if measured_wrenches && index > 0 {
-            feed_measurements(&mut controller, &contact_handles, program, &plant);
+        // None before the plant's first step (its contacts are not computed yet).
+        if let Some(w) = recorder.last_wrenches().filter(|_| measured_wrenches) {
+            feed_measurements(&mut controller, &contacts, w, &plant);
         }
         // The controller's tick, timed (wall clock and thread CPU).
         let cpu0 = thread_cpu_time();
