@@ -76,6 +76,8 @@ fn eq4_net_base_wrench_unchanged_and_torque_follows_the_wrench_change() {
     let mut moved: f64 = 0.0;
     let mut worst_tau: f64 = 0.0;
     for _ in 0..50 {
+        // The tick is assembled at the commanded configuration q^c, not at the measured q.
+        let qc = c.position_report().unwrap().configuration.to_vec();
         c.step(&q, &v, &mut cmd).unwrap();
         let wc: Vec<[f64; 6]> = names
             .iter()
@@ -86,14 +88,14 @@ fn eq4_net_base_wrench_unchanged_and_torque_follows_the_wrench_change() {
             .zip(wa.iter().chain(std::iter::once(&[0.0; 6])))
             .map(|(a, b)| std::array::from_fn(|k| a[k] - b[k]))
             .collect();
-        let jw = generalized_force(&p, &q, &dw);
+        let jw = generalized_force(&p, &qc, &dw);
         worst_base = jw[..6].iter().fold(worst_base, |m, x| m.max(x.abs()));
         moved = moved.max(dw.iter().flatten().fold(0.0, |m: f64, x| m.max(x.abs())));
         // τ^c = g_a − Σ J_aᵀ w^c (quasi-static τ^a = g_a − Σ J_aᵀ w^a plus Δτ = −J_aᵀ Δw).
         let model = &p.model;
         let mut data = Data::new(model);
-        dynamics::compute_all(model, &mut data, &q, &v);
-        let jwc = generalized_force(&p, &q, &wc);
+        dynamics::compute_all(model, &mut data, &qc, &v);
+        let jwc = generalized_force(&p, &qc, &wc);
         for j in 0..model.nj() {
             let want = data.gravity[6 + j] - jwc[6 + j];
             worst_tau = worst_tau.max((cmd.tau()[j] - want).abs());

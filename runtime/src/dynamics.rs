@@ -534,6 +534,17 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d [f64] {
     &data.mass_matrix
 }
 
+/// The centre of mass at `q` (world frame): placements and the bodies' mass moments only.
+pub fn center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> V3 {
+    forward_placements(model, data, q);
+    let (mut m, mut h) = (0.0, V3::zeros());
+    for (b, x) in model.bodies.iter().zip(&data.body_placements) {
+        m += b.inertia.mass;
+        h += x.act_point(&b.inertia.com) * b.inertia.mass;
+    }
+    h / m
+}
+
 /// CoM and CoM Jacobian only: placements, subtree mass moments, `J_com`.
 pub fn com_jacobian(model: &Model, data: &mut Data, q: &[f64]) {
     forward_placements(model, data, q);

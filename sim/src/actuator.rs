@@ -19,6 +19,15 @@
 //! * `position_servo`: `τ = kp (q_d − q) + kd (q̇_d − q̇)`, the same targets without the
 //!   feed-forward: a servo that takes joint angles only (the position formulation's robots).
 //!
+//! A `position_servo`'s damping `kd` is MuJoCo's joint damping (added to the model's by
+//! `run::prepare_plant`), which MuJoCo integrates implicitly: the explicit law above, evaluated
+//! once per substep, diverges on light links once `kd h / I > 2` (a TALOS wrist or gripper at
+//! the stiff gains of position-controlled robots, `kd = 30`, `h = 0.5 ms`), while a real
+//! servo's inner loop runs far faster than our substep. The plant sends `τ + kd q̇` as `ctrl` so
+//! that MuJoCo applies `τ − kd (q̇⁺ − q̇)`: the law above to first order, stable at any gain.
+//! `pd_servo` keeps the explicit law: its scenarios run soft gains (`kd` 2–3) and were
+//! validated with it (made implicit, the G1 non-twin walk's slip went from 3.3 to 6.9 mm).
+//!
 //! With `saturation`, the torque (after the lag or the PD law) is clamped to the joint's
 //! effort from the URDF intersected with the range of its MuJoCo actuator (`ctrlrange` times
 //! gear and gain, `forcerange`, the joint's `actuatorfrcrange`, each where limited). Without it,
@@ -95,6 +104,15 @@ impl Default for ActuatorSpec {
 }
 
 impl ActuatorSpec {
+    /// The joint damping the plant moves into MuJoCo's implicit integration for joint `name`:
+    /// its servo `kd` (the override or the scalar) for `position_servo`, 0 otherwise.
+    pub fn implicit_damping(&self, name: &str) -> f64 {
+        if self.kind != ActuatorKind::PositionServo {
+            return 0.0;
+        }
+        self.joint.get(name).and_then(|g| g.kd).unwrap_or(self.kd)
+    }
+
     /// The values alone: finite, non-negative gains, a positive time constant.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let bad = |k: &str, v: f64| {
@@ -206,7 +224,18 @@ impl Actuators {
             ActuatorKind::PdServo => self.kp[k] * (q_d - q) + self.kd[k] * (v_d - qd) + tau,
             ActuatorKind::PositionServo => self.kp[k] * (q_d - q) + self.kd[k] * (v_d - qd),
         };
-        t.clamp(self.lower[k], self.upper[k])
+        t.clamp(self.lower[k], self.upper[k]) + self.implicit_damping(k) * qd
+    }
+
+    /// The joint damping of joint `k` that MuJoCo integrates implicitly in place of the servo's
+    /// `kd` term (`kd` for `position_servo`, 0 otherwise): [`Actuators::torque`] adds
+    /// `kd q̇` to its `ctrl` for it, and the applied torque is `actuator force − kd q̇`.
+    pub fn implicit_damping(&self, k: usize) -> f64 {
+        if self.kind == ActuatorKind::PositionServo {
+            self.kd[k]
+        } else {
+            0.0
+        }
     }
 }
 

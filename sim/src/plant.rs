@@ -262,6 +262,7 @@ impl<'a> Plant<'a> {
                         self.applied[k] += f;
                     }
                 }
+                servo_damping(&self.actuators, &self.conv, &self.data, &mut self.applied);
                 h.step(&self.applied)
                     .map_err(|e| RunError::Program(e.to_string()))?;
             }
@@ -269,7 +270,8 @@ impl<'a> Plant<'a> {
         Ok(())
     }
 
-    /// Joint torques MuJoCo applied in the last substep (our joint order, N m).
+    /// Joint torques the actuators applied in the last substep (our joint order, N m): MuJoCo's
+    /// actuator forces, less a servo's damping MuJoCo integrates as joint damping.
     pub fn applied_torques(&self) -> Vec<f64> {
         let mut a = vec![0.0; self.applied.len()];
         for (i, f) in self
@@ -283,6 +285,7 @@ impl<'a> Plant<'a> {
                 a[k] += f;
             }
         }
+        servo_damping(&self.actuators, &self.conv, &self.data, &mut a);
         a
     }
 
@@ -573,4 +576,19 @@ fn drive_map(
         upper.push(hi);
     }
     Ok((drive, lower, upper))
+}
+
+/// Subtracts from `applied` (actuator forces, our joint order) the part of each servo's `kd q̇`
+/// the plant sent through `ctrl` for MuJoCo's implicit joint damping to take back
+/// ([`Actuators::implicit_damping`]), at the velocity after the substep, as MuJoCo used it.
+fn servo_damping(
+    actuators: &Actuators,
+    conv: &Convention,
+    data: &MjData<&MjModel>,
+    applied: &mut [f64],
+) {
+    let qvel = data.qvel();
+    for (k, a) in applied.iter_mut().enumerate() {
+        *a -= actuators.implicit_damping(k) * qvel[conv.mj_dof(k)];
+    }
 }

@@ -10,6 +10,7 @@ use std::time::Instant;
 use wbc_runtime::controller::{ContactHandle, Controller};
 use wbc_runtime::program::Program;
 
+use crate::actuator::ActuatorKind;
 use crate::mjcf::build_mjcf_scene;
 use crate::observe::{Flow, Footprint, FrameInfo, Observer};
 use crate::plant::Plant;
@@ -113,7 +114,12 @@ fn feed_measurements(
             let _ = controller.set_measured_wrench(h, &w[..dim]);
         }
     }
-    let _ = controller.set_measured_torques(&plant.applied_torques());
+    // A PD + feed-forward servo's torque is the feed-forward (the last τ^c) plus its PD term:
+    // fed back as τ^a, τ^c = τ^a + Δτ^c would integrate the PD term tick after tick. Those
+    // servos take the model's quasi-static torque instead (docs/method.md §6.8).
+    if plant.actuators().kind() == ActuatorKind::PositionServo {
+        let _ = controller.set_measured_torques(&plant.applied_torques());
+    }
 }
 
 /// Same as [`run_with_pushes`], watched by `observer` ([`crate::observe`]): once at the start,
@@ -166,6 +172,7 @@ pub fn run_observed(
         Some(spec) => Some(Sensing::new(spec, program, &q0)?),
         None => None,
     };
+    let mut com_data = wbc_runtime::dynamics::Data::new(model);
     let mut queue = CommandQueue::new(scenario.sensors.as_ref().map_or(0, |s| s.delay));
     // Frames every `period` of simulated time, at the first tick ending at or after each.
     let mut next_frame = 0.0;
@@ -200,7 +207,10 @@ pub fn run_observed(
             None => {
                 q.copy_from_slice(&q_true);
                 v.copy_from_slice(&v_true);
-                (None, [f64::NAN; 3])
+                // The true CoM from the program's model (the controller's own data may be at
+                // another state: the position formulation's commanded configuration).
+                let c = wbc_runtime::dynamics::center_of_mass(model, &mut com_data, &q_true);
+                (Some([c.x, c.y, c.z]), [f64::NAN; 3])
             }
         };
         let mut refs =
@@ -311,6 +321,10 @@ pub fn prepare_plant(
     } else {
         plant.error.apply(mj, &joints)?
     };
+    // A servo's kd as MuJoCo joint damping, integrated implicitly (see `actuator`).
+    for (name, dof) in &joints {
+        mj.dof_damping_mut()[*dof] += plant.actuator.implicit_damping(name);
+    }
     if !plant.actuator.saturation {
         let nu = mj.ffi().nu as usize;
         for a in 0..nu {

@@ -40,6 +40,11 @@ pub struct Scenario {
     pub description: String,
     /// The task file (relative to the scenario file), compiled into the program.
     pub spec: PathBuf,
+    /// Compiles the task file with this `[controller] formulation` in place of its own
+    /// (`"inverse_dynamics"`, `"nullspace"`, `"position"`): one task file run in two
+    /// formulations by two scenarios that differ in this line (and their plants).
+    #[serde(default)]
+    pub formulation: Option<String>,
     /// Simulated time (s).
     pub duration: f64,
     /// Contact settling at start (s): the robot starts exactly touching the floor and sinks into
@@ -523,7 +528,10 @@ impl Scenario {
     /// Compiles the task file into the program (compiler warnings dropped); a walk needs the
     /// task file's `[walking]` section.
     pub fn build_program(&self) -> Result<Program, ScenarioError> {
-        let program = compile_spec(&self.spec_path())?;
+        let program = match &self.formulation {
+            None => compile_spec(&self.spec_path())?,
+            Some(f) => compile_spec_as(&self.spec_path(), f)?,
+        };
         if self.walk.is_some() && program.walking.is_none() {
             return Err(ScenarioError::Invalid(format!(
                 "[walk] drives the roles of the task file's [walking] section, and {} has none",
@@ -626,6 +634,36 @@ pub fn compile_spec(spec: &Path) -> Result<Program, ScenarioError> {
             spec.display(),
             diags.render(&sources)
         ))),
+    }
+}
+
+/// [`compile_spec`] with `[controller] formulation` replaced by `formulation` (its spelling in
+/// a task file).
+pub fn compile_spec_as(spec: &Path, formulation: &str) -> Result<Program, ScenarioError> {
+    use wbc_spec::Keyword;
+    let f = wbc_spec::Formulation::from_keyword(formulation).ok_or_else(|| {
+        let all: Vec<&str> = wbc_spec::Formulation::VARIANTS
+            .iter()
+            .map(|v| v.0)
+            .collect();
+        ScenarioError::Invalid(format!(
+            "`formulation` = \"{formulation}\": expected one of {}",
+            all.join(", ")
+        ))
+    })?;
+    let mut sources = wbc_spec::SourceMap::new();
+    let fail = |d: wbc_spec::Diagnostics, sources: &wbc_spec::SourceMap| {
+        ScenarioError::Invalid(format!(
+            "{} does not compile:\n{}",
+            spec.display(),
+            d.render(sources)
+        ))
+    };
+    let (mut parsed, _) = wbc_spec::load(spec, &mut sources).map_err(|d| fail(d, &sources))?;
+    parsed.controller.formulation.value = f;
+    match wbc_compiler::compile::compile(&parsed, &mut sources) {
+        Ok((p, _warnings)) => Ok(p),
+        Err(d) => Err(fail(d, &sources)),
     }
 }
 

@@ -219,6 +219,10 @@ pub struct Controller {
     ws: Workspace,
     formulation: Box<dyn Formulation>,
     initialized: bool,
+    /// The state the tick is assembled at when the formulation asks for one other than the
+    /// measured (`nq`, `nv`).
+    q_asm: Vec<f64>,
+    v_asm: Vec<f64>,
 }
 
 /// Why a program cannot be instantiated.
@@ -366,6 +370,8 @@ impl Controller {
             plan,
             program: program.clone(),
             initialized: false,
+            q_asm: vec![0.0; model.nq()],
+            v_asm: vec![0.0; model.nv()],
         })
     }
 
@@ -374,7 +380,8 @@ impl Controller {
         &self.program
     }
 
-    /// Dynamics data of the last tick.
+    /// Dynamics data of the last tick, at the state it was assembled at: the measured one, or
+    /// under `formulation = "position"` the commanded configuration (docs/method.md §6.8).
     pub fn data(&self) -> &dynamics::Data {
         &self.ws.data
     }
@@ -739,26 +746,34 @@ impl Controller {
             });
         }
         let t0 = std::time::Instant::now();
-        dynamics::compute_all(model, &mut self.ws.data, q, v);
+        let (qa, va) = if self
+            .formulation
+            .assembly_state(q, v, &mut self.q_asm, &mut self.v_asm)
+        {
+            (&self.q_asm[..], &self.v_asm[..])
+        } else {
+            (q, v)
+        };
+        dynamics::compute_all(model, &mut self.ws.data, qa, va);
         let dynamics_time = t0.elapsed().as_secs_f64();
         if !self.initialized {
             for (t, r) in self.ws.tasks.iter().zip(&mut self.state.tasks) {
                 if !r.has_pos {
-                    t.capture(model, &self.ws.data, q, r);
+                    t.capture(model, &self.ws.data, qa, r);
                 }
             }
             self.initialized = true;
         }
         let t1 = std::time::Instant::now();
         self.ws
-            .assemble(&self.program, &self.plan, &self.state, q, v);
+            .assemble(&self.program, &self.plan, &self.state, qa, va);
         let tick = Tick {
             program: &self.program,
             plan: &self.plan,
             state: &self.state,
             ws: &mut self.ws,
-            q,
-            v,
+            q: qa,
+            v: va,
         };
         match self.formulation.step(tick, cmd) {
             Ok(mut info) => {

@@ -49,6 +49,19 @@ pub(crate) trait Formulation: Send {
     /// in solvers; the controller fills the other times.
     fn step(&mut self, tick: Tick<'_>, cmd: &mut Command) -> Result<TickInfo, StepError>;
 
+    /// The state the tick is assembled at, given the measured `(q, v)`: `false` for the
+    /// measured state itself; `true` after writing another into `q_out`, `v_out` (the position
+    /// formulation's commanded configuration, docs/method.md §6.8).
+    fn assembly_state(
+        &mut self,
+        _q: &[f64],
+        _v: &[f64],
+        _q_out: &mut [f64],
+        _v_out: &mut [f64],
+    ) -> bool {
+        false
+    }
+
     /// The QP of level `k` as last assembled (QP formulations; test hook).
     #[cfg_attr(not(feature = "diagnostics"), allow(dead_code))]
     fn level_problem(&self, _k: usize) -> Option<&QpProblem> {

@@ -42,11 +42,17 @@ pub(crate) struct PositionQp {
     inner: CondensedQp,
     /// The contact states the QP sees this tick (approaching contacts released).
     eff: State,
-    /// The commanded joint angles `q^c` (nj).
+    /// The commanded configuration `q^c` (nq, base included): the state every tick is
+    /// assembled at, integrated by eq. 9.
     qc: Vec<f64>,
-    /// The measured base with the commanded joints (nq): the configuration the joint limits
-    /// (8) read.
-    qfull: Vec<f64>,
+    /// Its rate `q̇^c` of the last accepted tick (nv; 0 after a failed one).
+    vc: Vec<f64>,
+    /// Scratch for eq. 9 (nq).
+    qnext: Vec<f64>,
+    /// The measured configuration of this tick (nq): eq. 21's `c^a` is read from it.
+    q_meas: Vec<f64>,
+    /// Dynamics scratch for the measured CoM.
+    meas: crate::dynamics::Data,
     init: bool,
     /// Per contact, the damping offsets `e` (eqs. 10, 12; local axes).
     e: Vec<[f64; 6]>,
@@ -64,6 +70,8 @@ pub(crate) struct PositionQp {
     half: Vec<[f64; 2]>,
     /// Per contact, its unit normal in the contact frame.
     normal: Vec<[f64; 3]>,
+    /// Ticks whose base rows fell back from the measured net wrench to `n_b` (eq. 4).
+    net_fallbacks: u64,
     /// Scratch: 6 base entries.
     base: Vec<f64>,
     none: Mat<f64>,
@@ -98,8 +106,11 @@ impl PositionQp {
         PositionQp {
             inner: CondensedQp::new(program, plan, &ws.loads),
             eff: State::new(program),
-            qc: vec![0.0; program.model.nj()],
-            qfull: vec![0.0; program.model.nq()],
+            qc: vec![0.0; program.model.nq()],
+            vc: vec![0.0; program.model.nv()],
+            qnext: vec![0.0; program.model.nq()],
+            q_meas: vec![0.0; program.model.nq()],
+            meas: crate::dynamics::Data::new(&program.model),
             init: false,
             e: vec![[0.0; 6]; nc],
             was_active: vec![false; nc],
@@ -109,6 +120,7 @@ impl PositionQp {
             wc: vec![[0.0; 6]; nc],
             half,
             normal,
+            net_fallbacks: 0,
             base: vec![0.0; 6],
             none: Mat::zeros(0, 0),
         }
@@ -246,8 +258,9 @@ impl PositionQp {
                 }
             }
         }
-        // Task rates (eq. 21).
-        targets::fill(program, state, &mut ws.tasks);
+        // Task rates (eq. 21), the CoM's error from the measured CoM `c^a`.
+        let com_meas = crate::dynamics::center_of_mass(model, &mut self.meas, &self.q_meas);
+        targets::fill(program, state, ws.data.com - com_meas, &mut ws.tasks);
         // Inequalities over x: cones on w^c (5), torque limits on τ^c (6), joint limits (7)–(8)
         // from q^c_prev, the epigraph rows on τ^c.
         let p = Param {
@@ -262,8 +275,8 @@ impl PositionQp {
             plan,
             &self.eff,
             &ws.loads,
-            &self.qfull,
-            &self.qfull,
+            &self.qc,
+            &self.qc,
             &p,
             &mut out,
             &mut self.none,
@@ -272,6 +285,24 @@ impl PositionQp {
 }
 
 impl Formulation for PositionQp {
+    fn assembly_state(
+        &mut self,
+        q: &[f64],
+        _v: &[f64],
+        q_out: &mut [f64],
+        v_out: &mut [f64],
+    ) -> bool {
+        if !self.init {
+            self.qc.copy_from_slice(q);
+            self.vc.fill(0.0);
+            self.init = true;
+        }
+        self.q_meas.copy_from_slice(q);
+        q_out.copy_from_slice(&self.qc);
+        v_out.copy_from_slice(&self.vc);
+        true
+    }
+
     fn step(&mut self, tick: Tick<'_>, cmd: &mut Command) -> Result<TickInfo, StepError> {
         let Tick {
             program,
@@ -282,20 +313,10 @@ impl Formulation for PositionQp {
             v,
         } = tick;
         let model = &program.model;
-        let (nv, nj, bnv) = (model.nv(), model.nj(), model.base_nv());
-        let dt = program.dt;
-        if !self.init {
-            for j in 0..nj {
-                self.qc[j] = q[model.joint_q_index(j)];
-            }
-            self.init = true;
-        }
-        self.qfull.copy_from_slice(q);
-        for j in 0..nj {
-            self.qfull[model.joint_q_index(j)] = self.qc[j];
-        }
-        // Held on a failure: the safe command keeps the last commanded angles.
-        cmd.q.copy_from_slice(&self.qc);
+        let (nv, bq) = (model.nv(), model.base_nq());
+        // Held on a failure: the safe command keeps the last commanded angles, at rest.
+        cmd.q.copy_from_slice(&self.qc[bq..]);
+        self.vc.fill(0.0);
         let open_loop = self.contacts(program, state);
         self.rewrite(program, plan, state, ws, open_loop);
         let inner = Tick {
@@ -303,15 +324,36 @@ impl Formulation for PositionQp {
             plan,
             state: &self.eff,
             ws,
-            q: &self.qfull,
+            q,
             v,
         };
-        let info = self.inner.step(inner, cmd)?;
-        // Eq. 9 on the joints; the commanded wrenches and the damping offsets (eqs. 10, 12).
-        for j in 0..nj {
-            self.qc[j] += dt * cmd.vdot[bnv + j];
-        }
-        cmd.q.copy_from_slice(&self.qc);
+        let info = match self.inner.step(inner, cmd) {
+            // Eq. 4 holds the net wrench at the measured one, which during impacts, fast motion
+            // or with sensor noise can lie outside what the cones can carry (the first
+            // milliseconds of a stand: 0.38 μ measured). Solved once more with the net of the
+            // model at rest, `n_b`, which the measured one equals when the robot is static.
+            Err(_) if !open_loop => {
+                redistribution::quasi_static_rhs(plan.rows.fb, &ws.data, &mut ws.hard);
+                self.net_fallbacks += 1;
+                let again = Tick {
+                    program,
+                    plan,
+                    state: &self.eff,
+                    ws,
+                    q,
+                    v,
+                };
+                self.inner.step(again, cmd)?
+            }
+            r => r?,
+        };
+        // Eq. 9, base included: q^c ← q^c ⊕ q̇^c dt; the commanded wrenches and the damping
+        // offsets (eqs. 10, 12).
+        let dt = program.dt;
+        crate::configuration::integrate(model, &self.qc, &cmd.vdot[..nv], dt, &mut self.qnext);
+        self.qc.copy_from_slice(&self.qnext);
+        self.vc.copy_from_slice(&cmd.vdot[..nv]);
+        cmd.q.copy_from_slice(&self.qc[bq..]);
         cmd.gains.fill(1.0);
         for (ci, c) in plan.contacts.iter().enumerate() {
             let w = &cmd.forces[c.offset - nv..c.offset - nv + c.d];
@@ -356,6 +398,8 @@ impl Formulation for PositionQp {
             line: &self.line,
             approaching: &self.approach,
             measured: &self.wa,
+            net_fallbacks: self.net_fallbacks,
+            configuration: &self.qc,
         })
     }
 }
@@ -372,4 +416,10 @@ pub struct PositionReport<'a> {
     pub approaching: &'a [bool],
     /// Per contact, the wrench `w^a` the last tick used (measured, or the last command).
     pub measured: &'a [[f64; 6]],
+    /// Ticks so far whose eq. 4 was infeasible with the measured net wrench and were solved
+    /// with the model's quasi-static net `n_b` instead.
+    pub net_fallbacks: u64,
+    /// The commanded configuration `q^c` (nq, base included, eq. 9): the state the next tick
+    /// is assembled at (the measured one before the first tick).
+    pub configuration: &'a [f64],
 }

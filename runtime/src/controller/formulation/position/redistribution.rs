@@ -49,7 +49,8 @@ pub(crate) fn fill_base_rows(
     }
     scratch.fill(0.0);
     if open_loop {
-        scratch.copy_from_slice(&data.nonlinear[..fb]);
+        quasi_static_rhs(fb, data, qp);
+        return;
     } else {
         for (jac, w) in jacs.iter().zip(wa) {
             jt_w(jac, w, 0..fb, scratch);
@@ -57,5 +58,13 @@ pub(crate) fn fill_base_rows(
     }
     for r in 0..fb {
         qp.b_mut()[r] = -scratch[r];
+    }
+}
+
+/// The base rows' right-hand side `−n_b` (the model's net wrench that holds the robot at this
+/// state), in place of the measured net `−Σ J_fbᵀ w^a`.
+pub(crate) fn quasi_static_rhs(fb: usize, data: &Data, qp: &mut QpProblem) {
+    for r in 0..fb {
+        qp.b_mut()[r] = -data.nonlinear[r];
     }
 }

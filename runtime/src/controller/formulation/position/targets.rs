@@ -14,7 +14,8 @@
 
 use crate::controller::state::State;
 use crate::controller::task::TaskRows;
-use crate::program::Program;
+use crate::program::{Program, TaskKind};
+use crate::spatial::V3;
 
 /// The first-order gain of a row with PD gains `kp`, `kd`.
 #[inline]
@@ -26,12 +27,15 @@ pub(crate) fn gain(kp: f64, kd: f64) -> f64 {
     }
 }
 
-/// Overwrites every task row's right-hand side with its rate target.
-pub(crate) fn fill(program: &Program, state: &State, tasks: &mut [TaskRows]) {
+/// Overwrites every task row's right-hand side with its rate target. The rows' errors are
+/// those of the commanded configuration the tick is assembled at; a CoM task's are shifted by
+/// `com_offset = c(q^c) − c^a` to eq. 21's error of the measured CoM, `c^r − c^a`.
+pub(crate) fn fill(program: &Program, state: &State, com_offset: V3, tasks: &mut [TaskRows]) {
     for (ti, t) in tasks.iter_mut().enumerate() {
         let (tp, r) = (&program.tasks[ti], &state.tasks[ti]);
+        let shift = matches!(tp.kind, TaskKind::Com);
         for i in 0..t.dim() {
-            let e = t.error()[i];
+            let e = t.error()[i] + if shift { com_offset[i] } else { 0.0 };
             t.rhs_mut()[i] = r.vel[i] + gain(tp.kp[i], tp.kd[i]) * e;
         }
     }
