@@ -7,14 +7,17 @@
 //! injected damping, friction compensation), and `talos_balance_robust` (the non-twin controller:
 //! CoM disturbance estimate and integral, injected damping). Group `servo`: a tick of
 //! `examples/<robot>_balance_robust.toml` alone and followed by `Controller::servo_targets`
-//! (the PD-servo output path, docs/method.md §5).
+//! (the PD-servo output path, docs/method.md §5). Group `formulation`: one task file,
+//! `examples/<robot>_balance_position.toml`, compiled with `formulation = "inverse_dynamics"`
+//! and `"position"` (the latter with the soles' measured wrenches and the joints' measured
+//! torques set, as a position-controlled robot's sensors give them: the torque solution's).
 
 #![allow(clippy::needless_range_loop)]
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::compile_example;
+use common::{compile_example, compile_example_as};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 use wbc_compiler::robots::Robot;
@@ -79,6 +82,41 @@ fn bench(c: &mut Criterion) {
                 ctl.servo_targets(&q, &v, &cmd, &mut q_d, &mut v_d).unwrap();
                 black_box((it, q_d[0]))
             })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("formulation");
+    for robot in Robot::ALL {
+        let file = format!("{}_balance_position", robot.name());
+        let torque = compile_example_as(&file, "inverse_dynamics");
+        let q = robot.standing(&torque.model);
+        let v = vec![0.0; torque.model.nv()];
+        let mut ctl = Controller::new(&torque).unwrap();
+        let mut cmd = ctl.command();
+        ctl.step(&q, &v, &mut cmd).unwrap();
+        let measured: Vec<Vec<f64>> = torque
+            .contacts
+            .iter()
+            .map(|c| {
+                let w = ctl.contact_wrench(ctl.contact(&c.name).unwrap(), &cmd);
+                w[..c.motion_dim()].to_vec()
+            })
+            .collect();
+        let tau = cmd.tau().to_vec();
+        g.bench_function(BenchmarkId::new("inverse_dynamics", robot.name()), |b| {
+            b.iter(|| black_box(ctl.step(&q, &v, &mut cmd).unwrap().iterations))
+        });
+        let position = compile_example(&file);
+        let mut ctl = Controller::new(&position).unwrap();
+        let mut cmd = ctl.command();
+        for (c, w) in position.contacts.iter().zip(&measured) {
+            ctl.set_measured_wrench(ctl.contact(&c.name).unwrap(), w)
+                .unwrap();
+        }
+        ctl.set_measured_torques(&tau).unwrap();
+        ctl.step(&q, &v, &mut cmd).unwrap();
+        g.bench_function(BenchmarkId::new("position", robot.name()), |b| {
+            b.iter(|| black_box(ctl.step(&q, &v, &mut cmd).unwrap().iterations))
         });
     }
     g.finish();

@@ -13,8 +13,18 @@ use wbc_runtime::program::Program;
 /// The wrenches the torque formulation (the same file) chooses at rest: what force sensors on a
 /// robot standing still measure.
 fn rest_wrenches(q: &[f64]) -> Vec<[f64; 6]> {
-    let p = common::compile_example_as("talos_position", "inverse_dynamics");
-    let mut c = Controller::new(&p).unwrap();
+    rest_wrenches_of(
+        &common::compile_example_as("talos_position", "inverse_dynamics"),
+        q,
+    )
+}
+
+/// [`rest_wrenches`] of `p` run torque-controlled.
+fn rest_wrenches_of(p: &Program, q: &[f64]) -> Vec<[f64; 6]> {
+    let mut p = p.clone();
+    p.formulation = wbc_runtime::program::Formulation::InverseDynamics;
+    let p = &p;
+    let mut c = Controller::new(p).unwrap();
     let mut cmd = c.command();
     let v = vec![0.0; p.model.nv()];
     c.step(q, &v, &mut cmd).unwrap();
@@ -237,4 +247,35 @@ fn safe_command_holds_the_last_angles() {
         dmax < 1e-3,
         "first command {dmax} rad from the measured joints"
     );
+}
+
+/// Eq. 4 with measured wrenches the cones cannot carry (the soles measuring a tangential force
+/// of 0.5 μ… past μ and a CoP past the sole's side edge, as a robot rolling onto its edges or a
+/// foot larger than the controller's sole measure): each is moved into its cone first
+/// (`redistribution::carried`), so the QP stays feasible without the `n_b` fallback, and the
+/// commanded wrenches respect the cones.
+#[test]
+fn measured_wrenches_outside_the_cones_are_carried_into_them() {
+    let p = common::compile_example("talos_balance_position");
+    let q = Robot::Talos.standing(&p.model);
+    let v = vec![0.0; p.model.nv()];
+    let wa = rest_wrenches_of(&p, &q);
+    let mut c = Controller::new(&p).unwrap();
+    let mut cmd = c.command();
+    let (mu, hy) = (0.3, 0.065);
+    for (i, name) in ["left_foot", "right_foot"].iter().enumerate() {
+        let mut w = wa[i];
+        w[1] = 1.5 * mu * w[2];
+        w[3] = 1.3 * hy * w[2];
+        c.set_measured_wrench(c.contact(name).unwrap(), &w).unwrap();
+    }
+    for _ in 0..20 {
+        c.step(&q, &v, &mut cmd).unwrap();
+    }
+    assert_eq!(c.position_report().unwrap().net_fallbacks, 0);
+    for name in ["left_foot", "right_foot"] {
+        let w = c.contact_wrench(c.contact(name).unwrap(), &cmd);
+        assert!(w[1].abs() <= mu * w[2] + 1e-6, "{name}: friction {w:?}");
+        assert!(w[3].abs() <= hy * w[2] + 1e-6, "{name}: CoP {w:?}");
+    }
 }

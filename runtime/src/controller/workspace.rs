@@ -141,8 +141,9 @@ impl Workspace {
                 &mut self.hard,
             );
         }
-        // Inequalities over x itself.
-        {
+        // Inequalities over x itself (the position formulation writes its own over its torque
+        // map, docs/method.md §6.8).
+        if program.formulation != crate::program::Formulation::Position {
             let n = self.hard.n();
             let p = Param {
                 basis: Basis::Identity,

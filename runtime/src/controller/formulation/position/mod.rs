@@ -18,8 +18,9 @@
 //! file rewrites, after the shared assembly, the rows whose meaning changes (the base rows,
 //! the contact rows, the task right-hand sides, the joint limits (7)–(8), the contact objective
 //! rows) and hands the tick to the condensed dense QP of `condensed.rs`. Then
-//! `q^c = q^c_prev + dt q̇^c` (eq. 9) for the joints; the base part of `Δq^c` is not integrated:
-//! the next tick reads the base from the measured state.
+//! `q^c ← q^c ⊕ dt q̇^c` (eq. 9, base included): every tick is assembled at the commanded
+//! configuration ([`Formulation::assembly_state`]); the measured state enters through the
+//! sensed wrenches and torques and eq. 21's measured CoM (docs/method.md §6.8).
 
 pub(crate) mod approach;
 pub(crate) mod damping;
@@ -53,6 +54,8 @@ pub(crate) struct PositionQp {
     q_meas: Vec<f64>,
     /// Dynamics scratch for the measured CoM.
     meas: crate::dynamics::Data,
+    /// Whether a CoM task reads the measured CoM.
+    com_task: bool,
     init: bool,
     /// Per contact, the damping offsets `e` (eqs. 10, 12; local axes).
     e: Vec<[f64; 6]>,
@@ -64,6 +67,9 @@ pub(crate) struct PositionQp {
     approach: Vec<bool>,
     /// Per contact, `w^a` of this tick (contact frame).
     wa: Vec<[f64; 6]>,
+    /// Per contact, the wrench eq. 4 holds: `w^a` moved into its cone
+    /// ([`redistribution::carried`]).
+    wt: Vec<[f64; 6]>,
     /// Per contact, `G w^c` of the last accepted tick.
     wc: Vec<[f64; 6]>,
     /// Per contact, the sole half-sizes (`[0, 0]` for a point).
@@ -111,12 +117,17 @@ impl PositionQp {
             qnext: vec![0.0; program.model.nq()],
             q_meas: vec![0.0; program.model.nq()],
             meas: crate::dynamics::Data::new(&program.model),
+            com_task: program
+                .tasks
+                .iter()
+                .any(|t| matches!(t.kind, crate::program::TaskKind::Com)),
             init: false,
             e: vec![[0.0; 6]; nc],
             was_active: vec![false; nc],
             line: vec![[0, 0]; nc],
             approach: vec![false; nc],
             wa: vec![[0.0; 6]; nc],
+            wt: vec![[0.0; 6]; nc],
             wc: vec![[0.0; 6]; nc],
             half,
             normal,
@@ -128,7 +139,7 @@ impl PositionQp {
 
     /// The measured wrenches (or, unmeasured, the last commanded ones), the approach and line
     /// states and the contacts the QP sees. Returns whether an active contact is unmeasured.
-    fn contacts(&mut self, program: &Program, state: &State) -> bool {
+    fn contacts(&mut self, program: &Program, plan: &Plan, state: &State) -> bool {
         let m = &state.measured;
         let mut open_loop = false;
         self.eff.contacts.copy_from_slice(&state.contacts);
@@ -159,6 +170,7 @@ impl PositionQp {
             if s.active && !self.was_active[ci] {
                 self.e[ci] = [0.0; 6];
             }
+            self.wt[ci] = redistribution::carried(&plan.contacts[ci], s, &self.wa[ci]);
         }
         open_loop
     }
@@ -192,7 +204,7 @@ impl PositionQp {
             nv,
             &ws.data,
             &ws.cjac,
-            &self.wa,
+            &self.wt,
             open_loop,
             &mut self.base[..plan.rows.fb],
             &mut ws.hard,
@@ -259,8 +271,12 @@ impl PositionQp {
             }
         }
         // Task rates (eq. 21), the CoM's error from the measured CoM `c^a`.
-        let com_meas = crate::dynamics::center_of_mass(model, &mut self.meas, &self.q_meas);
-        targets::fill(program, state, ws.data.com - com_meas, &mut ws.tasks);
+        let com_offset = if self.com_task {
+            ws.data.com - crate::dynamics::center_of_mass(model, &mut self.meas, &self.q_meas)
+        } else {
+            crate::spatial::V3::zeros()
+        };
+        targets::fill(program, state, com_offset, &mut ws.tasks);
         // Inequalities over x: cones on w^c (5), torque limits on τ^c (6), joint limits (7)–(8)
         // from q^c_prev, the epigraph rows on τ^c.
         let p = Param {
@@ -317,7 +333,7 @@ impl Formulation for PositionQp {
         // Held on a failure: the safe command keeps the last commanded angles, at rest.
         cmd.q.copy_from_slice(&self.qc[bq..]);
         self.vc.fill(0.0);
-        let open_loop = self.contacts(program, state);
+        let open_loop = self.contacts(program, plan, state);
         self.rewrite(program, plan, state, ws, open_loop);
         let inner = Tick {
             program,

@@ -14,6 +14,8 @@
 //! wrench and the base rows take the model's `−n_b` (the net wrench that holds the robot at this
 //! state), so a first tick without sensors is the quasi-static distribution.
 
+use crate::controller::block::contact::ContactRows;
+use crate::controller::state::ContactState;
 use crate::dynamics::Data;
 use crate::qp::{col_slice_mut, QpProblem};
 
@@ -67,4 +69,53 @@ pub(crate) fn quasi_static_rhs(fb: usize, data: &Data, qp: &mut QpProblem) {
     for r in 0..fb {
         qp.b_mut()[r] = -data.nonlinear[r];
     }
+}
+
+/// The wrench eq. 4 holds for a contact: the measured `w` when its force variables can carry it,
+/// else the point where the segment from the pure normal force `x₀` (normal force `w`'s,
+/// within `[fmin, fmax]`) to `w` leaves the cone rows. With every active contact's wrench
+/// carried so, `w^c` equal to them satisfies eq. 4 and (5): the measured net wrench of a robot
+/// rolling onto a sole's edge, or measured past the controller's smaller sole, no longer makes
+/// the QP infeasible. Contacts whose variables are not the wrench itself (four corner forces,
+/// self-contacts) keep `w`.
+pub(crate) fn carried(c: &ContactRows, s: &ContactState, w: &[f64; 6]) -> [f64; 6] {
+    let d = c.d;
+    let identity = (d == 6 || d == 3)
+        && c.path.is_empty()
+        && (0..d).all(|f| (0..6).all(|r| c.g_col(f)[r] == f64::from(u8::from(r == f))));
+    if !identity || !s.active {
+        return *w;
+    }
+    let rows = c.cone_rows;
+    let row = |r: usize, x: &[f64]| -> f64 { (0..d).map(|f| c.cone[r * d + f] * x[f]).sum() };
+    let last = &c.cone[(rows - 1) * d..rows * d];
+    let norm2: f64 = last.iter().map(|a| a * a).sum();
+    let f0 = row(rows - 1, w).clamp(s.fmin, s.fmax);
+    let mut x0 = [0.0; 6];
+    for f in 0..d {
+        x0[f] = f0 * last[f] / norm2;
+    }
+    // The largest α ∈ [0, 1] with every row of x₀ + α (w − x₀) within its bounds (rows linear,
+    // x₀ inside: one ratio per row the step leaves through).
+    let mut alpha: f64 = 1.0;
+    for r in 0..rows {
+        let (lo, hi) = c.cone_bounds(s, r);
+        let (a0, a1) = (row(r, &x0), row(r, w));
+        let step = a1 - a0;
+        if a1 > hi && step > 0.0 {
+            alpha = alpha.min((hi - a0) / step);
+        }
+        if a1 < lo && step < 0.0 {
+            alpha = alpha.min((lo - a0) / step);
+        }
+    }
+    if alpha >= 1.0 {
+        return *w;
+    }
+    let alpha = alpha.max(0.0) * (1.0 - 1e-9);
+    let mut out = [0.0; 6];
+    for f in 0..d {
+        out[f] = x0[f] + alpha * (w[f] - x0[f]);
+    }
+    out
 }
