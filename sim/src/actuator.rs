@@ -212,8 +212,10 @@ impl Actuators {
         (self.lower[k], self.upper[k])
     }
 
-    /// The torque joint `k` applies during one substep: command `tau` (the tick's), servo
-    /// targets `(q_d, v_d)` and the measured `(q, qd)` of the joint.
+    /// The actuator value of joint `k` for one substep (its `ctrl` times the actuator's scale):
+    /// command `tau` (the tick's), servo targets `(q_d, v_d)` and the measured `(q, qd)` of the
+    /// joint. That is the torque the joint applies, saturated, plus for a `position_servo`
+    /// `kd qd`, which MuJoCo's implicit joint damping takes back ([`Self::implicit_damping`]).
     pub fn torque(&mut self, k: usize, tau: f64, q_d: f64, v_d: f64, q: f64, qd: f64) -> f64 {
         let t = match self.kind {
             ActuatorKind::Torque => tau,
@@ -289,10 +291,27 @@ mod tests {
         let names = vec!["j".to_string()];
         let s = spec(ActuatorKind::PositionServo);
         let mut a = Actuators::new(&s, &names, 5e-4, &[-50.0], &[50.0]).unwrap();
-        // The command's torque (7 N m) does not reach the joint: only the PD law does.
+        // The command's torque (7 N m) does not reach the joint: only the PD law does, sent
+        // with `+ kd q̇` for MuJoCo's implicit joint damping to take back.
         let t = a.torque(0, 7.0, 0.01, 0.5, 0.0, 1.0);
+        assert_eq!(a.implicit_damping(0), 3.0);
         assert!(
-            (t - (300.0 * 0.01 + 3.0 * (0.5 - 1.0))).abs() < 1e-12,
+            (t - 3.0 * 1.0 - (300.0 * 0.01 + 3.0 * (0.5 - 1.0))).abs() < 1e-12,
+            "{t}"
+        );
+        // A PD + feed-forward servo keeps the explicit law.
+        let mut pd = Actuators::new(
+            &spec(ActuatorKind::PdServo),
+            &names,
+            5e-4,
+            &[-50.0],
+            &[50.0],
+        )
+        .unwrap();
+        assert_eq!(pd.implicit_damping(0), 0.0);
+        let t = pd.torque(0, 7.0, 0.01, 0.5, 0.0, 1.0);
+        assert!(
+            (t - (7.0 + 300.0 * 0.01 + 3.0 * (0.5 - 1.0))).abs() < 1e-12,
             "{t}"
         );
         assert!(ActuatorKind::PositionServo.is_servo() && !ActuatorKind::Lag.is_servo());
