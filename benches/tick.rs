@@ -10,7 +10,8 @@
 //! (the PD-servo output path, docs/method.md §5). Group `formulation`: one task file,
 //! `examples/<robot>_balance_position.toml`, compiled with `formulation = "inverse_dynamics"`
 //! and `"position"` (the latter with the soles' measured wrenches and the joints' measured
-//! torques set, as a position-controlled robot's sensors give them: the torque solution's).
+//! torques set, as a position-controlled robot's sensors give them: the torque solution's, and
+//! the robot measured at its commanded configuration).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -115,8 +116,14 @@ fn bench(c: &mut Criterion) {
         }
         ctl.set_measured_torques(&tau).unwrap();
         ctl.step(&q, &v, &mut cmd).unwrap();
+        // The robot measured where it was commanded (stiff servos tracking): a measured state
+        // held apart from q^c would wind the CoM feedback (eq. 21) up over the run.
+        let mut qm = q.clone();
         g.bench_function(BenchmarkId::new("position", robot.name()), |b| {
-            b.iter(|| black_box(ctl.step(&q, &v, &mut cmd).unwrap().iterations))
+            b.iter(|| {
+                qm.copy_from_slice(ctl.position_report().unwrap().configuration);
+                black_box(ctl.step(&qm, &v, &mut cmd).unwrap().iterations)
+            })
         });
     }
     g.finish();
