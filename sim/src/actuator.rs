@@ -155,6 +155,8 @@ pub struct Actuators {
     upper: Vec<f64>,
     /// `lag`: the torque state.
     lagged: Vec<f64>,
+    /// Servos: the scale of each joint's `kp` the command asks for (`Command::gains`).
+    scale: Vec<f64>,
 }
 
 impl Actuators {
@@ -194,6 +196,7 @@ impl Actuators {
             lower,
             upper,
             lagged: vec![0.0; n],
+            scale: vec![1.0; n],
         })
     }
 
@@ -205,6 +208,16 @@ impl Actuators {
     /// Position and velocity gains of joint `k`.
     pub fn gains(&self, k: usize) -> (f64, f64) {
         (self.kp[k], self.kd[k])
+    }
+
+    /// Scales the servos' position gains per joint (`Command::gains`: the position
+    /// formulation lowers the joints a `[contact.relieve]` self-contact unloads, as [H] does);
+    /// `kd` is kept (for `position_servo` it is MuJoCo's joint damping). A slice of another
+    /// length than the joints' is ignored (a torque command without gains).
+    pub fn set_gain_scales(&mut self, gains: &[f64]) {
+        if gains.len() == self.scale.len() {
+            self.scale.copy_from_slice(gains);
+        }
     }
 
     /// Saturation bounds of joint `k` (infinite without saturation).
@@ -223,8 +236,12 @@ impl Actuators {
                 self.lagged[k] += self.alpha * (tau - self.lagged[k]);
                 self.lagged[k]
             }
-            ActuatorKind::PdServo => self.kp[k] * (q_d - q) + self.kd[k] * (v_d - qd) + tau,
-            ActuatorKind::PositionServo => self.kp[k] * (q_d - q) + self.kd[k] * (v_d - qd),
+            ActuatorKind::PdServo => {
+                self.scale[k] * self.kp[k] * (q_d - q) + self.kd[k] * (v_d - qd) + tau
+            }
+            ActuatorKind::PositionServo => {
+                self.scale[k] * self.kp[k] * (q_d - q) + self.kd[k] * (v_d - qd)
+            }
         };
         t.clamp(self.lower[k], self.upper[k]) + self.implicit_damping(k) * qd
     }
@@ -315,5 +332,12 @@ mod tests {
             "{t}"
         );
         assert!(ActuatorKind::PositionServo.is_servo() && !ActuatorKind::Lag.is_servo());
+        // A relieved joint (gain scale 0.1): a tenth of the position term, the damping kept.
+        a.set_gain_scales(&[0.1]);
+        let t = a.torque(0, 7.0, 0.01, 0.5, 0.0, 1.0);
+        assert!(
+            (t - 3.0 - (30.0 * 0.01 + 3.0 * (0.5 - 1.0))).abs() < 1e-12,
+            "{t}"
+        );
     }
 }

@@ -221,12 +221,14 @@ impl<'a> Plant<'a> {
         self.tau_cmd.copy_from_slice(tau);
     }
 
-    /// Commands joint torques `tau` and the servo targets `q_d`, `v_d` (our joint order, see
-    /// `Controller::servo_targets`) until the next call.
-    pub fn apply_command(&mut self, tau: &[f64], q_d: &[f64], v_d: &[f64]) {
+    /// Commands joint torques `tau`, the servo targets `q_d`, `v_d` (our joint order, see
+    /// `Controller::servo_targets`) and the scales of the servos' position gains `gains`
+    /// (`Command::gains`: 1, or a `[contact.relieve]` gain) until the next call.
+    pub fn apply_command(&mut self, tau: &[f64], q_d: &[f64], v_d: &[f64], gains: &[f64]) {
         self.tau_cmd.copy_from_slice(tau);
         self.q_d.copy_from_slice(q_d);
         self.v_d.copy_from_slice(v_d);
+        self.actuators.set_gain_scales(gains);
     }
 
     /// The actuator model at the current MuJoCo state → `ctrl`.

@@ -236,9 +236,9 @@ pub fn run_observed(
             v_d.fill(0.0);
         }
         // The command of `delay` ticks ago acts (this one with no delay).
-        let [tau, q_d_now, v_d_now] = queue.push(cmd.tau(), &q_d, &v_d);
+        let [tau, q_d_now, v_d_now, gains] = queue.push(cmd.tau(), &q_d, &v_d, cmd.gains());
         if servo {
-            plant.apply_command(tau, q_d_now, v_d_now);
+            plant.apply_command(tau, q_d_now, v_d_now, gains);
         } else {
             plant.apply_torques(tau);
         }

@@ -400,11 +400,11 @@ pub fn base_errors(q_true: &[f64], v_true: &[f64], q: &[f64], v: &[f64]) -> [f64
     [angle, dv, dp]
 }
 
-/// The commands between their computation and their action: `delay` ticks of torques and servo
-/// targets.
+/// The commands between their computation and their action: `delay` ticks of torques, servo
+/// targets and servo gain scales.
 pub struct CommandQueue {
     /// `delay + 1` slots, command `n` in slot `n % slots` (sized by the first pushes).
-    slots: Vec<[Vec<f64>; 3]>,
+    slots: Vec<[Vec<f64>; 4]>,
     capacity: usize,
     /// Commands entered so far.
     entered: usize,
@@ -420,14 +420,16 @@ impl CommandQueue {
         }
     }
 
-    /// Enters the tick's command (`tau`, `q_d`, `v_d`) and returns the one that acts now: the
-    /// command of `delay` ticks ago, or the first one while fewer have been entered.
-    pub fn push(&mut self, tau: &[f64], q_d: &[f64], v_d: &[f64]) -> &[Vec<f64>; 3] {
+    /// Enters the tick's command (`tau`, `q_d`, `v_d`, the servo gain scales `gains`) and
+    /// returns the one that acts now: the command of `delay` ticks ago, or the first one while
+    /// fewer have been entered.
+    pub fn push(&mut self, tau: &[f64], q_d: &[f64], v_d: &[f64], gains: &[f64]) -> &[Vec<f64>; 4] {
         let slot = self.entered % self.capacity;
         if slot == self.slots.len() {
-            self.slots.push([tau.to_vec(), q_d.to_vec(), v_d.to_vec()]);
+            self.slots
+                .push([tau.to_vec(), q_d.to_vec(), v_d.to_vec(), gains.to_vec()]);
         } else {
-            for (dst, src) in self.slots[slot].iter_mut().zip([tau, q_d, v_d]) {
+            for (dst, src) in self.slots[slot].iter_mut().zip([tau, q_d, v_d, gains]) {
                 dst.copy_from_slice(src);
             }
         }
@@ -516,11 +518,11 @@ mod tests {
     fn the_queue_delays_by_its_ticks_and_starts_with_the_first_command() {
         let mut c = CommandQueue::new(2);
         let out: Vec<f64> = (0..5)
-            .map(|k| c.push(&[k as f64], &[0.0], &[0.0])[0][0])
+            .map(|k| c.push(&[k as f64], &[0.0], &[0.0], &[1.0])[0][0])
             .collect();
         assert_eq!(out, vec![0.0, 0.0, 0.0, 1.0, 2.0]);
         let mut now = CommandQueue::new(0);
-        assert_eq!(now.push(&[7.0], &[], &[])[0], vec![7.0]);
+        assert_eq!(now.push(&[7.0], &[], &[], &[])[0], vec![7.0]);
     }
 
     #[test]
