@@ -38,23 +38,22 @@ fn base_placement(q: &[f64]) -> Se3 {
     Se3::new(*uq.to_rotation_matrix().matrix(), V3::new(q[0], q[1], q[2]))
 }
 
-fn write_base(x: &Se3, q: &mut [f64]) {
-    let uq = x.quaternion();
-    q[..3].copy_from_slice(x.trans.as_slice());
-    q[3] = uq.i;
-    q[4] = uq.j;
-    q[5] = uq.k;
-    q[6] = uq.w;
-}
-
 /// `out = q ⊕ v dt`.
 pub fn integrate(model: &Model, q: &[f64], v: &[f64], dt: f64, out: &mut [f64]) {
     let (bq, bv) = (model.base_nq(), model.base_nv());
     if model.root == Root::FreeFlyer {
+        // X₀ · exp(v dt) on the quaternion directly: `R₀ exp(ω dt)` and `p₀ + R₀ V(ω dt) ν dt`,
+        // no rotation matrix back to a quaternion (an iterative conversion, a tick's µs).
         let lin = V3::new(v[0], v[1], v[2]) * dt;
         let ang = V3::new(v[3], v[4], v[5]) * dt;
-        let x = base_placement(q).compose(&exp6(&lin, &ang));
-        write_base(&x, out);
+        let r0 = UnitQuaternion::from_quaternion(Quaternion::new(q[6], q[3], q[4], q[5]));
+        let p = V3::new(q[0], q[1], q[2]) + r0 * (left_jacobian(&ang) * lin);
+        let r = r0 * UnitQuaternion::from_scaled_axis(ang);
+        out[..3].copy_from_slice(p.as_slice());
+        out[3] = r.i;
+        out[4] = r.j;
+        out[5] = r.k;
+        out[6] = r.w;
     }
     for k in 0..model.nj() {
         out[bq + k] = q[bq + k] + v[bv + k] * dt;

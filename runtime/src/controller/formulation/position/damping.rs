@@ -70,7 +70,29 @@ pub(crate) fn fill(
     qp: &mut QpProblem,
 ) {
     let jr = c.jac_rows;
-    // The combination of Jacobian rows row `i` of the block takes: the identity, or J_pathᵀ.
+    if c.path.is_empty() {
+        // Row i is the contact's own wrench row i (the identity combination below).
+        {
+            let mut a = qp.a_mut();
+            for f in 0..c.d {
+                let g = c.g_col(f);
+                let col = col_slice_mut(a.as_mut(), c.offset + f);
+                for i in (0..c.motion_rows).filter(|&i| keep[i]) {
+                    col[r0 + i] = if i < jr { g[i] / gain(p, i) } else { 0.0 };
+                }
+            }
+        }
+        let b = qp.b_mut();
+        for i in (0..c.motion_rows).filter(|&i| keep[i]) {
+            b[r0 + i] = if i < jr {
+                wa[i] / gain(p, i) - e[i] / p.time_constant
+            } else {
+                0.0
+            };
+        }
+        return;
+    }
+    // The combination of Jacobian rows row `i` of the block takes: J_pathᵀ.
     let comb = |i: usize, r: usize| -> f64 {
         if c.path.is_empty() {
             f64::from(u8::from(i == r))
