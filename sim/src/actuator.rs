@@ -211,7 +211,7 @@ impl Actuators {
     }
 
     /// Scales the servos' position gains per joint (`Command::gains`: the position
-    /// formulation lowers the joints a `[contact.relieve]` self-contact unloads, as [H] does);
+    /// formulation lowers the joints a `[contact.relieve]` self-contact unloads, as Hiraoka et al. do);
     /// `kd` is kept (for `position_servo` it is MuJoCo's joint damping). A slice of another
     /// length than the joints' is ignored (a torque command without gains).
     pub fn set_gain_scales(&mut self, gains: &[f64]) {
