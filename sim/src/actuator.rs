@@ -211,9 +211,9 @@ impl Actuators {
     }
 
     /// Scales the servos' position gains per joint (`Command::gains`: the position
-    /// formulation lowers the joints a `[contact.relieve]` self-contact unloads, as Hiraoka et al. do);
-    /// `kd` is kept (for `position_servo` it is MuJoCo's joint damping). A slice of another
-    /// length than the joints' is ignored (a torque command without gains).
+    /// formulation lowers the joints a `[contact.relieve]` self-contact unloads, as Hiraoka et
+    /// al. do); `kd` is kept (for `position_servo` it is MuJoCo's joint damping). A slice of
+    /// another length than the joints' is ignored (a torque command without gains).
     pub fn set_gain_scales(&mut self, gains: &[f64]) {
         if gains.len() == self.scale.len() {
             self.scale.copy_from_slice(gains);
