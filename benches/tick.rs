@@ -18,7 +18,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{compile_example, compile_example_as};
+use common::{compile_example, FormulationTwins};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 use wbc_compiler::robots::Robot;
@@ -88,42 +88,13 @@ fn bench(c: &mut Criterion) {
     g.finish();
     let mut g = c.benchmark_group("formulation");
     for robot in Robot::ALL {
-        let file = format!("{}_balance_position", robot.name());
-        let torque = compile_example_as(&file, "inverse_dynamics");
-        let q = robot.standing(&torque.model);
-        let v = vec![0.0; torque.model.nv()];
-        let mut ctl = Controller::new(&torque).unwrap();
-        let mut cmd = ctl.command();
-        ctl.step(&q, &v, &mut cmd).unwrap();
-        let measured: Vec<Vec<f64>> = torque
-            .contacts
-            .iter()
-            .map(|c| {
-                let w = ctl.contact_wrench(ctl.contact(&c.name).unwrap(), &cmd);
-                w[..c.motion_dim()].to_vec()
-            })
-            .collect();
-        let tau = cmd.tau().to_vec();
+        let mut twins = FormulationTwins::new(robot);
+        let mut qm = twins.q.clone();
         g.bench_function(BenchmarkId::new("inverse_dynamics", robot.name()), |b| {
-            b.iter(|| black_box(ctl.step(&q, &v, &mut cmd).unwrap().iterations))
+            b.iter(|| black_box(twins.torque_tick()))
         });
-        let position = compile_example(&file);
-        let mut ctl = Controller::new(&position).unwrap();
-        let mut cmd = ctl.command();
-        for (c, w) in position.contacts.iter().zip(&measured) {
-            ctl.set_measured_wrench(ctl.contact(&c.name).unwrap(), w)
-                .unwrap();
-        }
-        ctl.set_measured_torques(&tau).unwrap();
-        ctl.step(&q, &v, &mut cmd).unwrap();
-        // The robot measured where it was commanded (stiff servos tracking): a measured state
-        // held apart from q^c would wind the CoM feedback (eq. 21) up over the run.
-        let mut qm = q.clone();
         g.bench_function(BenchmarkId::new("position", robot.name()), |b| {
-            b.iter(|| {
-                qm.copy_from_slice(ctl.position_report().unwrap().configuration);
-                black_box(ctl.step(&qm, &v, &mut cmd).unwrap().iterations)
-            })
+            b.iter(|| black_box(twins.position_tick(&mut qm)))
         });
     }
     g.finish();

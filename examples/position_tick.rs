@@ -10,11 +10,10 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::{compile_example, compile_example_as};
+use common::FormulationTwins;
 use std::hint::black_box;
 use std::time::Instant;
 use wbc::compiler::robots::Robot;
-use wbc::runtime::controller::Controller;
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -25,35 +24,18 @@ fn main() {
     const BLOCKS: usize = 40;
     const TICKS: usize = 1000;
     for robot in Robot::ALL {
-        let file = format!("{}_balance_position", robot.name());
-        let torque = compile_example_as(&file, "inverse_dynamics");
-        let q = robot.standing(&torque.model);
-        let v = vec![0.0; torque.model.nv()];
-        let mut t = Controller::new(&torque).unwrap();
-        let mut tc = t.command();
-        t.step(&q, &v, &mut tc).unwrap();
-        let position = compile_example(&file);
-        let mut p = Controller::new(&position).unwrap();
-        let mut pc = p.command();
-        for c in &position.contacts {
-            let w = t.contact_wrench(t.contact(&c.name).unwrap(), &tc);
-            p.set_measured_wrench(p.contact(&c.name).unwrap(), &w[..c.motion_dim()])
-                .unwrap();
-        }
-        p.set_measured_torques(tc.tau()).unwrap();
-        p.step(&q, &v, &mut pc).unwrap();
-        let mut qm = q.clone();
+        let mut twins = FormulationTwins::new(robot);
+        let mut qm = twins.q.clone();
         let (mut ts, mut ps, mut ratios) = (vec![], vec![], vec![]);
         for _ in 0..BLOCKS {
             let start = Instant::now();
             for _ in 0..TICKS {
-                black_box(t.step(&q, &v, &mut tc).unwrap());
+                black_box(twins.torque_tick());
             }
             let a = start.elapsed().as_secs_f64() / TICKS as f64;
             let start = Instant::now();
             for _ in 0..TICKS {
-                qm.copy_from_slice(p.position_report().unwrap().configuration);
-                black_box(p.step(&qm, &v, &mut pc).unwrap());
+                black_box(twins.position_tick(&mut qm));
             }
             let b = start.elapsed().as_secs_f64() / TICKS as f64;
             ts.push(a * 1e6);

@@ -250,7 +250,7 @@ fn safe_command_holds_the_last_angles() {
 }
 
 /// Eq. 4 with measured wrenches the cones cannot carry (the soles measuring a tangential force
-/// of 0.5 μ… past μ and a CoP past the sole's side edge, as a robot rolling onto its edges or a
+/// of 1.5 μ f_z and a CoP 1.3 times past the sole's side edge, as a robot rolling onto its edges or a
 /// foot larger than the controller's sole measure): each is moved into its cone first
 /// (`redistribution::carried`), so the QP stays feasible without the `n_b` fallback, and the
 /// commanded wrenches respect the cones.

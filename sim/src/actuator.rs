@@ -104,13 +104,19 @@ impl Default for ActuatorSpec {
 }
 
 impl ActuatorSpec {
+    /// The gains `(kp, kd)` of joint `name`: its override, else the scalars.
+    pub fn gains_of(&self, name: &str) -> (f64, f64) {
+        let g = self.joint.get(name).copied().unwrap_or_default();
+        (g.kp.unwrap_or(self.kp), g.kd.unwrap_or(self.kd))
+    }
+
     /// The joint damping the plant moves into MuJoCo's implicit integration for joint `name`:
-    /// its servo `kd` (the override or the scalar) for `position_servo`, 0 otherwise.
+    /// its servo `kd` for `position_servo`, 0 otherwise.
     pub fn implicit_damping(&self, name: &str) -> f64 {
         if self.kind != ActuatorKind::PositionServo {
             return 0.0;
         }
-        self.joint.get(name).and_then(|g| g.kd).unwrap_or(self.kd)
+        self.gains_of(name).1
     }
 
     /// The values alone: finite, non-negative gains, a positive time constant.
@@ -179,9 +185,6 @@ impl Actuators {
                 )));
             }
         }
-        let gain = |name: &String, pick: fn(&JointGains) -> Option<f64>, default: f64| {
-            spec.joint.get(name).and_then(pick).unwrap_or(default)
-        };
         let n = names.len();
         let (lower, upper) = if spec.saturation {
             (lower.to_vec(), upper.to_vec())
@@ -191,8 +194,8 @@ impl Actuators {
         Ok(Self {
             kind: spec.kind,
             alpha: 1.0 - (-h / spec.time_constant).exp(),
-            kp: names.iter().map(|j| gain(j, |g| g.kp, spec.kp)).collect(),
-            kd: names.iter().map(|j| gain(j, |g| g.kd, spec.kd)).collect(),
+            kp: names.iter().map(|j| spec.gains_of(j).0).collect(),
+            kd: names.iter().map(|j| spec.gains_of(j).1).collect(),
             lower,
             upper,
             lagged: vec![0.0; n],

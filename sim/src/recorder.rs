@@ -223,9 +223,9 @@ pub struct Tick<'t> {
     pub solve: (f64, f64),
     /// The schedule's references and read-back of the tick.
     pub refs: Refs,
-    /// The true CoM (m) when the controller runs on an estimate (its own CoM is then the
-    /// estimate's); `None`: the controller's CoM is the true one.
-    pub true_com: Option<[f64; 3]>,
+    /// The true CoM (m), from the program's model at the plant's state (the controller's own
+    /// is the estimate's, or the position formulation's commanded configuration's).
+    pub true_com: [f64; 3],
     /// Errors of the state the controller ran on against the true state: base orientation
     /// (rad), base velocity (world, m/s), base position (m); NaN without an estimator.
     pub estimate_error: [f64; 3],
@@ -378,10 +378,7 @@ impl<'a> Recorder<'a> {
                 true
             }
         };
-        let com = match tick.true_com {
-            Some(c) => Vector3::from(c),
-            None => tick.controller.data().com,
-        };
+        let com = Vector3::from(tick.true_com);
         let sensors = plant.sense();
         if let Some(body) = sensors.table_intruder {
             if let Some(tr) = rec.table.as_mut().filter(|r| r.first_intrusion.is_none()) {

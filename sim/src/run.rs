@@ -195,7 +195,7 @@ pub fn run_observed(
         // State (true, or estimated from the sensors), then the references and contact states
         // of time t.
         plant.read_state(&mut q_true, &mut v_true);
-        let (true_com, estimate_error) = match &mut sensing {
+        let estimate_error = match &mut sensing {
             Some(s) => s.state(
                 &plant,
                 recorder.last_normal_forces(),
@@ -207,12 +207,13 @@ pub fn run_observed(
             None => {
                 q.copy_from_slice(&q_true);
                 v.copy_from_slice(&v_true);
-                // The true CoM from the program's model (the controller's own data may be at
-                // another state: the position formulation's commanded configuration).
-                let c = wbc_runtime::dynamics::center_of_mass(model, &mut com_data, &q_true);
-                (Some([c.x, c.y, c.z]), [f64::NAN; 3])
+                [f64::NAN; 3]
             }
         };
+        // The true CoM, from the program's model at the true state: the controller's own runs
+        // on an estimate, or on the position formulation's commanded configuration.
+        let c = wbc_runtime::dynamics::center_of_mass(model, &mut com_data, &q_true);
+        let true_com = [c.x, c.y, c.z];
         let mut refs =
             schedule.apply(t, &mut controller, &mut cmd, &q, &v, recorder.last_feet())?;
         // None before the plant's first step (its contacts are not computed yet).
@@ -248,11 +249,7 @@ pub fn run_observed(
             Some(o) if t_end + 1e-9 >= next_frame => {
                 next_frame +=
                     o.period() * ((t_end + 1e-9 - next_frame) / o.period()).ceil().max(1.0);
-                let com = true_com.unwrap_or_else(|| {
-                    let c = controller.data().com;
-                    [c.x, c.y, c.z]
-                });
-                Some((com, refs.com_ref, refs.active.clone(), refs.walk))
+                Some((true_com, refs.com_ref, refs.active.clone(), refs.walk))
             }
             _ => None,
         };

@@ -34,7 +34,6 @@ use rand_distr::{Distribution, Normal};
 use serde::Deserialize;
 
 use wbc_estimator::{Estimator, EstimatorConfig, Measurement};
-use wbc_runtime::dynamics::{compute_all, Data};
 use wbc_runtime::program::Program;
 
 use crate::plant::Plant;
@@ -305,8 +304,6 @@ pub struct Sensing<'p> {
     program: &'p Program,
     sensors: SensorModel,
     estimator: Option<Estimator>,
-    /// Dynamics data at the true state, for the true CoM.
-    data: Data,
     foot_force: Vec<f64>,
 }
 
@@ -334,7 +331,6 @@ impl<'p> Sensing<'p> {
             program,
             sensors: SensorModel::new(spec, model.nj(), feet.len(), program.dt),
             estimator,
-            data: Data::new(model),
             foot_force: vec![0.0; feet.len()],
         })
     }
@@ -342,9 +338,9 @@ impl<'p> Sensing<'p> {
     /// Measures the plant at the true state `(q_true, v_true)`, its feet's normal forces
     /// `foot_force` (the recorder's measurement after the last step; `None` before the first:
     /// the plant is sensed here), and writes the state the controller runs on into `(q, v)`: the estimate, or the true state without an estimator.
-    /// Returns the true CoM (with an estimator) and the errors of `(q, v)` against the true
-    /// state (base orientation rad, base velocity m/s, base position m; NaN without one). A
-    /// failed estimator update leaves its last estimate in `(q, v)`.
+    /// Returns the errors of `(q, v)` against the true state (base orientation rad, base
+    /// velocity m/s, base position m; NaN without an estimator). A failed estimator update
+    /// leaves its last estimate in `(q, v)`.
     pub fn state(
         &mut self,
         plant: &Plant,
@@ -353,7 +349,7 @@ impl<'p> Sensing<'p> {
         v_true: &[f64],
         q: &mut [f64],
         v: &mut [f64],
-    ) -> (Option<[f64; 3]>, [f64; 3]) {
+    ) -> [f64; 3] {
         match foot_force {
             Some(forces) => self.foot_force.copy_from_slice(forces),
             None => {
@@ -369,7 +365,7 @@ impl<'p> Sensing<'p> {
         let Some(est) = &mut self.estimator else {
             q.copy_from_slice(q_true);
             v.copy_from_slice(v_true);
-            return (None, [f64::NAN; 3]);
+            return [f64::NAN; 3];
         };
         let m = &self.sensors.measured;
         let measurement = Measurement {
@@ -381,10 +377,7 @@ impl<'p> Sensing<'p> {
         };
         // On an error the estimator keeps, and writes, its last estimate.
         let _ = est.update(&measurement, self.program.dt, q, v);
-        let model = &self.program.model;
-        compute_all(model, &mut self.data, q_true, v_true);
-        let c = self.data.com;
-        (Some([c.x, c.y, c.z]), base_errors(q_true, v_true, q, v))
+        base_errors(q_true, v_true, q, v)
     }
 }
 

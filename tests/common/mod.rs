@@ -111,3 +111,71 @@ pub fn compile_example_as(name: &str, formulation: &str) -> Program {
         Err(d) => panic!("{name} as {formulation}:\n{}", d.render(&sources)),
     }
 }
+
+/// One task file run both ways, for timing the position formulation beside the torque one
+/// (`benches/tick.rs`, `examples/position_tick.rs`).
+pub struct FormulationTwins {
+    /// The standing configuration and zero velocity.
+    pub q: Vec<f64>,
+    pub v: Vec<f64>,
+    /// `examples/<robot>_balance_position.toml` compiled with `formulation = "inverse_dynamics"`,
+    /// after one tick, and its command.
+    pub torque: wbc_runtime::controller::Controller,
+    pub torque_cmd: wbc_runtime::controller::Command,
+    /// The same file as written (`formulation = "position"`), measuring the torque solution's
+    /// wrenches and torques, after one tick, and its command.
+    pub position: wbc_runtime::controller::Controller,
+    pub position_cmd: wbc_runtime::controller::Command,
+}
+
+impl FormulationTwins {
+    /// The twins of `robot` standing.
+    pub fn new(robot: Robot) -> Self {
+        use wbc_runtime::controller::Controller;
+        let file = format!("{}_balance_position", robot.name());
+        let tp = compile_example_as(&file, "inverse_dynamics");
+        let q = robot.standing(&tp.model);
+        let v = vec![0.0; tp.model.nv()];
+        let mut torque = Controller::new(&tp).unwrap();
+        let mut torque_cmd = torque.command();
+        torque.step(&q, &v, &mut torque_cmd).unwrap();
+        let pp = compile_example(&file);
+        let mut position = Controller::new(&pp).unwrap();
+        let mut position_cmd = position.command();
+        for c in &pp.contacts {
+            let w = torque.contact_wrench(torque.contact(&c.name).unwrap(), &torque_cmd);
+            position
+                .set_measured_wrench(position.contact(&c.name).unwrap(), &w[..c.motion_dim()])
+                .unwrap();
+        }
+        position.set_measured_torques(torque_cmd.tau()).unwrap();
+        position.step(&q, &v, &mut position_cmd).unwrap();
+        FormulationTwins {
+            q,
+            v,
+            torque,
+            torque_cmd,
+            position,
+            position_cmd,
+        }
+    }
+
+    /// One position tick with the robot measured at its commanded configuration (stiff servos
+    /// tracking; a measured state held apart from `q^c` would wind the CoM feedback of eq. 21
+    /// up over a long run); `qm` is scratch of `nq` entries.
+    pub fn position_tick(&mut self, qm: &mut [f64]) -> usize {
+        qm.copy_from_slice(self.position.position_report().unwrap().configuration);
+        self.position
+            .step(qm, &self.v, &mut self.position_cmd)
+            .unwrap()
+            .iterations
+    }
+
+    /// One torque tick at the standing state.
+    pub fn torque_tick(&mut self) -> usize {
+        self.torque
+            .step(&self.q, &self.v, &mut self.torque_cmd)
+            .unwrap()
+            .iterations
+    }
+}

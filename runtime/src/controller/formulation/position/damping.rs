@@ -71,7 +71,7 @@ pub(crate) fn fill(
 ) {
     let jr = c.jac_rows;
     if c.path.is_empty() {
-        // Row i is the contact's own wrench row i (the identity combination below).
+        // Row i is the contact's own wrench row i.
         {
             let mut a = qp.a_mut();
             for f in 0..c.d {
@@ -92,23 +92,14 @@ pub(crate) fn fill(
         }
         return;
     }
-    // The combination of Jacobian rows row `i` of the block takes: J_pathᵀ.
-    let comb = |i: usize, r: usize| -> f64 {
-        if c.path.is_empty() {
-            f64::from(u8::from(i == r))
-        } else {
-            jac[6 * c.path[i] + r]
-        }
-    };
+    // A reduced self-contact: row `i` of the block is the combination `J_pathᵀ` of the rows.
+    let comb = |i: usize, r: usize| jac[6 * c.path[i] + r];
     {
         let mut a = qp.a_mut();
         for f in 0..c.d {
             let g = c.g_col(f);
             let col = col_slice_mut(a.as_mut(), c.offset + f);
             for i in 0..c.motion_rows {
-                if !keep[i] && c.path.is_empty() {
-                    continue;
-                }
                 col[r0 + i] = (0..jr)
                     .filter(|&r| keep[r])
                     .map(|r| comb(i, r) / gain(p, r) * g[r])
@@ -118,9 +109,6 @@ pub(crate) fn fill(
     }
     let b = qp.b_mut();
     for i in 0..c.motion_rows {
-        if !keep[i] && c.path.is_empty() {
-            continue;
-        }
         b[r0 + i] = (0..jr)
             .filter(|&r| keep[r])
             .map(|r| comb(i, r) * (wa[r] / gain(p, r) - e[r] / p.time_constant))

@@ -70,6 +70,8 @@ pub(crate) struct PositionQp {
     /// Per contact, the wrench eq. 4 holds: `w^a` moved into its cone
     /// ([`redistribution::carried`]).
     wt: Vec<[f64; 6]>,
+    /// Per contact, whether its force variables are its wrench ([`redistribution::is_wrench`]).
+    is_wrench: Vec<bool>,
     /// Per contact, `G w^c` of the last accepted tick.
     wc: Vec<[f64; 6]>,
     /// Per contact, the sole half-sizes (`[0, 0]` for a point).
@@ -128,6 +130,11 @@ impl PositionQp {
             approach: vec![false; nc],
             wa: vec![[0.0; 6]; nc],
             wt: vec![[0.0; 6]; nc],
+            is_wrench: plan
+                .contacts
+                .iter()
+                .map(redistribution::is_wrench)
+                .collect(),
             wc: vec![[0.0; 6]; nc],
             half,
             normal,
@@ -170,7 +177,8 @@ impl PositionQp {
             if s.active && !self.was_active[ci] {
                 self.e[ci] = [0.0; 6];
             }
-            self.wt[ci] = redistribution::carried(&plan.contacts[ci], s, &self.wa[ci]);
+            let rows = &plan.contacts[ci];
+            self.wt[ci] = redistribution::carried(rows, self.is_wrench[ci], s, &self.wa[ci]);
         }
         open_loop
     }

@@ -49,14 +49,13 @@ pub(crate) fn fill_base_rows(
             col_slice_mut(a.as_mut(), col)[..fb].fill(0.0);
         }
     }
-    scratch.fill(0.0);
     if open_loop {
         quasi_static_rhs(fb, data, qp);
         return;
-    } else {
-        for (jac, w) in jacs.iter().zip(wa) {
-            jt_w(jac, w, 0..fb, scratch);
-        }
+    }
+    scratch.fill(0.0);
+    for (jac, w) in jacs.iter().zip(wa) {
+        jt_w(jac, w, 0..fb, scratch);
     }
     for r in 0..fb {
         qp.b_mut()[r] = -scratch[r];
@@ -77,13 +76,15 @@ pub(crate) fn quasi_static_rhs(fb: usize, data: &Data, qp: &mut QpProblem) {
 /// carried so, `w^c` equal to them satisfies eq. 4 and (5): the measured net wrench of a robot
 /// rolling onto a sole's edge, or measured past the controller's smaller sole, no longer makes
 /// the QP infeasible. Contacts whose variables are not the wrench itself (four corner forces,
-/// self-contacts) keep `w`.
-pub(crate) fn carried(c: &ContactRows, s: &ContactState, w: &[f64; 6]) -> [f64; 6] {
+/// self-contacts: [`is_wrench`] false) keep `w`.
+pub(crate) fn carried(
+    c: &ContactRows,
+    is_wrench: bool,
+    s: &ContactState,
+    w: &[f64; 6],
+) -> [f64; 6] {
     let d = c.d;
-    let identity = (d == 6 || d == 3)
-        && c.path.is_empty()
-        && (0..d).all(|f| (0..6).all(|r| c.g_col(f)[r] == f64::from(u8::from(r == f))));
-    if !identity || !s.active {
+    if !is_wrench || !s.active {
         return *w;
     }
     let rows = c.cone_rows;
@@ -118,4 +119,13 @@ pub(crate) fn carried(c: &ContactRows, s: &ContactState, w: &[f64; 6]) -> [f64; 
         out[f] = x0[f] + alpha * (w[f] - x0[f]);
     }
     out
+}
+
+/// Whether contact `c`'s force variables are its wrench itself (a wrench cone, `G = I₆`) or
+/// its force (a point, the first three rows of `I₆`), so that [`carried`] can test a measured
+/// wrench against its cone rows directly.
+pub(crate) fn is_wrench(c: &ContactRows) -> bool {
+    (c.d == 6 || c.d == 3)
+        && c.path.is_empty()
+        && (0..c.d).all(|f| (0..6).all(|r| c.g_col(f)[r] == f64::from(u8::from(r == f))))
 }
