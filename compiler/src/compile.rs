@@ -712,6 +712,10 @@ impl Compiler<'_, '_> {
                 time_constant: d.time_constant.value,
                 limit: d.limit.value,
             }),
+            servo: t.servo.as_ref().map(|s| prog::ServoProgram {
+                gain: s.gain.value,
+                limit: s.limit.value,
+            }),
         })
     }
 

@@ -155,9 +155,11 @@ impl Compiler<'_, '_> {
                 Some((t.kind.span, "an angular momentum task is a rate of momentum, which a joint-angle increment does not command"))
             } else if let Some(i) = &t.integral {
                 Some((i.span, "integral action is added to a desired acceleration, which the position formulation does not have"))
+            } else if let Some(d) = &t.disturbance {
+                Some((d.span, "a disturbance estimate corrects a desired acceleration, which the position formulation does not have"))
             } else {
-                t.disturbance.as_ref().map(|d| {
-                    (d.span, "a disturbance estimate corrects a desired acceleration, which the position formulation does not have")
+                t.servo.as_ref().map(|s| {
+                    (s.span, "servo feedback offsets the targets the torque formulations give PD servos; the position formulation commands the angles itself")
                 })
             };
             if let Some((span, why)) = why {

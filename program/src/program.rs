@@ -278,6 +278,21 @@ pub struct TaskProgram {
     /// `None` when off.
     #[serde(default)]
     pub disturbance: Option<DisturbanceProgram>,
+    /// Servo feedback of the task's error (frame, position and orientation tasks;
+    /// docs/method.md eq. (7.5)); `None` when off.
+    #[serde(default)]
+    pub servo: Option<ServoProgram>,
+}
+
+/// Offsets the servo targets of the joints moving a task's frame by
+/// `clamp(gain · J_jᵀ (J_j J_jᵀ + λ² I)⁻¹ e, ±limit)` while no active contact holds the frame
+/// (docs/method.md eq. (7.5)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ServoProgram {
+    /// Fraction of the first-order joint correction added, ≥ 0.
+    pub gain: f64,
+    /// Largest offset per joint (rad, m for a prismatic joint), ≥ 0.
+    pub limit: f64,
 }
 
 /// `a* −= clamp(b̂, ±limit)`, `b̂ ← b̂ + α (a_measured − a_commanded − b̂)`, `α = dt/(T + dt)` per

@@ -69,9 +69,12 @@ pub const TASK: &[&str] = &[
     "priority",
     "integral",
     "disturbance",
+    "servo",
 ];
 /// Keys of `[task.integral]`.
 pub const INTEGRAL: &[&str] = &["gain", "limit"];
+/// Keys of `[task.servo]`.
+pub const SERVO: &[&str] = &["gain", "limit"];
 /// Keys of `[task.disturbance]`.
 pub const DISTURBANCE: &[&str] = &["time_constant", "limit"];
 /// Keys of `[task.reference]`.
@@ -133,6 +136,7 @@ pub const TABLES: &[(&str, &[&str])] = &[
     ("task.reference", REFERENCE),
     ("task.integral", INTEGRAL),
     ("task.disturbance", DISTURBANCE),
+    ("task.servo", SERVO),
     ("limits", LIMITS),
     ("limits.regularization", REGULARIZATION),
     ("thermal", THERMAL),

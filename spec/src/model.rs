@@ -511,6 +511,9 @@ pub struct Task {
     pub integral: Option<Integral>,
     /// `[task.disturbance]` (com tasks): an estimate of the unmodelled acceleration, cancelled.
     pub disturbance: Option<Disturbance>,
+    /// `[task.servo]` (frame, position, orientation tasks): the task's error also fed to the
+    /// joint servos' targets.
+    pub servo: Option<ServoFeedback>,
     /// The table header.
     pub span: Span,
 }
@@ -568,6 +571,20 @@ pub struct Disturbance {
     /// `time_constant` `T` of the estimate's low-pass filter (s).
     pub time_constant: Spanned<f64>,
     /// `limit`: the largest acceleration the estimate may cancel, per axis (m/s²).
+    pub limit: Spanned<f64>,
+    /// The table.
+    pub span: Span,
+}
+
+/// `[task.servo]`: the servo targets of the joints that move the task's frame offset by
+/// `clamp(gain · J_jᵀ (J_j J_jᵀ + λ² I)⁻¹ e, ±limit)` while no contact holds the frame
+/// (docs/method.md eq. (7.5)).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ServoFeedback {
+    /// `gain`: the fraction of the first-order joint correction added (1 removes the error
+    /// through the servos' stiffness).
+    pub gain: Spanned<f64>,
+    /// `limit`: the largest offset per joint (rad, or m for a prismatic joint).
     pub limit: Spanned<f64>,
     /// The table.
     pub span: Span,

@@ -134,6 +134,7 @@ pub struct Command {
     safe: bool,
     q: Vec<f64>,
     gains: Vec<f64>,
+    servo_offset: Vec<f64>,
     owner: u64,
 }
 
@@ -175,6 +176,13 @@ impl Command {
     /// `[contact.relieve]` while its self-contact carries load). Ones otherwise.
     pub fn gains(&self) -> &[f64] {
         &self.gains
+    }
+
+    /// Per joint, the servo target offset of the tasks with servo feedback (`[task.servo]`,
+    /// docs/method.md eq. (7.5)), which [`Controller::servo_targets`] adds. Zeros without such
+    /// a task, on the joints of a task whose frame a contact holds, and after a failed tick.
+    pub fn servo_offset(&self) -> &[f64] {
+        &self.servo_offset
     }
 }
 
@@ -439,6 +447,7 @@ impl Controller {
             safe: true,
             q: vec![0.0; self.program.model.nj()],
             gains: vec![1.0; self.program.model.nj()],
+            servo_offset: vec![0.0; self.program.model.nj()],
             owner: self.id,
         }
     }
@@ -780,6 +789,12 @@ impl Controller {
                 for t in &mut self.ws.tasks {
                     t.record_plan(&cmd.vdot);
                 }
+                // Eq. (7.5): the errors of tasks with servo feedback, for the servo targets.
+                cmd.servo_offset.fill(0.0);
+                let contacts = &self.state.contacts;
+                for (t, p) in self.ws.tasks.iter().zip(&self.program.tasks) {
+                    t.add_servo_offset(p, |c| contacts[c].active, &mut cmd.servo_offset);
+                }
                 if let Some(c) = &self.program.compensation {
                     let s = &self.state;
                     compensation::apply(
@@ -806,6 +821,7 @@ impl Controller {
         cmd.tau.fill(0.0);
         cmd.vdot.fill(0.0);
         cmd.forces.fill(0.0);
+        cmd.servo_offset.fill(0.0);
         cmd.load_ratio = None;
         cmd.safe = true;
     }
@@ -825,6 +841,7 @@ impl Controller {
         }
         cmd.vdot.fill(0.0);
         cmd.forces.fill(0.0);
+        cmd.servo_offset.fill(0.0);
         cmd.load_ratio = None;
         cmd.safe = true;
     }
@@ -846,10 +863,13 @@ fn position_contract(program: &Program) -> Result<(), ProgramError> {
         ));
     }
     if program.tasks.iter().any(|t| {
-        t.kind == TaskKind::AngularMomentum || t.integral.is_some() || t.disturbance.is_some()
+        t.kind == TaskKind::AngularMomentum
+            || t.integral.is_some()
+            || t.disturbance.is_some()
+            || t.servo.is_some()
     }) {
         return Err(ProgramError::Unsupported(
-            "angular momentum tasks, integral action or disturbance estimates with formulation = \"position\"",
+            "angular momentum tasks, integral action, disturbance estimates or servo feedback with formulation = \"position\"",
         ));
     }
     Ok(())

@@ -13,13 +13,16 @@
 //! are then zero when the robot follows the solution and only act on the deviation from it.
 //! Joint velocities are the joint coordinates of `v` (a revolute or prismatic joint has
 //! `q̇ = v`), so the integration is per joint and needs no configuration-space exponential.
+//!
+//! Tasks with servo feedback (`[task.servo]`, eq. (7.5)) add [`Command::servo_offset`] to `q_d`:
+//! there the servo's stiffness acts on the task error itself.
 
 use super::{Command, Controller, SetError};
 
 impl Controller {
     /// Writes the servo targets of `cmd` at the measured state `(q, v)`: per joint (the `q`/`v`
     /// joint order, `nj` entries each) `v_d = v + v̇ dt` and `q_d = q + v dt + ½ v̇ dt²`, `dt`
-    /// the program's period. On a safe command (a failed tick, [`Command::is_safe`]) the targets
+    /// the program's period, plus [`Command::servo_offset`]. On a safe command (a failed tick, [`Command::is_safe`]) the targets
     /// hold the robot where it is: `q_d = q`, `v_d = 0`, so that a servo adds only damping to
     /// the safe torques.
     ///
@@ -78,7 +81,8 @@ impl Controller {
             } else {
                 let a = cmd.vdot[iv];
                 v_d[k] = v[iv] + a * dt;
-                q_d[k] = q[iq] + v[iv] * dt + 0.5 * a * dt * dt;
+                // Plus the servo feedback of eq. (7.5) (zero without `[task.servo]`).
+                q_d[k] = q[iq] + v[iv] * dt + 0.5 * a * dt * dt + cmd.servo_offset[k];
             }
         }
         Ok(())

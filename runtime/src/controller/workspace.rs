@@ -62,7 +62,7 @@ impl Workspace {
             tasks: program
                 .tasks
                 .iter()
-                .map(|t| TaskRows::new(model, t))
+                .map(|t| TaskRows::new(program, t))
                 .collect(),
             loads,
             cjac: vec![vec![0.0; 6 * nv]; plan.contacts.len()],

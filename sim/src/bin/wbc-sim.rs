@@ -69,6 +69,11 @@ enum Command {
         /// Viewer: start at this fraction of real time (slow motion below 1).
         #[arg(long, default_value_t = 1.0)]
         viewer_speed: f64,
+        /// Run on the plant and sensors that `robust --monte-carlo` draws from this seed (the
+        /// realistic level), with every output of a run: a failed seed of a batch, replayed.
+        /// The run folder is `<scenario name>_seed<SEED>`.
+        #[arg(long)]
+        draw: Option<u64>,
     },
     /// One page with several runs side by side (their folders, as `run` wrote them): videos,
     /// every metric in one table, pass criteria, plots, scenario and task files.
@@ -235,6 +240,7 @@ fn main() -> ExitCode {
             video,
             viewer,
             viewer_speed,
+            draw,
         } => {
             if viewer && video.video {
                 eprintln!("error: --viewer and --video: one at a time");
@@ -244,7 +250,7 @@ fn main() -> ExitCode {
                 video: &video,
                 viewer: viewer.then_some(viewer_speed),
             };
-            run_all(&scenarios, &out, short, save_xml, &watch)
+            run_all(&scenarios, &out, short, save_xml, draw, &watch)
         }
         Command::Report { runs, out } => match page::write_comparison(&runs, &out) {
             Ok(()) => {
@@ -479,7 +485,14 @@ fn view(
     )
 }
 
-fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool, watch: &Watch) -> ExitCode {
+fn run_all(
+    paths: &[PathBuf],
+    out: &Path,
+    short: bool,
+    save_xml: bool,
+    draw: Option<u64>,
+    watch: &Watch,
+) -> ExitCode {
     let mut all_pass = true;
     let mut rows: Vec<(String, Metrics)> = Vec::new();
     let mut loads: Vec<(String, joint_load::JointLoad)> = Vec::new();
@@ -496,6 +509,18 @@ fn run_all(paths: &[PathBuf], out: &Path, short: bool, save_xml: bool, watch: &W
         } else {
             scenario
         };
+        if let Some(seed) = draw {
+            // The draw needs the program's rate (the delay in ticks); its task file is the same.
+            let program = match scenario.build_program() {
+                Ok(p) => p,
+                Err(e) => {
+                    eprintln!("error: {}: {e}", path.display());
+                    return ExitCode::from(2);
+                }
+            };
+            scenario = robustness::RealisticLevel::default().draw(&scenario, &program, seed);
+            scenario.name = format!("{}_seed{seed}", scenario.name);
+        }
         let dir = out.join(&scenario.name);
         if save_xml {
             if let Err(e) = std::fs::create_dir_all(&dir) {

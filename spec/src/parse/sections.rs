@@ -44,6 +44,8 @@ pub(super) fn hint_for(path: &str) -> Option<String> {
             "the estimate's filter time constant in seconds, > 0, e.g. 0.05 (tens of control periods)"
         }
         "task.disturbance.limit" => "the largest acceleration it may cancel, m/s², ≥ 0",
+        "task.servo.gain" => "the fraction of the joint correction added, ≥ 0, e.g. 1.0",
+        "task.servo.limit" => "the largest offset per joint in rad, ≥ 0, e.g. 0.2",
         "compensation.damping.gain" => "a joint damping in N m s/rad, e.g. 2.0",
         "compensation.friction.coulomb" | "compensation.friction.viscous" => {
             "friction coefficients are non-negative: Coulomb in N m, viscous in N m s/rad"
@@ -1412,6 +1414,25 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         );
         None
     };
+    let servo_kinds = [TaskKind::Frame, TaskKind::Position, TaskKind::Orientation];
+    let servo = if k.is_none_or(|k| servo_kinds.contains(&k)) {
+        t.table(cx, "servo", "task.servo").map(|it| {
+            let s = ServoFeedback {
+                gain: it.f64_or(cx, "gain", 1.0, Check::NonNeg),
+                limit: it.f64_or(cx, "limit", 0.2, Check::NonNeg),
+                span: it.span,
+            };
+            it.finish(cx);
+            s
+        })
+    } else {
+        t.reject(
+            cx,
+            "servo",
+            &format!("{why} (servo feedback is for frame, position and orientation tasks)"),
+        );
+        None
+    };
     t.finish(cx);
     Task {
         name: name.unwrap_or_else(|| placeholder(t.span)),
@@ -1427,6 +1448,7 @@ fn task(cx: &mut Cx<'_>, t: &Tab<'_, '_>) -> Task {
         priority,
         integral,
         disturbance,
+        servo,
         span: t.span,
     }
 }

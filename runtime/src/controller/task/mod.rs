@@ -22,11 +22,12 @@ mod frame;
 mod integral;
 mod posture;
 pub(crate) mod relative_pose;
+mod servo;
 
 use super::state::TaskRef;
 use crate::dynamics::Data;
 use crate::model::Model;
-use crate::program::{TaskKind, TaskProgram};
+use crate::program::{Program, TaskKind, TaskProgram};
 use crate::spatial::{M3, V3};
 use nalgebra::{Quaternion, UnitQuaternion};
 
@@ -138,6 +139,8 @@ pub(crate) struct TaskRows {
     integral: Option<integral::Integral>,
     /// Estimate of the unmodelled acceleration (eq. (7.4)), if the task has it.
     disturbance: Option<disturbance::Disturbance>,
+    /// Servo feedback of the error (eq. (7.5)), if the task has it.
+    servo: Option<servo::ServoFeedback>,
 }
 
 /// The `v̇` columns moving frame `frame`: its body's ancestor joints (and the base), ascending.
@@ -170,11 +173,22 @@ pub(crate) fn rot_of(q: &[f64]) -> M3 {
 }
 
 impl TaskRows {
-    /// Preallocates the rows of `t`.
-    pub fn new(model: &Model, t: &TaskProgram) -> TaskRows {
+    /// Preallocates the rows of `t`, a task of `program`.
+    pub fn new(program: &Program, t: &TaskProgram) -> TaskRows {
+        let model = &program.model;
         let dim = t.dim();
         let nv = model.nv();
         let kind = kind_rows(&t.kind);
+        let support = kind.support(model);
+        let servo = match (&t.servo, &t.kind) {
+            (
+                Some(_),
+                TaskKind::Frame { frame }
+                | TaskKind::Position { frame }
+                | TaskKind::Orientation { frame },
+            ) => Some(servo::ServoFeedback::new(program, *frame, &support)),
+            _ => None,
+        };
         TaskRows {
             one_per_row: kind.one_per_row(),
             rows: Rows {
@@ -184,13 +198,29 @@ impl TaskRows {
                 error: vec![0.0; dim],
                 velocity: vec![0.0; dim],
                 drift: vec![0.0; dim],
-                support: kind.support(model),
+                support,
                 scratch: vec![0.0; 6 * nv],
                 scratch2: vec![0.0; 6 * nv],
             },
             kind,
             integral: t.integral.map(|_| integral::Integral::new(dim)),
             disturbance: t.disturbance.map(|_| disturbance::Disturbance::new(dim)),
+            servo,
+        }
+    }
+
+    /// Adds the servo target offset of eq. (7.5) to `offset` (per joint), from this tick's
+    /// rows, unless a contact that holds the frame is `active`; nothing without servo feedback.
+    pub fn add_servo_offset(
+        &self,
+        t: &TaskProgram,
+        active: impl Fn(usize) -> bool,
+        offset: &mut [f64],
+    ) {
+        if let (Some(s), Some(p)) = (&self.servo, &t.servo) {
+            if !s.held(active) {
+                s.add(p, &self.rows, &t.mask, offset);
+            }
         }
     }
 
