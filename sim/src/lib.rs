@@ -27,6 +27,8 @@
 //!   rendered offscreen by MuJoCo's renderer with overlays, encoded by ffmpeg; [`page`]: the
 //!   self-contained `report.html` of a run, and several runs side by side; `viewer` (feature
 //!   `viewer`): `--viewer`, MuJoCo's interactive viewer on the running loop.
+//! * [`qp_export`]: `wbc-sim export-qp`, the level QPs of a window of a closed-loop run with the
+//!   controller's solutions, as JSON (for `bench/solvers/`).
 //! * [`joint_load`]: applied torques, load ratios `|τ|/τmct` and pad forces of a hold.
 //! * walking: the `[walk]` section is a [`wbc_gait::walker::WalkSpec`], driven by
 //!   [`wbc_gait::walker::Walker`].
@@ -53,6 +55,7 @@ pub mod page;
 pub mod plant;
 pub mod probe;
 pub mod push;
+pub mod qp_export;
 pub mod recorder;
 pub mod report;
 pub mod robustness;

@@ -3,10 +3,13 @@
 //!
 //! [`crate::run::run_observed`] calls an [`Observer`] once before the first tick and then after
 //! every tick that ends a frame period, outside the timed controller step, so the controller's
-//! timing never includes rendering. A run without an observer pays one `Option` test per tick.
+//! timing never includes rendering; [`Observer::tick`] (by default a no-op) sees the controller
+//! after every tick. A run without an observer pays one `Option` test per tick.
 
 use wbc_gait::footsteps::Pose2;
 use wbc_gait::walker::WalkTick;
+
+use wbc_runtime::controller::Controller;
 
 use crate::plant::Plant;
 
@@ -59,4 +62,10 @@ pub trait Observer {
     fn frame(&mut self, info: &FrameInfo, plant: &mut Plant) -> Result<Flow, String>;
     /// Called once after the last tick.
     fn finish(&mut self) -> Result<(), String>;
+    /// Called after every tick (tick `index`, outside the timed step) with the controller as
+    /// that tick left it, e.g. to read its QPs ([`crate::qp_export`]); [`Flow::Stop`] ends the
+    /// run after this tick. The default does nothing.
+    fn tick(&mut self, _index: usize, _controller: &Controller) -> Result<Flow, String> {
+        Ok(Flow::Continue)
+    }
 }

@@ -266,6 +266,10 @@ pub fn run_observed(
             estimate_error,
         };
         let stop = recorder.record(tick, &plant);
+        let hook = match observer.as_deref_mut() {
+            Some(o) => o.tick(index, &controller).map_err(RunError::Observer)?,
+            None => Flow::Continue,
+        };
         if let (Some(o), Some((com, com_ref, active, walk))) = (observer.as_deref_mut(), frame) {
             let info = FrameInfo {
                 t: t_end,
@@ -280,7 +284,7 @@ pub fn run_observed(
                 break;
             }
         }
-        if stop {
+        if stop || hook == Flow::Stop {
             break;
         }
     }

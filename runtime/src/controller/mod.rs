@@ -401,6 +401,16 @@ impl Controller {
             .expect("a QP formulation and an existing level")
     }
 
+    /// The minimiser of level `k`'s QP ([`level_problem`](Self::level_problem)) from the last
+    /// tick, in that QP's variables: the condensed `z` on the dense backend, `x` otherwise
+    /// (feature `diagnostics`; e.g. for exporting the QPs with their solutions).
+    #[cfg(feature = "diagnostics")]
+    pub fn level_solution(&self, k: usize) -> &[f64] {
+        self.formulation
+            .level_solution(k)
+            .expect("a QP formulation and an existing level")
+    }
+
     /// Level `k`'s full QP as assembled from the last tick's data, whatever the backend (QP
     /// introspection for tests and `wbc::check`, feature `diagnostics`; allocates).
     #[cfg(feature = "diagnostics")]

@@ -6,6 +6,7 @@
 //!             [--no-overlays] [--loops webp,gif] [--loop-width PX] [--loop-fps N]] [--viewer]
 //! wbc-sim report <run folder>... [--out FILE]
 //! wbc-sim write-plant <talos|g1> <spec.toml> <out.xml>
+//! wbc-sim export-qp <scenario.toml> --from SECONDS [--ticks N] [--out FILE]
 //! ```
 //!
 //! Each scenario prints its metrics table and pass criteria and writes `samples.csv`,
@@ -15,7 +16,9 @@
 //! interactive viewer instead. `report` puts several run folders side by side on one page. A scenario with a
 //! `[push_search]` runs a bisection of the push force per direction instead and prints the largest
 //! impulse survived. With several scenarios a side-by-side table follows. The exit code is 1 when
-//! a pass criterion fails, 2 on a usage or setup error.
+//! a pass criterion fails, 2 on a usage or setup error. `export-qp` runs a scenario in closed loop
+//! and writes the level QPs of a window of ticks with the controller's solutions as JSON
+//! (`wbc_sim::qp_export`, for `bench/solvers/`).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -28,6 +31,7 @@ use wbc_sim::nontwin;
 use wbc_sim::outcome::{self, Outcome};
 use wbc_sim::page;
 use wbc_sim::push::{search_all, PushResult};
+use wbc_sim::qp_export;
 use wbc_sim::robustness;
 use wbc_sim::run::{run, run_observed};
 use wbc_sim::scenario::{self, Scenario};
@@ -102,6 +106,22 @@ enum Command {
         short: bool,
         /// Output folder.
         #[arg(long, default_value = "out/robust")]
+        out: PathBuf,
+    },
+    /// Runs a scenario in closed loop and writes the QPs the controller solved in a window of
+    /// consecutive ticks (every priority level, condensed as the dense backend solves them),
+    /// with its solutions and iterations, as JSON (format: `wbc_sim::qp_export`).
+    ExportQp {
+        /// Scenario file (TOML); its task file must use the dense backend.
+        scenario: PathBuf,
+        /// Start of the window (simulated seconds).
+        #[arg(long)]
+        from: f64,
+        /// Ticks in the window.
+        #[arg(long, default_value_t = 200)]
+        ticks: usize,
+        /// The JSON file to write.
+        #[arg(long, default_value = "out/qp/export.json")]
         out: PathBuf,
     },
     /// Writes a non-twin MJCF plant of a task file's robot (the files of `examples/plants/`;
@@ -257,6 +277,12 @@ fn main() -> ExitCode {
             }
         },
         Command::WritePlant { robot, spec, out } => write_plant(&robot, &spec, &out),
+        Command::ExportQp {
+            scenario,
+            from,
+            ticks,
+            out,
+        } => export_qp(&scenario, from, ticks, &out),
         Command::Robust {
             scenarios,
             bisect,
@@ -376,6 +402,55 @@ fn robust(
         return ExitCode::from(2);
     }
     println!("wrote {}", out.join("robustness.md").display());
+    ExitCode::SUCCESS
+}
+
+fn export_qp(path: &Path, from: f64, ticks: usize, out: &Path) -> ExitCode {
+    let scenario = match Scenario::load(path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let program = match scenario.build_program() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if !(from >= 0.0 && from < scenario.duration) {
+        eprintln!(
+            "error: --from {from}: within the scenario's duration (0 to {} s)",
+            scenario.duration
+        );
+        return ExitCode::from(2);
+    }
+    let from_tick = (from / program.dt).round() as usize;
+    let start = std::time::Instant::now();
+    let export = match qp_export::export(&scenario, &program, from_tick, ticks) {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: {}: {e}", scenario.name);
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = qp_export::write(&export, out) {
+        eprintln!("error: writing {}: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    let worst = export.qps.iter().fold(0.0f64, |m, q| m.max(q.replay_diff));
+    println!(
+        "wrote {}: {} QPs ({} ticks from t = {:.3} s, {} levels, {} failed ticks; replay vs controller max |Δx| = {worst:e}) in {:.1} s",
+        out.display(),
+        export.qps.len(),
+        export.ticks,
+        from_tick as f64 * program.dt,
+        export.levels,
+        export.failed_ticks,
+        start.elapsed().as_secs_f64()
+    );
     ExitCode::SUCCESS
 }
 

@@ -466,6 +466,10 @@ impl Formulation for CondensedQp {
         self.levels.get(k).map(|l| &l.qp)
     }
 
+    fn level_solution(&self, k: usize) -> Option<&[f64]> {
+        self.levels.get(k).map(|l| &l.z[..])
+    }
+
     fn full_problem(&self, parts: super::full::Parts<'_>, k: usize) -> Option<QpProblem> {
         let prev = k.checked_sub(1).map(|j| &self.levels[j].x[..]);
         Some(super::full::rebuild(

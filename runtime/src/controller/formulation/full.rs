@@ -139,6 +139,10 @@ impl Formulation for FullQp {
         self.levels.get(k).map(|l| &l.qp)
     }
 
+    fn level_solution(&self, k: usize) -> Option<&[f64]> {
+        self.levels.get(k).map(|l| &l.x[..])
+    }
+
     fn full_problem(&self, parts: Parts<'_>, k: usize) -> Option<QpProblem> {
         let prev = k.checked_sub(1).map(|j| &self.levels[j].x[..]);
         Some(rebuild(parts, &self.levels[k].inherited, prev, k))

@@ -68,6 +68,13 @@ pub(crate) trait Formulation: Send {
         None
     }
 
+    /// The solution of level `k`'s QP as last solved, in that QP's variables (`z` when
+    /// condensed, `x` otherwise; QP formulations; test and export hook).
+    #[cfg_attr(not(feature = "diagnostics"), allow(dead_code))]
+    fn level_solution(&self, _k: usize) -> Option<&[f64]> {
+        None
+    }
+
     /// Level `k`'s full QP over `x` rebuilt from the last tick (QP formulations; allocates;
     /// test hook).
     #[cfg_attr(not(feature = "diagnostics"), allow(dead_code))]

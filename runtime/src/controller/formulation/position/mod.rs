@@ -412,6 +412,10 @@ impl Formulation for PositionQp {
         self.inner.level_problem(k)
     }
 
+    fn level_solution(&self, k: usize) -> Option<&[f64]> {
+        self.inner.level_solution(k)
+    }
+
     fn full_problem(&self, parts: super::full::Parts<'_>, k: usize) -> Option<QpProblem> {
         self.inner.full_problem(parts, k)
     }
