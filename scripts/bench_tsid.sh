@@ -3,11 +3,13 @@
 # the whole-body inverse-dynamics tick computeProblemData + SolverHQuadProgFast::solve +
 # getActuatorForces, standing on two Contact6d feet (see bench/tsid/README.md).
 #
-#   scripts/bench_tsid.sh [--ticks N] [--warmup W] [--block B] [--fixed]
+#   scripts/bench_tsid.sh [--ticks N] [--warmup W] [--block B] [--fixed] [--build-only]
 #
 #   --ticks N   timed ticks per (robot, variant, language), default 5000 (after --warmup W, 500)
 #   --block B   ticks per interleaved block, default 100
 #   --fixed     keep the standing state fixed instead of integrating the solution (dt = 1 ms)
+#   --build-only  stop after building libtsid_tick.so and writing the robot setups (.deps/tsid-build/
+#               cfg), for harnesses that load the library themselves (scripts/bench_tick.sh)
 #
 # Idempotent: creates .deps/tsid-venv with the pinned wheels (bench/tsid/requirements.txt plus
 # the libtsid cp314 wheel re-tagged py3-none), fetches the robots into .deps/py if missing,
@@ -27,13 +29,15 @@ TICKS=5000
 WARMUP=500
 BLOCK=100
 FIXED=()
+BUILD_ONLY=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --ticks) TICKS="$2"; shift 2 ;;
     --warmup) WARMUP="$2"; shift 2 ;;
     --block) BLOCK="$2"; shift 2 ;;
     --fixed) FIXED=(--fixed); shift ;;
-    -h | --help) sed -n '2,21p' "$0"; exit 0 ;;
+    --build-only) BUILD_ONLY=1; shift ;;
+    -h | --help) sed -n '2,23p' "$0"; exit 0 ;;
     *) echo "unknown argument: $1" >&2; exit 2 ;;
   esac
 done
@@ -122,6 +126,10 @@ export PYTHONWARNINGS=ignore
 RUN=()
 if [[ -n "${BENCH_CPU:-}" ]]; then RUN=(taskset -c "$BENCH_CPU"); fi
 "$VENV/bin/python" "$PY" setup "$BUILD/cfg" --robots "$ROBOTS"
+if [[ "$BUILD_ONLY" == 1 ]]; then
+  log "built $BIN and $BUILD/cfg"
+  exit 0
+fi
 log "running $TICKS ticks (+$WARMUP warm-up) per robot, variant and language, blocks of $BLOCK" \
   "(${FIXED:+fixed state, }OMP_NUM_THREADS=1${BENCH_CPU:+, cpu $BENCH_CPU});" \
   "load: $(cut -d' ' -f1-3 /proc/loadavg)"

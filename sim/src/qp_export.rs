@@ -17,8 +17,8 @@
 //!   "format": "wbc-qp-export/1",
 //!   "scenario": "talos_walk", "spec": "examples/talos_walk.toml",
 //!   "source": "closed loop (wbc-sim, MuJoCo)", "dt": 0.001,
-//!   "backend": "dense", "condensed": true, "levels": 2,
-//!   "from_tick": 1700, "ticks": 400,
+//!   "backend": "dense", "condensed": true, "levels": 2, "max_iterations": 200,
+//!   "from_tick": 1700, "ticks": 400, "failed_ticks": 0,
 //!   "qps": [
 //!     { "tick": 1700, "t": 1.7, "level": 0, "n": 32, "m_eq": 0, "m_in": 98,
 //!       "H": [...], "g": [...], "A": [...], "b": [...], "C": [...], "l": [...], "u": [...],
@@ -122,6 +122,8 @@ pub struct Export {
     pub condensed: bool,
     /// Priority levels (QPs per tick).
     pub levels: usize,
+    /// The dense backend's iteration cap (`[controller.solver] max_iterations`).
+    pub max_iterations: usize,
     /// First exported tick.
     pub from_tick: usize,
     /// Exported ticks (fewer if the run ended first).
@@ -303,6 +305,7 @@ pub fn export(
         backend: "dense",
         condensed: ex.condensed,
         levels,
+        max_iterations: program.solver.max_iterations as usize,
         from_tick,
         ticks: ex.exported,
         failed_ticks: ex.failed,
