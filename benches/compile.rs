@@ -4,7 +4,8 @@
 //! TALOS's URDF (no cache kept between iterations), resolving frames and joints, and building
 //! the program; then the same followed by `Controller::new` (the runtime's one-time
 //! allocation of every buffer), and `wbc::check::check_file` (what `wbc-compile` runs: the
-//! compilation plus the checks at rest and a dry first tick).
+//! compilation plus the checks at rest and a dry first tick); and, for the split, the URDF
+//! alone (`wbc_compiler::urdf::load_model`: reading, XML parsing, the kinematic model).
 //!
 //! `cargo bench --bench compile`
 
@@ -39,6 +40,14 @@ fn bench(c: &mut Criterion) {
             let mut sources = wbc_spec::SourceMap::new();
             let (p, _) = wbc::check::check_file(&path, &mut sources).expect("checks");
             black_box(p.model.nv())
+        })
+    });
+    let urdf = wbc_compiler::robots::Robot::Talos.urdf();
+    g.bench_function("talos_reduced.urdf alone", |b| {
+        b.iter(|| {
+            let m = wbc_compiler::urdf::load_model(&urdf, wbc_runtime::model::Root::FreeFlyer)
+                .expect("a model");
+            black_box(m.nv())
         })
     });
     g.finish();

@@ -10,8 +10,10 @@
 //! as in `examples/tick_profile.rs`: standing, the CoM reference swaying sideways), TSID with
 //! torso orientation and actuation bounds (the same problem as ours) and TSID base (two 6D
 //! contacts, CoM, posture), each on its own state (bench/tsid/README.md). A round runs `N`
-//! timed ticks of each, in blocks of `B` ticks taking turns (the order rotates from block to
-//! block), so the three see the same machine load within a few milliseconds. Printed per
+//! timed ticks of each TSID loop in blocks of `B` ticks, taking turns with blocks of our loop
+//! that last about as long (`k·B` ticks, `k` the ratio of the TSID and our medians over the
+//! warm-up: ~5, so ours gets ~`k·N` ticks), the order rotating from block to block; so the three
+//! see the same machine load within a few milliseconds (`B` = 20: ~4 ms blocks). Printed per
 //! round: the three medians and the ratios ours / TSID; then the median and the spread (min–max)
 //! of the per-round ratios, and the split of our tick (dynamics / assembly and condensing /
 //! solve, medians over all rounds).
@@ -159,7 +161,7 @@ impl Ours {
 fn main() {
     let mut args = std::env::args().skip(1);
     let (mut lib, mut cfg) = (None, None);
-    let (mut rounds, mut ticks, mut block) = (7usize, 2000usize, 100usize);
+    let (mut rounds, mut ticks, mut block) = (7usize, 2000usize, 20usize);
     while let Some(a) = args.next() {
         let mut val = || args.next().unwrap_or_else(|| panic!("{a} needs a value"));
         match a.as_str() {
@@ -183,7 +185,7 @@ fn main() {
             .join(" ")
     };
     println!(
-        "# {rounds} rounds of {ticks} timed ticks per loop, blocks of {block}; load {}",
+        "# {rounds} rounds of {ticks} timed TSID ticks per loop, blocks of {block} (ours: k·{block}); load {}",
         load()
     );
     for robot in Robot::ALL {
@@ -195,21 +197,22 @@ fn main() {
         let tb = tsid.bench(&path, true);
         let base = tsid.bench(&path, false);
         let mut buf = Vec::new();
-        // Warm-up: 500 ticks each.
-        let (mut sink, mut split) = (Vec::new(), [vec![], vec![], vec![]]);
-        ours.block(500, &mut sink, &mut split);
-        tsid.block(tb, 500, &mut buf, &mut sink);
-        tsid.block(base, 500, &mut buf, &mut sink);
+        // Warm-up: 500 ticks each; their medians set our block length.
+        let (mut w_ours, mut w_tb, mut split) = (Vec::new(), Vec::new(), [vec![], vec![], vec![]]);
+        ours.block(500, &mut w_ours, &mut split);
+        tsid.block(tb, 500, &mut buf, &mut w_tb);
+        tsid.block(base, 500, &mut buf, &mut Vec::new());
+        let k = (median(&w_tb) / median(&w_ours)).round().max(1.0) as usize;
         let mut split: [Vec<f64>; 3] = [vec![], vec![], vec![]];
         let (mut r_tb, mut r_base, mut all_ours, mut all_tb) = (vec![], vec![], vec![], vec![]);
         for round in 0..rounds {
             let (mut t_ours, mut t_tb, mut t_base) = (vec![], vec![], vec![]);
             let mut b = 0;
-            while t_ours.len() < ticks {
-                let n = block.min(ticks - t_ours.len());
+            while t_tb.len() < ticks {
+                let n = block.min(ticks - t_tb.len());
                 for o in 0..3 {
                     match (o + b + round) % 3 {
-                        0 => ours.block(n, &mut t_ours, &mut split),
+                        0 => ours.block(k * n, &mut t_ours, &mut split),
                         1 => tsid.block(tb, n, &mut buf, &mut t_tb),
                         _ => tsid.block(base, n, &mut buf, &mut t_base),
                     }
@@ -219,6 +222,9 @@ fn main() {
             let (mo, mt, mb) = (median(&t_ours), median(&t_tb), median(&t_base));
             r_tb.push(mo / mt);
             r_base.push(mo / mb);
+            if round == 0 {
+                println!("{}: k = {k} (our block: {} ticks)", robot.name(), k * block);
+            }
             println!(
                 "{} round {}: wbc {:6.1} µs (p99 {:6.1}) | TSID torso+bounds {:6.1} µs (p99 {:6.1}) | TSID base {:6.1} µs | ratio {:.3} (vs base {:.3})",
                 robot.name(),

@@ -6,8 +6,9 @@
 #   scripts/bench_tick.sh [--rounds R] [--ticks N] [--block B] [--callgrind-ticks T] [--no-callgrind]
 #
 #   --rounds R           rounds, default 7 (each gives one ratio per robot)
-#   --ticks N            timed ticks per loop and round, default 2000
-#   --block B            ticks per block, default 100 (ours, TSID torso+bounds, TSID base take turns)
+#   --ticks N            timed TSID ticks per loop and round, default 2000
+#   --block B            TSID ticks per block, default 20 (~4 ms); ours, TSID torso+bounds and TSID
+#                        base take turns, our blocks as long in time (k·B ticks, k ≈ 5)
 #   --callgrind-ticks T  ticks counted under callgrind, default 2000 (per robot)
 #
 # Builds TSID's tick library with scripts/bench_tsid.sh --build-only (idempotent), and the
@@ -23,7 +24,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 ROUNDS=7
 TICKS=2000
-BLOCK=100
+BLOCK=20
 CG_TICKS=2000
 CALLGRIND=1
 while [[ $# -gt 0 ]]; do
@@ -61,7 +62,7 @@ if [[ "$CALLGRIND" == 1 ]]; then
     WBC_ROBOT=$robot WBC_TICKS=$CG_TICKS valgrind --tool=callgrind --callgrind-out-file="$out" \
       --toggle-collect='*Controller::step*' "$BIN/tick_profile" > /dev/null 2>&1
     # tick_profile calls step once before its CG_TICKS timed ticks.
-    total=$(callgrind_annotate "$out" 2> /dev/null | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1; exit }')
+    total=$(callgrind_annotate "$out" 2> /dev/null | awk '/PROGRAM TOTALS/ && !done { gsub(",", "", $1); print $1; done = 1 }')
     echo "callgrind $robot: $(( total / (CG_TICKS + 1) )) instructions per tick (Controller::step inclusive, $((CG_TICKS + 1)) ticks, $total in all)"
   done
 fi
