@@ -449,7 +449,7 @@ fn main() {
                 .iter()
                 .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
             println!(
-                "| {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} ({:.1}–{:.1}) | {} | {:.0} ({:.0}) | {} | {} | {} |",
+                "| {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} ({:.1}–{:.1}) | {} | {:.0} ({:.0}) | {} | {} | {:.1e} |",
                 ex.scenario,
                 names[s],
                 pct(&st.per_qp, 0.5),
@@ -464,7 +464,7 @@ fn main() {
                 pct(&st.iters, 1.0),
                 st.failures,
                 if s == 0 { "–".to_string() } else { format!("{:.1e}", st.diff_vs_ours) },
-                format!("{:.1e}", st.diff_vs_controller),
+                st.diff_vs_controller,
             );
             summary.push(serde_json::json!({
                 "scene": ex.scenario,
