@@ -342,13 +342,14 @@ pub fn wilson(k: usize, n: usize) -> (f64, f64, f64) {
     (p, (centre - half).max(0.0), (centre + half).min(1.0))
 }
 
-/// `n` runs of `base` on plants drawn at `level` (seeds `0..n`), over `jobs` threads, with a
-/// progress line on stderr.
+/// `n` runs of `base` on plants drawn at `level` (seeds `first..first + n`), over `jobs`
+/// threads, with a progress line on stderr. A batch from other seeds than the ones a file was
+/// tuned on is its validation.
 pub fn monte_carlo(
     base: &Scenario,
     program: &Program,
     level: &RealisticLevel,
-    n: usize,
+    (first, n): (u64, usize),
     jobs: usize,
 ) -> Batch {
     let jobs = jobs.max(1);
@@ -363,7 +364,7 @@ pub fn monte_carlo(
                 if i >= n {
                     break;
                 }
-                let seed = i as u64;
+                let seed = first + i as u64;
                 let t0 = Instant::now();
                 let failure = match survives(&level.draw(base, program, seed), program) {
                     Ok(f) => f,
@@ -427,8 +428,12 @@ pub fn tolerance_table(name: &str, rows: &[Tolerance]) -> String {
 /// time, and every failed run with its reason.
 pub fn batch_summary(name: &str, level: &RealisticLevel, batch: &Batch) -> String {
     let (p, lo, hi) = batch.rate();
+    let seeds = match (batch.runs.first(), batch.runs.last()) {
+        (Some(a), Some(b)) => format!(" (seeds {}–{})", a.seed, b.seed),
+        _ => String::new(),
+    };
     let mut s = format!(
-        "### {name}: Monte-Carlo over {} plants\n\n",
+        "### {name}: Monte-Carlo over {} plants{seeds}\n\n",
         batch.runs.len()
     );
     let _ = writeln!(

@@ -42,7 +42,7 @@ fn a_small_monte_carlo_batch_stands() {
     for robot in ["talos", "g1"] {
         let s = common::scenario(&format!("nontwin/{robot}_stand_sway"));
         let p = s.build_program().expect("program");
-        let batch = monte_carlo(&s, &p, &RealisticLevel::default(), 4, 2);
+        let batch = monte_carlo(&s, &p, &RealisticLevel::default(), (0, 4), 2);
         assert_eq!(batch.runs.len(), 4);
         let failed: Vec<_> = batch.runs.iter().filter(|r| r.failure.is_some()).collect();
         assert!(failed.is_empty(), "{robot}: {failed:?}");

@@ -103,6 +103,10 @@ enum Command {
         /// Runs of the Monte-Carlo batch (0: none).
         #[arg(long, default_value_t = 0)]
         monte_carlo: usize,
+        /// The batch's first seed (its plants are drawn from seeds `first..first + N`): a batch
+        /// on other seeds than a file was tuned on validates it.
+        #[arg(long, default_value_t = 0)]
+        first_seed: u64,
         /// Threads (default: the machine's cores).
         #[arg(long)]
         jobs: Option<usize>,
@@ -293,17 +297,18 @@ fn main() -> ExitCode {
             scenarios,
             bisect,
             monte_carlo,
+            first_seed,
             jobs,
             short,
             out,
-        } => robust(&scenarios, &bisect, monte_carlo, jobs, short, &out),
+        } => robust(&scenarios, &bisect, (first_seed, monte_carlo), jobs, short, &out),
     }
 }
 
 fn robust(
     paths: &[PathBuf],
     bisect: &[String],
-    n: usize,
+    (first_seed, n): (u64, usize),
     jobs: Option<usize>,
     short: bool,
     out: &Path,
@@ -394,7 +399,7 @@ fn robust(
             ));
         }
         if n > 0 {
-            let batch = robustness::monte_carlo(&scenario, &program, &level, n, jobs);
+            let batch = robustness::monte_carlo(&scenario, &program, &level, (first_seed, n), jobs);
             let summary = robustness::batch_summary(&scenario.name, &level, &batch);
             println!("{summary}");
             page.push_str(&summary);
