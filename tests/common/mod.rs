@@ -4,6 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod alloc;
+pub mod scaling;
 
 use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::{Position, Target};
