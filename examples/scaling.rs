@@ -286,7 +286,7 @@ fn plot(dir: &Path, ticks: &Table, instr: Option<&Table>) -> Res {
         };
         let time_series = [
             ("tick median (wall)", "wall_median_us", 0),
-            ("tick p99 (wall)", "wall_p99_us", 3),
+            ("tick p99 (thread CPU time)", "cpu_p99_us", 3),
             ("dynamics", "dynamics_us", 1),
             ("assembly + condensing", "assembly_us", 2),
             ("solve", "solve_us", 4),
@@ -299,7 +299,8 @@ fn plot(dir: &Path, ticks: &Table, instr: Option<&Table>) -> Res {
             &panels[0],
             axis,
             "tick time (µs)",
-            &format!("TALOS/G1 control tick vs {}", axis.name()),
+            &format!("control tick vs {}", axis.name()),
+            "µs",
             &time_series
                 .iter()
                 .zip(&tr)
@@ -329,6 +330,7 @@ fn plot(dir: &Path, ticks: &Table, instr: Option<&Table>) -> Res {
                 axis,
                 "instructions per tick (thousands, callgrind)",
                 "instruction counts",
+                "k instructions",
                 &series,
             )?;
         }
@@ -337,6 +339,9 @@ fn plot(dir: &Path, ticks: &Table, instr: Option<&Table>) -> Res {
     }
     Ok(())
 }
+
+/// A plotted series: its legend, its points and its colour's index in `PALETTE`.
+type Series<'a> = (&'a str, Vec<(f64, f64)>, usize);
 
 const PALETTE: [RGBColor; 5] = [
     RGBColor(31, 119, 180),
@@ -347,13 +352,14 @@ const PALETTE: [RGBColor; 5] = [
 ];
 
 /// One panel: each series as points joined by lines, with the first series' least-squares
-/// line dashed.
+/// line dashed (its slope, in `per` units, in the caption).
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     axis: Axis,
     y_desc: &str,
     caption: &str,
-    series: &[(&str, Vec<(f64, f64)>, usize)],
+    per: &str,
+    series: &[Series],
 ) -> Res
 where
     DB::ErrorType: 'static,
@@ -370,7 +376,7 @@ where
     let (a, b) = fit(&x, &y);
     let mut chart = ChartBuilder::on(area)
         .caption(
-            format!("{caption}: fit {b:+.2} per {}", unit(axis)),
+            format!("{caption}: fit {b:+.2} {per} per {}", unit(axis)),
             ("sans-serif", 16),
         )
         .margin(12)
