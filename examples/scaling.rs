@@ -385,6 +385,8 @@ where
         .build_cartesian_2d(x0 - pad..x1 + pad, 0.0..ymax)?;
     chart
         .configure_mesh()
+        .x_labels(((x1 - x0) as usize + 1).min(16))
+        .x_label_formatter(&|x| format!("{x:.0}"))
         .x_desc(format!("{} ({})", axis.name(), axis_note(axis)))
         .y_desc(y_desc)
         .draw()?;

@@ -48,7 +48,7 @@ if [[ "$CALLGRIND" == 1 ]]; then
   command -v valgrind > /dev/null || { echo "valgrind not found (--no-callgrind skips it)" >&2; exit 1; }
   # Inclusive instructions of the function whose name ends with $2 in the annotation $1: the
   # largest of its lines (the others are the parts inlined from other files).
-  inclusive() { grep -E ":[^ ]*$2( |\$)" "$1" | awk '{gsub(",", "", $1); if ($1 > m) m = $1} END {print m + 0}'; }
+  inclusive() { grep -E ":[^ ]*$2( |\$)" "$1" | awk '{v = $1; gsub(",", "", v); v += 0; if (v > m) m = v} END {printf "%d\n", m}'; }
   tmp="$(mktemp -d)"
   trap 'rm -rf "$tmp"' EXIT
   csv="$OUT/instructions.csv"
