@@ -4,7 +4,8 @@
 //! and writes per configuration the median and p99 of the tick (wall clock and thread CPU time)
 //! and the medians of its split into dynamics / assembly and condensing / solve
 //! (`TickInfo`'s hooks) to `DIR/ticks.csv`; then prints the least-squares growth per axis (µs
-//! per added contact, level, joint) and draws `DIR/<axis>.svg`.
+//! per added contact, level, joint) and draws `DIR/<axis>.svg`. `--plot DIR` adds
+//! `DIR/instructions.csv` (callgrind's counts, `scripts/bench_scaling.sh`) to both.
 //!
 //! ```text
 //! cargo run --release --example scaling -- [--out DIR] [--rounds R] [--block B]
@@ -467,11 +468,16 @@ fn main() {
             .or_else(|| value("--out"))
             .unwrap_or_else(|| "out/scaling".into()),
     );
-    if value("--plot").is_none() {
+    let plot_only = value("--plot").is_some();
+    if !plot_only {
         measure(&dir, parse("--rounds", 40), parse("--block", 250));
     }
     let ticks = Table::read(&dir.join("ticks.csv")).expect("ticks.csv");
-    let instr = Table::read(&dir.join("instructions.csv"));
+    // A measuring run's figures hold its times only: an instructions.csv in DIR is an earlier
+    // run's until scripts/bench_scaling.sh rewrites it and calls `--plot`.
+    let instr = plot_only
+        .then(|| Table::read(&dir.join("instructions.csv")))
+        .flatten();
     print_fits(&ticks, instr.as_ref());
     plot(&dir, &ticks, instr.as_ref()).expect("plots");
 }
