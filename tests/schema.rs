@@ -58,9 +58,11 @@ fn toml_files(dir: &str) -> Vec<PathBuf> {
     v
 }
 
-/// The task files that carry the directive: every example and the tutorial's task file.
+/// The task files that carry the directive: every example (with the scaling benchmark's,
+/// `examples/scaling/`) and the tutorial's task file.
 fn task_files() -> Vec<PathBuf> {
     let mut v = toml_files("examples");
+    v.extend(toml_files("examples/scaling"));
     v.push(PathBuf::from("docs/tutorial/romeo_balance.toml"));
     v
 }
