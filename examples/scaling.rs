@@ -433,6 +433,112 @@ fn axis_note(axis: Axis) -> &'static str {
     }
 }
 
+/// Writes `DIR/<file>.cfg` for `bench/tsid/scaling.cpp` (`scripts/bench_tsid_scaling.sh`): the
+/// URDF, the initial state by joint name, and every contact TSID can pose (not the self-contacts)
+/// as its URDF link and the contact frame's placement in that link (rotation row-major, then
+/// translation): `contact6d LINK R t HX HY MU FMIN FMAX` or `point LINK R t NX NY NZ MU FMIN FMAX`;
+/// then the torso frame of the orientation task. Configurations with more than one level or a
+/// task TSID's harness does not pose (the hands' positions) are skipped. `talos_contacts_8` is
+/// also written without its self-contacts, as `talos_contacts_8_env` (6 contacts).
+fn tsid_cfgs(dir: &Path) {
+    use wbc::program::program::{ContactModel, TaskKind};
+    std::fs::create_dir_all(dir).unwrap();
+    for case in CASES {
+        let l = case.load();
+        let p = &l.program;
+        if p.levels.len() > 1
+            || p.tasks
+                .iter()
+                .any(|t| matches!(t.kind, TaskKind::Position { .. }))
+        {
+            continue;
+        }
+        let m = &p.model;
+        let text = std::fs::read_to_string(case.path()).unwrap();
+        let urdf = text
+            .lines()
+            .find_map(|l| l.strip_prefix("urdf = \"")?.strip_suffix('"'))
+            .expect("a urdf line");
+        let urdf = case
+            .path()
+            .parent()
+            .unwrap()
+            .join(urdf)
+            .canonicalize()
+            .unwrap();
+        let mut head = format!("urdf {}\nbase", urdf.display());
+        for x in &l.q[..7] {
+            write!(head, " {x}").unwrap();
+        }
+        head.push('\n');
+        for k in 0..m.nj() {
+            writeln!(
+                head,
+                "joint {} {}",
+                m.joint(k).name,
+                l.q[m.joint_q_index(k)]
+            )
+            .unwrap();
+        }
+        let torso = p
+            .tasks
+            .iter()
+            .find(|t| t.name == "torso")
+            .and_then(|t| match t.kind {
+                TaskKind::Orientation { frame } => Some(m.frames[frame].name.clone()),
+                _ => None,
+            })
+            .expect("a torso orientation task");
+        writeln!(head, "torso {torso}").unwrap();
+        let mut lines = Vec::new();
+        for c in &p.contacts {
+            let f = &m.frames[c.frame];
+            let body = &m.bodies[f.body].name;
+            let link = &m.frames[m.frame_index(body).unwrap()];
+            let x = link.placement.inverse().compose(&f.placement);
+            let mut line = String::new();
+            let kind = match c.model {
+                ContactModel::WrenchCone { .. } => "contact6d",
+                ContactModel::Point => "point",
+                ContactModel::FourForces { .. } => panic!("{}: four forces", case.file),
+            };
+            write!(line, "{kind} {body}").unwrap();
+            for i in 0..3 {
+                for j in 0..3 {
+                    write!(line, " {}", x.rot[(i, j)]).unwrap();
+                }
+            }
+            for i in 0..3 {
+                write!(line, " {}", x.trans[i]).unwrap();
+            }
+            match c.model {
+                ContactModel::WrenchCone { half_size } => {
+                    write!(line, " {} {}", half_size[0], half_size[1]).unwrap()
+                }
+                _ => {
+                    let n = c.normal.unwrap_or(wbc::program::spatial::V3::z());
+                    write!(line, " {} {} {}", n.x, n.y, n.z).unwrap()
+                }
+            }
+            writeln!(line, " {} {} {}", c.mu, c.fmin, c.fmax.min(1e9)).unwrap();
+            lines.push((c.other_frame.is_some(), line));
+        }
+        let write = |name: &str| {
+            let mut out = head.clone();
+            for (_, line) in lines.iter().filter(|(between, _)| !between) {
+                out.push_str(line);
+            }
+            std::fs::write(dir.join(format!("{name}.cfg")), out).unwrap();
+            eprintln!("wrote {}", dir.join(format!("{name}.cfg")).display());
+        };
+        if !lines.iter().any(|(between, _)| *between) {
+            write(case.file);
+        } else if case.file == "talos_contacts_8" {
+            write("talos_contacts_8_env");
+        }
+    }
+}
+
 fn main() {
     if let Ok(only) = std::env::var("WBC_SCALING_ONLY") {
         let case = *CASES
@@ -468,6 +574,10 @@ fn main() {
             .or_else(|| value("--out"))
             .unwrap_or_else(|| "out/scaling".into()),
     );
+    if let Some(dir) = value("--tsid-cfg") {
+        tsid_cfgs(Path::new(&dir));
+        return;
+    }
     let plot_only = value("--plot").is_some();
     if !plot_only {
         measure(&dir, parse("--rounds", 40), parse("--block", 250));
