@@ -5,7 +5,8 @@
 //! and the medians of its split into dynamics / assembly and condensing / solve
 //! (`TickInfo`'s hooks) to `DIR/ticks.csv`; then prints the least-squares growth per axis (µs
 //! per added contact, level, joint) and draws `DIR/<axis>.svg`. `--plot DIR` adds
-//! `DIR/instructions.csv` (callgrind's counts, `scripts/bench_scaling.sh`) to both.
+//! `DIR/instructions.csv` (callgrind's counts, `scripts/bench_scaling.sh`) to both, and draws
+//! `DIR/tsid.svg` from `DIR/tsid.csv` (`scripts/bench_tsid_scaling.sh`) when it is there.
 //!
 //! ```text
 //! cargo run --release --example scaling -- [--out DIR] [--rounds R] [--block B]
@@ -344,6 +345,71 @@ fn plot(dir: &Path, ticks: &Table, instr: Option<&Table>) -> Res {
 /// A plotted series: its legend, its points and its colour's index in `PALETTE`.
 type Series<'a> = (&'a str, Vec<(f64, f64)>, usize);
 
+/// `DIR/tsid.svg` from `DIR/tsid.csv` (`scripts/bench_tsid_scaling.sh`): TSID's tick beside
+/// ours on the contacts and joints axes (wall-clock medians), each series' fit in its legend.
+fn plot_tsid(dir: &Path, ticks: &Table, tsid: &Table) -> Res {
+    let path = dir.join("tsid.svg");
+    let root = SVGBackend::new(&path, (1200, 460)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((1, 2));
+    let col = |t: &Table, name: &str| t.header.iter().position(|h| h == name).unwrap();
+    let (file, contacts, nv, wall) = (
+        col(tsid, "file"),
+        col(tsid, "contacts"),
+        col(tsid, "nv"),
+        col(tsid, "wall_median_us"),
+    );
+    for (k, axis) in [Axis::Contacts, Axis::Joints].into_iter().enumerate() {
+        let mut theirs: Vec<(f64, f64)> = tsid
+            .rows
+            .iter()
+            .filter(|r| match axis {
+                Axis::Contacts => r[file].starts_with("talos_contacts_"),
+                _ => CASES
+                    .iter()
+                    .any(|c| c.axis == Axis::Joints && c.file == r[file]),
+            })
+            .map(|r| {
+                let x: f64 = match axis {
+                    Axis::Contacts => r[contacts].parse().unwrap(),
+                    _ => r[nv].parse::<f64>().unwrap() - 6.0,
+                };
+                (x, r[wall].parse().unwrap())
+            })
+            .collect();
+        theirs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let ours = ticks.series(axis, "wall_median_us");
+        let slope = |s: &[(f64, f64)]| {
+            let (x, y): (Vec<f64>, Vec<f64>) = s.iter().copied().unzip();
+            fit(&x, &y).1
+        };
+        let per = unit(axis);
+        let names = [
+            format!(
+                "TSID 1.10 ({:+.1} µs per {per}){}",
+                slope(&theirs),
+                if axis == Axis::Contacts {
+                    "; 6 = soles, hands, back, head (no self-contact)"
+                } else {
+                    ""
+                }
+            ),
+            format!("wbc ({:+.1} µs per {per})", slope(&ours)),
+        ];
+        draw_panel(
+            &panels[k],
+            axis,
+            "tick median, wall clock (µs)",
+            &format!("TSID beside wbc vs {}", axis.name()),
+            "µs",
+            &[(&names[0], theirs, 4), (&names[1], ours, 0)],
+        )?;
+    }
+    root.present()?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
 const PALETTE: [RGBColor; 5] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
@@ -365,16 +431,20 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let xs: Vec<f64> = series[0].1.iter().map(|p| p.0).collect();
-    let (x0, x1) = (xs[0], xs[xs.len() - 1]);
+    let xs = series.iter().flat_map(|s| s.1.iter().map(|p| p.0));
+    let (x0, x1) = (
+        xs.clone().fold(f64::INFINITY, f64::min),
+        xs.fold(0.0, f64::max),
+    );
     let pad = (x1 - x0) * 0.08;
     let ymax = series
         .iter()
         .flat_map(|s| s.1.iter().map(|p| p.1))
         .fold(0.0, f64::max)
-        * 1.12;
+        * 1.3;
     let (x, y): (Vec<f64>, Vec<f64>) = series[0].1.iter().copied().unzip();
     let (a, b) = fit(&x, &y);
+    let (f0, f1) = (x[0], x[x.len() - 1]);
     let mut chart = ChartBuilder::on(area)
         .caption(
             format!("{caption}: fit {b:+.2} {per} per {}", unit(axis)),
@@ -401,14 +471,14 @@ where
             });
         chart.draw_series(s.iter().map(|p| Circle::new(*p, 3, color.filled())))?;
     }
-    // The fit of the first series, dashed by hand (short segments).
+    // The fit of the first series over its own range, dashed by hand (short segments).
     let n = 40;
     let seg: Vec<Vec<(f64, f64)>> = (0..n)
         .step_by(2)
         .map(|i| {
             let (u, w) = (
-                x0 + (x1 - x0) * i as f64 / n as f64,
-                x0 + (x1 - x0) * (i + 1) as f64 / n as f64,
+                f0 + (f1 - f0) * i as f64 / n as f64,
+                f0 + (f1 - f0) * (i + 1) as f64 / n as f64,
             );
             vec![(u, a + b * u), (w, a + b * w)]
         })
@@ -590,4 +660,10 @@ fn main() {
         .flatten();
     print_fits(&ticks, instr.as_ref());
     plot(&dir, &ticks, instr.as_ref()).expect("plots");
+    if let Some(tsid) = plot_only
+        .then(|| Table::read(&dir.join("tsid.csv")))
+        .flatten()
+    {
+        plot_tsid(&dir, &ticks, &tsid).expect("the TSID figure");
+    }
 }
