@@ -12,6 +12,7 @@
 //! cargo run --release --example scaling -- [--out DIR] [--rounds R] [--block B]
 //! cargo run --release --example scaling -- --plot DIR     # fits and plots of DIR's CSVs only
 //! cargo run --release --example scaling -- --list         # axis,file,x of every configuration
+//! cargo run --release --example scaling -- --tsid-cfg DIR # bench/tsid/scaling.cpp's inputs
 //! ```
 //!
 //! `DIR` defaults to `out/scaling`; `R` rounds (default 40) of `B` ticks (default 250) per
