@@ -301,7 +301,14 @@ fn main() -> ExitCode {
             jobs,
             short,
             out,
-        } => robust(&scenarios, &bisect, (first_seed, monte_carlo), jobs, short, &out),
+        } => robust(
+            &scenarios,
+            &bisect,
+            (first_seed, monte_carlo),
+            jobs,
+            short,
+            &out,
+        ),
     }
 }
 
