@@ -1,7 +1,8 @@
 //! Servo feedback of a task's error (`[task.servo]`, docs/method.md eq. (7.5)) on G1's walking
 //! file: the offset moves only the swing leg, removes the foot's error to first order (checked by
-//! the forward kinematics of the offset configuration), vanishes while the foot's contact is
-//! active and after a failed tick, reaches `servo_targets`, and allocates nothing.
+//! the forward kinematics of the offset configuration) and its velocity error exactly, vanishes
+//! while the foot's contact is active and after a failed tick, reaches `servo_targets`, and
+//! allocates nothing.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -103,14 +104,48 @@ fn the_offset_removes_a_swing_foot_error_through_its_leg_only() {
     assert!(dp < 0.05 * ep, "position error left: {dp} of {ep}");
     assert!(angle < 0.05 * ea, "orientation error left: {angle} of {ea}");
 
-    // The servo targets carry it.
+    // With the foot at rest and a reference velocity, the velocity part maps that velocity
+    // error onto the leg's joints: J_j (q̇ offset / gain) = v_ref − J v, to the damping.
+    let v_ref = [0.0, 0.05, 0.1, 0.0, 0.2, 0.0];
+    c.set_reference(task, Target::Pose(target), &v_ref, &[0.0; 6])
+        .unwrap();
+    c.step(&q, &v, &mut cmd).unwrap();
+    let dv = cmd.servo_velocity().to_vec();
+    let nv = model.nv();
+    let mut jac = vec![0.0; 6 * nv];
+    let mut data0 = Data::new(model);
+    dynamics::compute_all(model, &mut data0, &q, &v);
+    dynamics::frame_jacobian(
+        model,
+        &data0,
+        frame,
+        dynamics::Reference::WorldAligned,
+        &mut jac,
+    );
+    for r in 0..6 {
+        let got: f64 = (0..nj)
+            .map(|k| jac[6 * model.joint_v_index(k) + r] * dv[k] / gain)
+            .sum();
+        assert!(
+            (got - v_ref[r]).abs() < 2e-3,
+            "row {r}: {got} for {}",
+            v_ref[r]
+        );
+    }
+    for k in (0..nj).filter(|&k| !right[k]) {
+        assert_eq!(dv[k], 0.0);
+    }
+
+    // The servo targets carry both.
     let (mut q_d, mut v_d) = (vec![0.0; nj], vec![0.0; nj]);
     c.servo_targets(&q, &v, &cmd, &mut q_d, &mut v_d).unwrap();
+    let off = cmd.servo_offset().to_vec();
     for k in 0..nj {
         let (iq, iv) = (model.joint_q_index(k), model.joint_v_index(k));
         let a = cmd.vdot()[iv];
         let plain = q[iq] + v[iv] * dt + 0.5 * a * dt * dt;
         assert!((q_d[k] - plain - off[k]).abs() < 1e-12);
+        assert!((v_d[k] - (v[iv] + a * dt) - dv[k]).abs() < 1e-12);
     }
 
     // The contact back on: the stance foot keeps the solution's targets.
@@ -127,6 +162,7 @@ fn the_offset_removes_a_swing_foot_error_through_its_leg_only() {
     assert!(c.step(&q, &bad, &mut cmd).is_err());
     assert!(cmd.is_safe());
     assert!(cmd.servo_offset().iter().all(|x| *x == 0.0));
+    assert!(cmd.servo_velocity().iter().all(|x| *x == 0.0));
 }
 
 #[test]

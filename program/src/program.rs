@@ -285,8 +285,8 @@ pub struct TaskProgram {
 }
 
 /// Offsets the servo targets of the joints moving a task's frame by
-/// `clamp(gain · J_jᵀ (J_j J_jᵀ + λ² I)⁻¹ e, ±limit)` while no active contact holds the frame
-/// (docs/method.md eq. (7.5)).
+/// `clamp(gain · J_jᵀ (J_j J_jᵀ + λ² I)⁻¹ e, ±limit)`, and their velocity targets by the same map
+/// of the velocity error, while no active contact holds the frame (docs/method.md eq. (7.5)).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ServoProgram {
     /// Fraction of the first-order joint correction added, ≥ 0.

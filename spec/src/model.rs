@@ -577,8 +577,8 @@ pub struct Disturbance {
 }
 
 /// `[task.servo]`: the servo targets of the joints that move the task's frame offset by
-/// `clamp(gain · J_jᵀ (J_j J_jᵀ + λ² I)⁻¹ e, ±limit)` while no contact holds the frame
-/// (docs/method.md eq. (7.5)).
+/// `clamp(gain · J_jᵀ (J_j J_jᵀ + λ² I)⁻¹ e, ±limit)` (and their velocity targets by the same map
+/// of the velocity error) while no contact holds the frame (docs/method.md eq. (7.5)).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ServoFeedback {
     /// `gain`: the fraction of the first-order joint correction added (1 removes the error

@@ -135,6 +135,7 @@ pub struct Command {
     q: Vec<f64>,
     gains: Vec<f64>,
     servo_offset: Vec<f64>,
+    servo_velocity: Vec<f64>,
     owner: u64,
 }
 
@@ -183,6 +184,14 @@ impl Command {
     /// a task, on the joints of a task whose frame a contact holds, and after a failed tick.
     pub fn servo_offset(&self) -> &[f64] {
         &self.servo_offset
+    }
+
+    /// Per joint, the servo velocity target offset of the same tasks: eq. (7.5) on the task's
+    /// velocity error `v_ref − J v`, unclamped, which [`Controller::servo_targets`] adds to `q̇_d`
+    /// (the servo's damping then acts on the task's velocity error). Zeros where
+    /// [`Command::servo_offset`] is.
+    pub fn servo_velocity(&self) -> &[f64] {
+        &self.servo_velocity
     }
 }
 
@@ -458,6 +467,7 @@ impl Controller {
             q: vec![0.0; self.program.model.nj()],
             gains: vec![1.0; self.program.model.nj()],
             servo_offset: vec![0.0; self.program.model.nj()],
+            servo_velocity: vec![0.0; self.program.model.nj()],
             owner: self.id,
         }
     }
@@ -801,9 +811,11 @@ impl Controller {
                 }
                 // Eq. (7.5): the errors of tasks with servo feedback, for the servo targets.
                 cmd.servo_offset.fill(0.0);
-                let contacts = &self.state.contacts;
-                for (t, p) in self.ws.tasks.iter().zip(&self.program.tasks) {
-                    t.add_servo_offset(p, |c| contacts[c].active, &mut cmd.servo_offset);
+                cmd.servo_velocity.fill(0.0);
+                let s = &self.state;
+                for ((t, p), r) in self.ws.tasks.iter().zip(&self.program.tasks).zip(&s.tasks) {
+                    let out = (&mut cmd.servo_offset[..], &mut cmd.servo_velocity[..]);
+                    t.add_servo_offset(p, r, |c| s.contacts[c].active, out);
                 }
                 if let Some(c) = &self.program.compensation {
                     let s = &self.state;
@@ -832,6 +844,7 @@ impl Controller {
         cmd.vdot.fill(0.0);
         cmd.forces.fill(0.0);
         cmd.servo_offset.fill(0.0);
+        cmd.servo_velocity.fill(0.0);
         cmd.load_ratio = None;
         cmd.safe = true;
     }
@@ -852,6 +865,7 @@ impl Controller {
         cmd.vdot.fill(0.0);
         cmd.forces.fill(0.0);
         cmd.servo_offset.fill(0.0);
+        cmd.servo_velocity.fill(0.0);
         cmd.load_ratio = None;
         cmd.safe = true;
     }

@@ -80,7 +80,7 @@ impl Controller {
                 v_d[k] = 0.0;
             } else {
                 let a = cmd.vdot[iv];
-                v_d[k] = v[iv] + a * dt;
+                v_d[k] = v[iv] + a * dt + cmd.servo_velocity[k];
                 // Plus the servo feedback of eq. (7.5) (zero without `[task.servo]`).
                 q_d[k] = q[iq] + v[iv] * dt + 0.5 * a * dt * dt + cmd.servo_offset[k];
             }

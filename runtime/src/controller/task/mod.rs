@@ -214,12 +214,13 @@ impl TaskRows {
     pub fn add_servo_offset(
         &self,
         t: &TaskProgram,
+        reference: &TaskRef,
         active: impl Fn(usize) -> bool,
-        offset: &mut [f64],
+        (offset, vel_offset): (&mut [f64], &mut [f64]),
     ) {
         if let (Some(s), Some(p)) = (&self.servo, &t.servo) {
             if !s.held(active) {
-                s.add(p, &self.rows, &t.mask, offset);
+                s.add(p, &self.rows, &t.mask, &reference.vel, offset, vel_offset);
             }
         }
     }
