@@ -14,17 +14,18 @@
 //! Joint velocities are the joint coordinates of `v` (a revolute or prismatic joint has
 //! `q̇ = v`), so the integration is per joint and needs no configuration-space exponential.
 //!
-//! Tasks with servo feedback (`[task.servo]`, eq. (7.5)) add [`Command::servo_offset`] to `q_d`:
-//! there the servo's stiffness acts on the task error itself.
+//! Tasks with servo feedback (`[task.servo]`, eq. (7.5)) add [`Command::servo_offset`] to `q_d`
+//! and [`Command::servo_velocity`] to `q̇_d`: there the servo's stiffness and damping act on the
+//! task error itself.
 
 use super::{Command, Controller, SetError};
 
 impl Controller {
     /// Writes the servo targets of `cmd` at the measured state `(q, v)`: per joint (the `q`/`v`
     /// joint order, `nj` entries each) `v_d = v + v̇ dt` and `q_d = q + v dt + ½ v̇ dt²`, `dt`
-    /// the program's period, plus [`Command::servo_offset`]. On a safe command (a failed tick, [`Command::is_safe`]) the targets
-    /// hold the robot where it is: `q_d = q`, `v_d = 0`, so that a servo adds only damping to
-    /// the safe torques.
+    /// the program's period, plus [`Command::servo_offset`] and [`Command::servo_velocity`]. On a
+    /// safe command (a failed tick, [`Command::is_safe`]) the targets hold the robot where it
+    /// is: `q_d = q`, `v_d = 0`, so that a servo adds only damping to the safe torques.
     ///
     /// Under `formulation = "position"` the targets are the command itself: `q_d = q^c`
     /// ([`Command::q`]), `v_d = q̇^c`, and on a safe command `q_d` holds the last `q^c`,
@@ -80,8 +81,8 @@ impl Controller {
                 v_d[k] = 0.0;
             } else {
                 let a = cmd.vdot[iv];
-                v_d[k] = v[iv] + a * dt + cmd.servo_velocity[k];
                 // Plus the servo feedback of eq. (7.5) (zero without `[task.servo]`).
+                v_d[k] = v[iv] + a * dt + cmd.servo_velocity[k];
                 q_d[k] = q[iq] + v[iv] * dt + 0.5 * a * dt * dt + cmd.servo_offset[k];
             }
         }

@@ -9,10 +9,10 @@
 //! `J_j` the task Jacobian's joint columns (its support without the floating base), `e` the
 //! task error `p_ref − p` and `v_ref − J v` its velocity error (masked axes free), `λ` a fixed
 //! damping of the least squares. The servo's own stiffness and damping then act on the task
-//! error at the servo's rate, which the torque the
-//! QP computes for the model cannot do when the model lacks the joint's friction and rotor
-//! inertia: a swing foot's torque is set by the foot's small link inertia, so its task gain,
-//! through an ankle with ten times that inertia and 1 N m of friction, moves it far too little.
+//! error at the servo's rate, which the torque the QP computes for the model cannot do when the
+//! model lacks the joint's friction and rotor inertia: a swing foot's torque is set by the
+//! foot's small link inertia, so its task gain, through an ankle with ten times that inertia and
+//! 1 N m of friction, moves it far too little.
 //! Off while a contact on the frame's body is active: the contact holds the frame there, and
 //! its servo targets stay those of the solution.
 
