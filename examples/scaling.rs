@@ -32,25 +32,19 @@
 mod common;
 
 use common::scaling::{Axis, Case, CASES};
+use common::SwayingTick;
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use wbc::runtime::controller::{Command, Controller, Position, Target, TaskHandle};
 use wbc_sim::run::thread_cpu_time;
 
 /// One configuration, instantiated and ticking.
 struct Bench {
     case: Case,
-    ctl: Controller,
-    cmd: Command,
-    q: Vec<f64>,
-    v: Vec<f64>,
-    com: TaskHandle,
-    c0: [f64; 3],
-    /// Ticks run so far (the sway's clock).
-    ticks: usize,
+    /// Its controller, under the tick benchmarks' CoM sway.
+    tick: SwayingTick,
     /// Per timed tick: wall, thread CPU, dynamics, assembly, solve (s), iterations.
     samples: [Vec<f64>; 6],
 }
@@ -58,50 +52,25 @@ struct Bench {
 impl Bench {
     fn new(case: Case) -> Bench {
         let l = case.load();
-        let mut ctl = Controller::new(&l.program).expect("controller");
-        let mut cmd = ctl.command();
-        ctl.step(&l.q, &l.v, &mut cmd)
-            .unwrap_or_else(|e| panic!("{}: {}", case.file, ctl.describe(&e)));
-        let com = ctl.task("com").expect("a `com` task");
-        let p = ctl.reference(com).position().expect("a 3D reference");
+        let tick =
+            SwayingTick::new(&l.program, l.q, l.v).unwrap_or_else(|e| panic!("{}: {e}", case.file));
         Bench {
             case,
-            ctl,
-            cmd,
-            q: l.q,
-            v: l.v,
-            com,
-            c0: [p[0], p[1], p[2]],
-            ticks: 0,
+            tick,
             samples: Default::default(),
         }
-    }
-
-    /// Moves the CoM reference to this tick's sway.
-    fn sway(&mut self) {
-        let y = 0.04 * (self.ticks as f64 * 1e-3 * std::f64::consts::PI).sin();
-        self.ticks += 1;
-        let [x, y0, z] = self.c0;
-        self.ctl
-            .set_reference(
-                self.com,
-                Target::Position(Position([x, y0 + y, z])),
-                &[0.0; 3],
-                &[0.0; 3],
-            )
-            .expect("a CoM reference");
     }
 
     /// `n` ticks, recorded when `record`.
     fn run(&mut self, n: usize, record: bool) {
         for _ in 0..n {
-            self.sway();
+            self.tick.sway();
             let (c0, t0) = (thread_cpu_time(), Instant::now());
-            let info = self.ctl.step(&self.q, &self.v, &mut self.cmd);
+            let info = self.tick.step();
             let wall = t0.elapsed().as_secs_f64();
             let cpu = thread_cpu_time() - c0;
-            let info =
-                info.unwrap_or_else(|e| panic!("{}: {}", self.case.file, self.ctl.describe(&e)));
+            let info = info
+                .unwrap_or_else(|e| panic!("{}: {}", self.case.file, self.tick.ctl.describe(&e)));
             if record {
                 for (s, x) in self.samples.iter_mut().zip([
                     wall,
@@ -123,8 +92,8 @@ impl Bench {
 #[inline(never)]
 fn measured_ticks(b: &mut Bench, n: usize) {
     for _ in 0..n {
-        b.sway();
-        black_box(b.ctl.step(&b.q, &b.v, &mut b.cmd).expect("tick").iterations);
+        b.tick.sway();
+        black_box(b.tick.step().expect("tick").iterations);
     }
 }
 
@@ -170,17 +139,17 @@ fn measure(dir: &Path, rounds: usize, block: usize) {
     for b in &benches {
         let s = &b.samples;
         let us = |v: &[f64], p: f64| quantile(v, p) * 1e6;
-        let p0 = b.ctl.level_problem(0);
+        let p0 = b.tick.ctl.level_problem(0);
         writeln!(
             csv,
             "{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{}",
             b.case.axis.name(),
             b.case.file,
             b.case.x,
-            b.q.len() - 1,
-            b.ctl.n(),
+            b.tick.q.len() - 1,
+            b.tick.ctl.n(),
             p0.m_in(),
-            b.ctl.program().levels.len(),
+            b.tick.ctl.program().levels.len(),
             s[0].len(),
             us(&s[0], 0.5),
             us(&s[0], 0.99),

@@ -10,10 +10,9 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::compile_example;
+use common::SwayingTick;
 use std::time::Instant;
 use wbc::compiler::robots::Robot;
-use wbc::runtime::controller::{Controller, Position, Target};
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -26,35 +25,17 @@ fn main() {
         if only.as_deref().is_some_and(|o| o != robot.name()) {
             continue;
         }
-        let p = compile_example(&format!("{}_tick", robot.name()));
-        let q = robot.standing(&p.model);
-        let v = vec![0.0; p.model.nv()];
-        let mut c = Controller::new(&p).unwrap();
-        let mut cmd = c.command();
-        c.step(&q, &v, &mut cmd).unwrap();
-        let com = c.task("com").unwrap();
-        let c0 = c
-            .reference(com)
-            .position()
-            .expect("a 3D reference")
-            .to_vec();
+        let mut s = SwayingTick::standing(robot);
         let n: usize = std::env::var("WBC_TICKS")
             .ok()
             .and_then(|s| s.parse().ok())
             .unwrap_or(20_000);
         let (mut total, mut dynm, mut asm, mut sol, mut its) =
             (vec![], vec![], vec![], vec![], vec![]);
-        for i in 0..n {
-            let y = 0.04 * (i as f64 * 1e-3 * std::f64::consts::PI).sin();
-            c.set_reference(
-                com,
-                Target::Position(Position([c0[0], c0[1] + y, c0[2]])),
-                &[0.0; 3],
-                &[0.0; 3],
-            )
-            .expect("a CoM reference");
+        for _ in 0..n {
+            s.sway();
             let t = Instant::now();
-            let info = c.step(&q, &v, &mut cmd).expect("tick");
+            let info = s.step().expect("tick");
             total.push(t.elapsed().as_secs_f64());
             dynm.push(info.dynamics_time);
             asm.push(info.assembly_time);
@@ -70,9 +51,9 @@ fn main() {
             pct(&mut asm, 0.5),
             pct(&mut sol, 0.5),
             pct(&mut its, 0.5),
-            c.n(),
-            c.level_problem(0).m_eq(),
-            c.level_problem(0).m_in(),
+            s.ctl.n(),
+            s.ctl.level_problem(0).m_eq(),
+            s.ctl.level_problem(0).m_in(),
         );
     }
 }

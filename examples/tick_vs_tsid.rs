@@ -26,9 +26,9 @@ mod common;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::time::Instant;
 
-use common::compile_example;
+use common::dl::Library;
+use common::SwayingTick;
 use wbc::compiler::robots::Robot;
-use wbc::runtime::controller::{Controller, Position, Target};
 
 type CreateFn = unsafe extern "C" fn(*const c_char, c_int, c_int, c_int) -> *mut c_void;
 type RunFn = unsafe extern "C" fn(*mut c_void, c_int, *mut f64) -> c_int;
@@ -45,21 +45,11 @@ struct Tsid {
 
 impl Tsid {
     fn open(path: &str) -> Tsid {
-        let c = CString::new(path).expect("a path without NUL");
+        let lib = Library::open(path);
+        let sym = |s: &str| lib.symbol(s);
         // SAFETY: the library bench_tsid.sh builds from bench/tsid/bench.cpp, whose exported
         // functions have exactly these signatures.
         unsafe {
-            let h = libc::dlopen(c.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
-            if h.is_null() {
-                let e = CStr::from_ptr(libc::dlerror()).to_string_lossy();
-                panic!("dlopen {path}: {e}");
-            }
-            let sym = |s: &str| {
-                let cs = CString::new(s).unwrap();
-                let p = libc::dlsym(h, cs.as_ptr());
-                assert!(!p.is_null(), "{path}: no symbol {s}");
-                p
-            };
             Tsid {
                 create: std::mem::transmute::<*mut c_void, CreateFn>(sym("tsid_tick_create")),
                 run: std::mem::transmute::<*mut c_void, RunFn>(sym("tsid_tick_run")),
@@ -103,58 +93,17 @@ fn pct(v: &[f64], p: f64) -> f64 {
     s[((s.len() - 1) as f64 * p).round() as usize]
 }
 
-/// Our tick loop (as examples/tick_profile.rs).
-struct Ours {
-    c: Controller,
-    cmd: wbc::runtime::controller::Command,
-    q: Vec<f64>,
-    v: Vec<f64>,
-    com: wbc::runtime::controller::TaskHandle,
-    c0: Vec<f64>,
-    i: usize,
-}
-
-impl Ours {
-    fn new(robot: Robot) -> Ours {
-        let p = compile_example(&format!("{}_tick", robot.name()));
-        let q = robot.standing(&p.model);
-        let v = vec![0.0; p.model.nv()];
-        let mut c = Controller::new(&p).unwrap();
-        let mut cmd = c.command();
-        c.step(&q, &v, &mut cmd).unwrap();
-        let com = c.task("com").unwrap();
-        let c0 = c
-            .reference(com)
-            .position()
-            .expect("a 3D reference")
-            .to_vec();
-        Ours {
-            c,
-            cmd,
-            q,
-            v,
-            com,
-            c0,
-            i: 0,
-        }
-    }
-
-    /// Runs `n` ticks; appends wall times and the split (µs).
-    fn block(&mut self, n: usize, t: &mut Vec<f64>, split: &mut [Vec<f64>; 3]) {
-        for _ in 0..n {
-            let y = 0.04 * (self.i as f64 * 1e-3 * std::f64::consts::PI).sin();
-            self.i += 1;
-            let r = Target::Position(Position([self.c0[0], self.c0[1] + y, self.c0[2]]));
-            self.c
-                .set_reference(self.com, r, &[0.0; 3], &[0.0; 3])
-                .expect("a CoM reference");
-            let t0 = Instant::now();
-            let info = self.c.step(&self.q, &self.v, &mut self.cmd).expect("tick");
-            t.push(t0.elapsed().as_secs_f64() * 1e6);
-            split[0].push(info.dynamics_time * 1e6);
-            split[1].push(info.assembly_time * 1e6);
-            split[2].push(info.solve_time * 1e6);
-        }
+/// Runs `n` of our ticks (the load of examples/tick_profile.rs); appends wall times and the
+/// split (µs).
+fn our_block(ours: &mut SwayingTick, n: usize, t: &mut Vec<f64>, split: &mut [Vec<f64>; 3]) {
+    for _ in 0..n {
+        ours.sway();
+        let t0 = Instant::now();
+        let info = ours.step().expect("tick");
+        t.push(t0.elapsed().as_secs_f64() * 1e6);
+        split[0].push(info.dynamics_time * 1e6);
+        split[1].push(info.assembly_time * 1e6);
+        split[2].push(info.solve_time * 1e6);
     }
 }
 
@@ -192,14 +141,14 @@ fn main() {
         if only.as_deref().is_some_and(|o| o != robot.name()) {
             continue;
         }
-        let mut ours = Ours::new(robot);
+        let mut ours = SwayingTick::standing(robot);
         let path = format!("{cfg}/{}.cfg", robot.name());
         let tb = tsid.bench(&path, true);
         let base = tsid.bench(&path, false);
         let mut buf = Vec::new();
         // Warm-up: 500 ticks each; their medians set our block length.
         let (mut w_ours, mut w_tb, mut split) = (Vec::new(), Vec::new(), [vec![], vec![], vec![]]);
-        ours.block(500, &mut w_ours, &mut split);
+        our_block(&mut ours, 500, &mut w_ours, &mut split);
         tsid.block(tb, 500, &mut buf, &mut w_tb);
         tsid.block(base, 500, &mut buf, &mut Vec::new());
         let k = (median(&w_tb) / median(&w_ours)).round().max(1.0) as usize;
@@ -212,7 +161,7 @@ fn main() {
                 let n = block.min(ticks - t_tb.len());
                 for o in 0..3 {
                     match (o + b + round) % 3 {
-                        0 => ours.block(k * n, &mut t_ours, &mut split),
+                        0 => our_block(&mut ours, k * n, &mut t_ours, &mut split),
                         1 => tsid.block(tb, n, &mut buf, &mut t_tb),
                         _ => tsid.block(base, n, &mut buf, &mut t_base),
                     }

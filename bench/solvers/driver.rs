@@ -24,7 +24,11 @@
 
 #![allow(clippy::too_many_arguments)]
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+#[path = "../../tests/common/dl.rs"]
+mod dl;
+
+use dl::Library;
+use std::ffi::{c_char, c_int, c_void, CStr};
 use std::time::Instant;
 
 use serde::Deserialize;
@@ -96,21 +100,11 @@ struct Peer {
 
 impl Peer {
     fn open(path: &str) -> Peer {
-        let c = CString::new(path).expect("a path without NUL");
+        let lib = Library::open(path);
+        let sym = |s: &str| lib.symbol(s);
         // SAFETY: a library built by scripts/bench_solvers.sh from solvers.cpp, whose exported
         // functions have exactly the signatures above.
         unsafe {
-            let h = libc::dlopen(c.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
-            if h.is_null() {
-                let e = CStr::from_ptr(libc::dlerror()).to_string_lossy();
-                panic!("dlopen {path}: {e}");
-            }
-            let sym = |s: &str| {
-                let cs = CString::new(s).unwrap();
-                let p = libc::dlsym(h, cs.as_ptr());
-                assert!(!p.is_null(), "{path}: no symbol {s}");
-                p
-            };
             let name: NameFn = std::mem::transmute(sym("peer_name"));
             Peer {
                 name: CStr::from_ptr(name()).to_string_lossy().into_owned(),

@@ -4,6 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod alloc;
+pub mod dl;
 pub mod scaling;
 
 use wbc_compiler::robots::Robot;
@@ -178,5 +179,71 @@ impl FormulationTwins {
             .step(&self.q, &self.v, &mut self.torque_cmd)
             .unwrap()
             .iterations
+    }
+}
+
+/// A controller ticking at a fixed state while its CoM reference sways sideways,
+/// `y = 0.04 sin(π k / 1000)` at tick `k`: the load of the tick benchmarks
+/// (`examples/tick_profile.rs`, `examples/tick_vs_tsid.rs`, `examples/scaling.rs`).
+pub struct SwayingTick {
+    pub ctl: wbc_runtime::controller::Controller,
+    pub cmd: wbc_runtime::controller::Command,
+    pub q: Vec<f64>,
+    pub v: Vec<f64>,
+    com: wbc_runtime::controller::TaskHandle,
+    c0: [f64; 3],
+    /// Ticks swayed so far (the sway's clock).
+    ticks: usize,
+}
+
+impl SwayingTick {
+    /// `program` at `(q, v)` after one tick, which captures the reference of its `com` task;
+    /// the controller's description of the error if that tick fails.
+    pub fn new(program: &Program, q: Vec<f64>, v: Vec<f64>) -> Result<SwayingTick, String> {
+        use wbc_runtime::controller::Controller;
+        let mut ctl = Controller::new(program).map_err(|e| e.to_string())?;
+        let mut cmd = ctl.command();
+        ctl.step(&q, &v, &mut cmd).map_err(|e| ctl.describe(&e))?;
+        let com = ctl.task("com").ok_or("no `com` task")?;
+        let p = ctl.reference(com).position().ok_or("a 3D CoM reference")?;
+        Ok(SwayingTick {
+            ctl,
+            cmd,
+            q,
+            v,
+            com,
+            c0: p,
+            ticks: 0,
+        })
+    }
+
+    /// `examples/<robot>_tick.toml` standing.
+    pub fn standing(robot: Robot) -> SwayingTick {
+        let p = compile_example(&format!("{}_tick", robot.name()));
+        let q = robot.standing(&p.model);
+        let v = vec![0.0; p.model.nv()];
+        SwayingTick::new(&p, q, v).unwrap_or_else(|e| panic!("{}: {e}", robot.name()))
+    }
+
+    /// Moves the CoM reference to the next tick's sway (outside what a benchmark times).
+    pub fn sway(&mut self) {
+        let y = 0.04 * (self.ticks as f64 * 1e-3 * std::f64::consts::PI).sin();
+        self.ticks += 1;
+        let [x, y0, z] = self.c0;
+        self.ctl
+            .set_reference(
+                self.com,
+                Target::Position(Position([x, y0 + y, z])),
+                &[0.0; 3],
+                &[0.0; 3],
+            )
+            .expect("a CoM reference");
+    }
+
+    /// One tick at the fixed state.
+    pub fn step(
+        &mut self,
+    ) -> Result<wbc_runtime::controller::TickInfo, wbc_runtime::controller::StepError> {
+        self.ctl.step(&self.q, &self.v, &mut self.cmd)
     }
 }

@@ -344,16 +344,8 @@ fn robust(
     let level = robustness::RealisticLevel::default();
     let mut page = String::from("# Robustness\n\n");
     for path in paths {
-        let scenario = match Scenario::load(path) {
-            Ok(s) if short => s.shortened(),
-            Ok(s) => s,
-            Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::from(2);
-            }
-        };
-        let program = match scenario.build_program() {
-            Ok(p) => p,
+        let (scenario, program) = match load_with_program(path, short) {
+            Ok(l) => l,
             Err(e) => {
                 eprintln!("error: {e}");
                 return ExitCode::from(2);
@@ -424,15 +416,8 @@ fn robust(
 }
 
 fn export_qp(path: &Path, from: f64, ticks: usize, out: &Path) -> ExitCode {
-    let scenario = match Scenario::load(path) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let program = match scenario.build_program() {
-        Ok(p) => p,
+    let (scenario, program) = match load_with_program(path, false) {
+        Ok(l) => l,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
@@ -470,6 +455,20 @@ fn export_qp(path: &Path, from: f64, ticks: usize, out: &Path) -> ExitCode {
         start.elapsed().as_secs_f64()
     );
     ExitCode::SUCCESS
+}
+
+/// The scenario of `path` (its `[short]` variant with `short`) and its compiled program; the
+/// error as `wbc-sim` prints it.
+fn load_with_program(
+    path: &Path,
+    short: bool,
+) -> Result<(Scenario, wbc_runtime::program::Program), String> {
+    let s = Scenario::load(path).map_err(|e| e.to_string())?;
+    let s = if short { s.shortened() } else { s };
+    let p = s
+        .build_program()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok((s, p))
 }
 
 fn write_plant(robot: &str, spec: &Path, out: &Path) -> ExitCode {
@@ -584,27 +583,15 @@ fn run_all(
     let mut rows: Vec<(String, Metrics)> = Vec::new();
     let mut loads: Vec<(String, joint_load::JointLoad)> = Vec::new();
     for path in paths {
-        let scenario = match Scenario::load(path) {
-            Ok(s) => s,
+        let (mut scenario, program) = match load_with_program(path, short) {
+            Ok(l) => l,
             Err(e) => {
                 eprintln!("error: {e}");
                 return ExitCode::from(2);
             }
         };
-        let mut scenario = if short {
-            scenario.shortened()
-        } else {
-            scenario
-        };
         if let Some(seed) = draw {
-            // The draw needs the program's rate (the delay in ticks); its task file is the same.
-            let program = match scenario.build_program() {
-                Ok(p) => p,
-                Err(e) => {
-                    eprintln!("error: {}: {e}", path.display());
-                    return ExitCode::from(2);
-                }
-            };
+            // A drawn plant and sensors; the task file, and so the program, stay.
             scenario = robustness::RealisticLevel::default().draw(&scenario, &program, seed);
             scenario.name = format!("{}_seed{seed}", scenario.name);
         }
@@ -616,13 +603,6 @@ fn run_all(
             }
             scenario.sim.save_xml = Some(dir.join("model.xml"));
         }
-        let program = match scenario.build_program() {
-            Ok(p) => p,
-            Err(e) => {
-                eprintln!("error: {}: {e}", path.display());
-                return ExitCode::from(2);
-            }
-        };
         println!(
             "\n## {} — {}\n\nscenario {}{}; program {}\n",
             scenario.name,
