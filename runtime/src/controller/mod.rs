@@ -442,6 +442,21 @@ impl Controller {
             .expect("a QP formulation")
     }
 
+    /// Test hook (feature `diagnostics`): with `on`, the dense backend eliminates the hard
+    /// equalities with the orthonormal QR basis in every tick instead of the structured one
+    /// (docs/method.md §5); the same optimum either way, up to rounding.
+    #[cfg(feature = "diagnostics")]
+    pub fn force_qr_elimination(&mut self, on: bool) {
+        self.formulation.force_qr_basis(on);
+    }
+
+    /// Whether the last tick eliminated the hard equalities with the structured basis (`None`
+    /// off the condensed dense path; feature `diagnostics`).
+    #[cfg(feature = "diagnostics")]
+    pub fn structured_elimination(&self) -> Option<bool> {
+        self.formulation.structured_basis()
+    }
+
     /// Number of QP variables.
     pub fn n(&self) -> usize {
         self.plan.n

@@ -380,6 +380,16 @@ impl ContactRows {
                     }
                 }
             }
+            Basis::Null(ns) if (0..d).all(|f| ns.free_index(self.offset + f).is_some()) => {
+                // Structured basis with free forces: the rows themselves, scattered.
+                for r in 0..nr {
+                    let dst = col_slice_mut(scratch.as_mut(), r);
+                    dst.fill(0.0);
+                    for f in 0..d {
+                        ns.add_z_row(self.offset + f, self.cone[r * d + f], dst);
+                    }
+                }
+            }
             Basis::Null(ns) => {
                 // Z_cᵀ Cᵀ (one product per contact), then transposed into place.
                 let cone = MatRef::from_row_major_slice(&self.cone, nr, d);

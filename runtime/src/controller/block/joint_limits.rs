@@ -27,6 +27,22 @@ pub(crate) fn fill(
                 out.c[(r0 + j, bnv + j)] = 1.0;
             }
         }
+        Basis::Null(ns) if ns.structured() => {
+            // Rows of the structured Z: a unit row for a free joint, a row of Z_S for a pivot.
+            out.c.as_mut().subrows_mut(r0, nj).fill(0.0);
+            for j in 0..nj {
+                match (ns.free_index(bnv + j), ns.pivot_index(bnv + j)) {
+                    (Some(f), _) => out.c[(r0 + j, f)] = 1.0,
+                    (None, Some(r)) => {
+                        let zs = ns.zs();
+                        for k in 0..zs.nrows() {
+                            out.c[(r0 + j, k)] = zs[(k, r)];
+                        }
+                    }
+                    (None, None) => unreachable!("a structured column is free or a pivot"),
+                }
+            }
+        }
         Basis::Null(ns) => copy(ns.z().subrows(bnv, nj), out.c.as_mut().subrows_mut(r0, nj)),
     }
     for j in 0..nj {

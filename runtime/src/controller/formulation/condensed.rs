@@ -16,6 +16,7 @@ use super::super::block::contact::eliminated;
 use super::super::block::{self, epigraph, Basis, IneqRows, Param};
 use super::super::load::{level_row_count, level_rows, Loads, RowView};
 use super::super::{Command, Plan, StepError, TickInfo, MIN_REGULARIZATION};
+use super::elimination::{Pivots, SmallLu, COND_MAX};
 use super::levels::{self, Level};
 use super::{Formulation, Tick};
 use crate::program::Program;
@@ -55,7 +56,28 @@ pub(crate) struct NullSpace {
     /// Scratch of length `m`.
     y: Vec<f64>,
     y2: Vec<f64>,
+    /// Whether this tick's basis is the structured one (else the QR one).
+    structured: bool,
+    /// Per column of `x`: its index in `z` when it is free (structured basis), else `NONE`.
+    free: Vec<usize>,
+    /// Per column of `x`: its index among the pivots `S` (structured basis), else `NONE`.
+    pivot: Vec<usize>,
+    /// The pivot columns `S`, one per row.
+    cols: Vec<usize>,
+    /// `E_S`, factored.
+    lu: SmallLu,
+    /// The rows `R` of `E` with a non-zero over the free columns.
+    rows: Vec<usize>,
+    /// `E_Fᵀ` on the rows `R` (`nz × m`, the first `|R|` columns used).
+    eft: Mat<f64>,
+    /// `E_S⁻¹ e_r` for `r ∈ R` (`m × m`, the first `|R|` columns used).
+    p: Mat<f64>,
+    /// The pivot rows of `Z` as columns, `Z_Sᵀ = −E_Fᵀ E_S⁻ᵀ` (`nz × m`, eq. (5.3)).
+    zs: Mat<f64>,
 }
+
+/// "Not a free column" / "not a pivot column".
+const NONE: usize = usize::MAX;
 
 impl NullSpace {
     /// Storage for `m ≤ n` equality rows over `n` variables.
@@ -74,6 +96,15 @@ impl NullSpace {
             xp: vec![0.0; n],
             y: vec![0.0; m],
             y2: vec![0.0; m],
+            structured: false,
+            free: vec![NONE; n],
+            pivot: vec![NONE; n],
+            cols: vec![0; m],
+            lu: SmallLu::new(m),
+            rows: Vec::with_capacity(m),
+            eft: Mat::zeros(nz, m),
+            p: Mat::zeros(m, m),
+            zs: Mat::zeros(nz, m),
         }
     }
 
@@ -86,6 +117,9 @@ impl NullSpace {
     /// `E` that is (numerically) a combination of the rows before it.
     pub fn factor(&mut self, e_mat: MatRef<'_, f64>, e: &[f64]) -> Result<(), usize> {
         let (n, m) = (self.n, self.m);
+        self.structured = false;
+        self.free.fill(NONE);
+        self.pivot.fill(NONE);
         transpose(e_mat, self.qr.as_mut());
         let mut scale = 0.0_f64;
         for i in 0..m {
@@ -140,8 +174,144 @@ impl NullSpace {
         Ok(())
     }
 
-    /// The basis `Z` (`n × (n − m)`).
+    /// The structured basis (module docs, eq. (5.3)) for `E x = e` with the pivot columns
+    /// `cols` (one per row): `x_S = E_S⁻¹ (e − E_F z)`, `x_F = z`. `false`, leaving the basis
+    /// unusable, when `E_S` is singular or its condition estimate exceeds [`COND_MAX`]: the
+    /// caller then factors with [`Self::factor`].
+    pub fn factor_structured(&mut self, e_mat: MatRef<'_, f64>, e: &[f64], cols: &[usize]) -> bool {
+        let (n, m) = (self.n, self.m);
+        let nz = n - m;
+        self.structured = false;
+        self.free.fill(0);
+        self.pivot.fill(NONE);
+        for (r, &c) in cols.iter().enumerate() {
+            self.free[c] = NONE;
+            self.pivot[c] = r;
+        }
+        let mut k = 0;
+        for f in self.free.iter_mut().filter(|f| **f != NONE) {
+            *f = k;
+            k += 1;
+        }
+        self.cols.copy_from_slice(cols);
+        if m > 0 {
+            for (r, &c) in cols.iter().enumerate() {
+                col_slice_mut(self.lu.lu.as_mut(), r).copy_from_slice(col_ref(e_mat, c));
+            }
+            if !self.lu.factor() || self.lu.condition() > COND_MAX {
+                self.free.fill(NONE);
+                self.pivot.fill(NONE);
+                return false;
+            }
+        }
+        // E_F is zero outside a few rows (the floating-base ones for feet): Z_Sᵀ = −E_Fᵀ P_Rᵀ
+        // with P_R = E_S⁻¹ restricted to those rows' unit vectors.
+        self.rows.clear();
+        for i in 0..m {
+            let mut any = false;
+            for c in 0..n {
+                if self.free[c] != NONE && e_mat[(i, c)] != 0.0 {
+                    any = true;
+                    break;
+                }
+            }
+            if any {
+                self.rows.push(i);
+            }
+        }
+        for c in 0..n {
+            let f = self.free[c];
+            if f != NONE {
+                let src = col_ref(e_mat, c);
+                for (rho, &i) in self.rows.iter().enumerate() {
+                    self.eft[(f, rho)] = src[i];
+                }
+            }
+        }
+        let nr = self.rows.len();
+        for rho in 0..nr {
+            let i = self.rows[rho];
+            self.lu.solve_unit(i, col_slice_mut(self.p.as_mut(), rho));
+        }
+        if nr > 0 {
+            gemm_over(
+                self.zs.as_mut(),
+                self.eft.as_ref().subcols(0, nr),
+                self.p.as_ref().subcols(0, nr).transpose(),
+                -1.0,
+            );
+        } else {
+            self.zs.fill(0.0);
+        }
+        // x_p: x_S = E_S⁻¹ e, x_F = 0.
+        self.y.copy_from_slice(e);
+        if m > 0 {
+            self.lu.solve(&mut self.y);
+        }
+        self.xp.fill(0.0);
+        for (r, &c) in cols.iter().enumerate() {
+            self.xp[c] = self.y[r];
+        }
+        // Zᵀ: unit columns for the free variables, Z_S's rows for the pivots.
+        for c in 0..n {
+            let dst = col_slice_mut(self.zt.as_mut(), c);
+            match (self.free[c], self.pivot[c]) {
+                (NONE, r) => dst.copy_from_slice(col(&self.zs, r)),
+                (f, _) => {
+                    dst.fill(0.0);
+                    dst[f] = 1.0;
+                }
+            }
+        }
+        debug_assert_eq!(k, nz);
+        self.structured = true;
+        true
+    }
+
+    /// Whether the basis is the structured one (else the orthonormal QR one).
+    #[inline]
+    pub fn structured(&self) -> bool {
+        self.structured
+    }
+
+    /// The index in `z` of column `c` of `x` when it is free (structured basis): row `c` of `Z`
+    /// is then the unit vector of that index.
+    #[inline]
+    pub fn free_index(&self, c: usize) -> Option<usize> {
+        let f = self.free[c];
+        (f != NONE).then_some(f)
+    }
+
+    /// The index among the pivots of column `c` (structured basis): row `c` of `Z` is then
+    /// column `r` of [`Self::zs`].
+    #[inline]
+    pub fn pivot_index(&self, c: usize) -> Option<usize> {
+        let r = self.pivot[c];
+        (r != NONE).then_some(r)
+    }
+
+    /// The pivot columns `S` (structured basis).
+    pub fn pivots(&self) -> &[usize] {
+        &self.cols
+    }
+
+    /// `Z_Sᵀ` (`(n − m) × m`): column `r` is row `S_r` of `Z` (structured basis).
+    pub fn zs(&self) -> MatRef<'_, f64> {
+        self.zs.as_ref()
+    }
+
+    /// `out += alpha · (row c of Z)`: one entry for a free column of the structured basis.
+    #[inline]
+    pub fn add_z_row(&self, c: usize, alpha: f64, out: &mut [f64]) {
+        match self.free[c] {
+            NONE => axpy(alpha, self.z_row(c), out),
+            f => out[f] += alpha,
+        }
+    }
+
+    /// The basis `Z` (`n × (n − m)`; the QR basis only).
     pub fn z(&self) -> MatRef<'_, f64> {
+        debug_assert!(!self.structured);
         self.z.as_ref()
     }
 
@@ -163,11 +333,29 @@ impl NullSpace {
 
     /// `x = x_p + Z z`.
     pub fn expand(&self, z: &[f64], x: &mut [f64]) {
+        if self.structured {
+            for c in 0..self.n {
+                x[c] = match (self.free[c], self.pivot[c]) {
+                    (NONE, r) => self.xp[c] + dot(col(&self.zs, r), z),
+                    (f, _) => z[f],
+                };
+            }
+            return;
+        }
         x.copy_from_slice(&self.xp);
         for (j, &zj) in z.iter().enumerate() {
             axpy(zj, col(&self.z, j), x);
         }
     }
+}
+
+/// Column `j` of a column-major view.
+#[inline(always)]
+fn col_ref<'a>(m: MatRef<'a, f64>, j: usize) -> &'a [f64] {
+    m.col(j)
+        .try_as_col_major()
+        .expect("column-major")
+        .as_slice()
 }
 
 /// Column `j` of a column-major matrix.
@@ -212,6 +400,18 @@ pub(crate) struct CondensedQp {
     cr: Vec<f64>,
     /// Scratch: the row lists of the sparse `T`.
     sparse: SparseRows,
+    /// The pivot columns of the structured basis.
+    pivots: Pivots,
+    /// Structured basis: `D_S`, the regularisation on the pivot columns.
+    dpiv: Vec<f64>,
+    /// A level's weights on the pivot rows of `Z` (`D_S` and its single-column rows) and their
+    /// linear coefficients.
+    wpiv: Vec<f64>,
+    beta: Vec<f64>,
+    /// `Z_Sᵀ` scaled by `√wpiv` (`nz × m`).
+    zsw: Mat<f64>,
+    /// Test hook: always the QR basis.
+    force_qr: bool,
     levels: Vec<Level>,
 }
 
@@ -239,13 +439,38 @@ fn row_times_z(
         let a = row.a(c);
         if a != 0.0 {
             if torque.is_none() {
-                axpy(s * a, ns.z_row(c), out);
+                ns.add_z_row(c, s * a, out);
             }
             ax += a * x[c];
             a2 += a * a;
         }
     }
     (ax, a2)
+}
+
+/// `(T Z)ᵀ` (`nz × nj`) for the structured basis from the column-major `T` (`nj × n`): a free
+/// column of `T` is a row of the result, a pivot column `c` adds `T_jc · Z_S` row to the columns
+/// `j` where it is non-zero (a leg's columns touch its own joints only).
+fn tz_structured(ns: &NullSpace, tmat: &[f64], nj: usize, mut tzt: faer::MatMut<'_, f64>) {
+    tzt.fill(0.0);
+    for c in 0..tmat.len() / nj {
+        let tc = &tmat[c * nj..(c + 1) * nj];
+        match ns.free_index(c) {
+            Some(f) => {
+                for (j, &t) in tc.iter().enumerate() {
+                    tzt[(f, j)] += t;
+                }
+            }
+            None => {
+                let zr = ns.z_row(c);
+                for (j, &t) in tc.iter().enumerate() {
+                    if t != 0.0 {
+                        axpy(t, zr, col_slice_mut(tzt.as_mut(), j));
+                    }
+                }
+            }
+        }
+    }
 }
 
 impl CondensedQp {
@@ -275,6 +500,12 @@ impl CondensedQp {
             ct: Mat::zeros(nz, cost_rows),
             cr: vec![0.0; cost_rows],
             sparse: SparseRows::new(nj, n),
+            pivots: Pivots::new(program, plan),
+            dpiv: vec![0.0; m],
+            wpiv: vec![0.0; m],
+            beta: vec![0.0; m],
+            zsw: Mat::zeros(nz, m),
+            force_qr: false,
             levels: levels::build(program, plan, loads, nz, |inherited| {
                 QpProblem::new(nz, inherited, m_in)
             }),
@@ -286,7 +517,14 @@ impl CondensedQp {
     fn condense_hard(&mut self, tick: &Tick<'_>) -> Result<(), usize> {
         let (program, ws) = (tick.program, &*tick.ws);
         let hard = &ws.hard;
-        self.ns.factor(hard.a(), hard.b())?;
+        let structured = !self.force_qr
+            && self.pivots.choose(tick.plan, tick.state)
+            && self
+                .ns
+                .factor_structured(hard.a(), hard.b(), &self.pivots.cols);
+        if !structured {
+            self.ns.factor(hard.a(), hard.b())?;
+        }
         let model = &program.model;
         let lim = &program.limits;
         let (n, nj, nv) = (hard.n(), model.nj(), model.nv());
@@ -296,32 +534,53 @@ impl CondensedQp {
         // Torques τ = T x + n_a = (T Z) z + (T x_p + n_a). T is sparse (a foot's forces act on
         // its leg, the mass matrix follows the tree): (T Z)ᵀ is formed from its non-zeros.
         let tm = MatRef::from_column_major_slice(&ws.tmat, nj, n);
-        sparse_rows_times(self.tzt.as_mut(), tm, zt, &mut self.sparse);
-        transpose(self.tzt.as_ref(), self.tz.as_mut());
         self.txp.copy_from_slice(ws.na(program));
-        gemv_n(&mut self.txp, tm, xp, 1.0);
-        // Zᵀ D Z with D = diag(d_v on v̇, d_w on w) and Zᵀ Z = I: d_v I + (d_w − d_v) Z_wᵀ Z_w.
+        if structured {
+            tz_structured(ns, &ws.tmat, nj, self.tzt.as_mut());
+            for &c in ns.pivots() {
+                axpy(xp[c], &ws.tmat[c * nj..(c + 1) * nj], &mut self.txp);
+            }
+        } else {
+            sparse_rows_times(self.tzt.as_mut(), tm, zt, &mut self.sparse);
+            gemv_n(&mut self.txp, tm, xp, 1.0);
+        }
+        transpose(self.tzt.as_ref(), self.tz.as_mut());
         let reg = |r: f64| r.max(MIN_REGULARIZATION);
         let (dv, dw) = (reg(lim.reg_acceleration), reg(lim.reg_wrench));
+        let d = |c: usize| if c < nv { dv } else { dw };
         self.h.fill(0.0);
-        for i in 0..ns.nz() {
-            self.h[(i, i)] = dv;
-        }
-        if nw > 0 && dw != dv {
-            let zwt = zt.subcols(nv, nw);
-            gemm_lower(self.h.as_mut(), zwt, zwt.transpose(), dw - dv);
+        self.g.fill(0.0);
+        if structured {
+            // Zᵀ D Z = D_F + Z_Sᵀ D_S Z_S: the diagonal here, the pivots' part in each level
+            // (with the level's single-column rows, `assemble_level`). Zᵀ D x_p = Z_Sᵀ D_S x_p,S.
+            for c in 0..n {
+                if let Some(f) = ns.free_index(c) {
+                    self.h[(f, f)] = d(c);
+                }
+            }
+            for (r, &c) in ns.pivots().iter().enumerate() {
+                self.dpiv[r] = d(c);
+                self.beta[r] = d(c) * xp[c];
+            }
+            gemv_n(&mut self.g, ns.zs(), &self.beta, 1.0);
+        } else {
+            // Zᵀ D Z with D = diag(d_v on v̇, d_w on w) and Zᵀ Z = I: d_v I + (d_w − d_v) Z_wᵀ Z_w.
+            for i in 0..ns.nz() {
+                self.h[(i, i)] = dv;
+            }
+            if nw > 0 && dw != dv {
+                let zwt = zt.subcols(nv, nw);
+                gemm_lower(self.h.as_mut(), zwt, zwt.transpose(), dw - dv);
+            }
+            // Zᵀ D x_p = (d_w − d_v) Z_wᵀ x_p,w: x_p, the minimum-norm solution, is orthogonal
+            // to the null space (Zᵀ x_p = 0).
+            gemv_n(&mut self.g, zt.subcols(nv, nw), &xp[nv..], dw - dv);
         }
         let et = lim.reg_torque;
         if et > 0.0 {
             let tzt = self.tzt.as_ref();
             gemm_lower(self.h.as_mut(), tzt, tzt.transpose(), et);
-        }
-        // Zᵀ D x_p = (d_w − d_v) Z_wᵀ x_p,w: x_p, the minimum-norm solution, is orthogonal to
-        // the null space (Zᵀ x_p = 0).
-        self.g.fill(0.0);
-        gemv_n(&mut self.g, zt.subcols(nv, nw), &xp[nv..], dw - dv);
-        if et > 0.0 {
-            gemv_n(&mut self.g, self.tzt.as_ref(), &self.txp, et);
+            gemv_n(&mut self.g, tzt, &self.txp, et);
         }
         // The contacts' wrench regularisation, eq. (5.2): rows S_i Z_i and their values S_i x_p,i
         // (added to the lowest level only, see `contact_cost`).
@@ -332,7 +591,7 @@ impl CondensedQp {
                 out.fill(0.0);
                 for (j, &s) in c.cost.row(k).iter().enumerate() {
                     if s != 0.0 {
-                        axpy(sc * s, ns.z_row(c.offset + j), out);
+                        ns.add_z_row(c.offset + j, sc * s, out);
                     }
                 }
                 self.cr[p] = sc * c.cost.apply(k, &xp[c.offset..c.offset + c.d]);
@@ -375,10 +634,37 @@ impl CondensedQp {
         let xp = self.ns.xp();
         let na = ws.na(program);
         let view = |src| RowView::new(src, &ws.tasks, &ws.loads, &ws.tmat, na);
+        let structured = self.ns.structured();
+        let qp = &mut level.qp;
+        copy(self.h.as_ref(), qp.h_mut());
+        qp.g_mut().copy_from_slice(&self.g);
+        if structured {
+            self.wpiv.copy_from_slice(&self.dpiv);
+            self.beta.fill(0.0);
+        }
         let mut p = 0;
         for (src, w) in level_rows(program, &ws.loads, k) {
             let row = view(src);
             let s = w.max(0.0).sqrt();
+            if structured && row.support.len() == 1 && row.torque_joint().is_none() {
+                // A single-column row (a posture joint, `t`): `w a² e eᵀ` on the diagonal, or
+                // on the pivot's weight for Z_Sᵀ W Z_S.
+                let c = row.support[0];
+                let a = row.a(c);
+                let (wa2, lin) = (s * s * a * a, s * s * a * (a * xp[c] - row.b()));
+                match (self.ns.free_index(c), self.ns.pivot_index(c)) {
+                    (Some(f), _) => {
+                        qp.h_mut()[(f, f)] += wa2;
+                        qp.g_mut()[f] += lin;
+                    }
+                    (None, Some(r)) => {
+                        self.wpiv[r] += wa2;
+                        self.beta[r] += lin;
+                    }
+                    (None, None) => unreachable!("a structured column is free or a pivot"),
+                }
+                continue;
+            }
             let (ax, _) = row_times_z(
                 &self.ns,
                 &self.tzt,
@@ -390,12 +676,23 @@ impl CondensedQp {
             self.yr[p] = s * (ax - row.b());
             p += 1;
         }
-        let qp = &mut level.qp;
         {
-            // H = shared + Yᵀ Y (Y = the weighted task rows times Z).
+            // H = shared + Z_Sᵀ W Z_S (structured) + Yᵀ Y (Y = the weighted task rows times Z).
             let yt = self.yt.as_ref().subcols(0, p);
             let mut h = qp.h_mut();
-            copy(self.h.as_ref(), h.as_mut());
+            if structured && !self.wpiv.is_empty() {
+                let zs = self.ns.zs();
+                for (r, &w) in self.wpiv.iter().enumerate() {
+                    let src = col_ref(zs, r);
+                    let dst = col_slice_mut(self.zsw.as_mut(), r);
+                    let sw = w.sqrt();
+                    for (o, &z) in dst.iter_mut().zip(src) {
+                        *o = sw * z;
+                    }
+                }
+                let zsw = self.zsw.as_ref();
+                gemm_lower(h.as_mut(), zsw, zsw.transpose(), 1.0);
+            }
             gemm_lower(h.as_mut(), yt, yt.transpose(), 1.0);
             if lowest && !self.cr.is_empty() {
                 let ct = self.ct.as_ref();
@@ -404,7 +701,9 @@ impl CondensedQp {
         }
         {
             let g = qp.g_mut();
-            g.copy_from_slice(&self.g);
+            if structured {
+                gemv_n(g, self.ns.zs(), &self.beta, 1.0);
+            }
             gemv_n(g, self.yt.as_ref().subcols(0, p), &self.yr[..p], 1.0);
             if lowest && !self.cr.is_empty() {
                 gemv_n(g, self.ct.as_ref(), &self.cr, 1.0);
@@ -466,6 +765,14 @@ impl Formulation for CondensedQp {
         self.levels.get(k).map(|l| &l.qp)
     }
 
+    fn force_qr_basis(&mut self, on: bool) {
+        self.force_qr = on;
+    }
+
+    fn structured_basis(&self) -> Option<bool> {
+        Some(self.ns.structured())
+    }
+
     fn level_solution(&self, k: usize) -> Option<&[f64]> {
         self.levels.get(k).map(|l| &l.z[..])
     }
@@ -510,6 +817,30 @@ mod tests {
         for i in 0..m {
             let r: f64 = (0..n).map(|j| e[(i, j)] * x[j]).sum();
             assert!((r - rhs[i]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn structured_basis_spans_the_null_space_and_solves_the_rows() {
+        let (n, m) = (9, 4);
+        let e = Mat::from_fn(m, n, |i, j| {
+            ((i * 7 + j * 3) % 5) as f64 - 1.5 + 3.0 * (i == j) as u8 as f64
+        });
+        let rhs = [1.0, -2.0, 0.5, 3.0];
+        let mut ns = NullSpace::new(n, m);
+        assert!(ns.factor_structured(e.as_ref(), &rhs, &[0, 1, 2, 3]));
+        let z = Mat::from_fn(n, n - m, |i, j| ns.z_row(i)[j]);
+        let ez = &e * &z;
+        assert!(ez.norm_max() < 1e-13, "{ez:?}");
+        let zv = [0.3, -0.7, 1.1, 0.2, -0.4];
+        let mut x = vec![0.0; n];
+        ns.expand(&zv, &mut x);
+        for i in 0..m {
+            let r: f64 = (0..n).map(|j| e[(i, j)] * x[j]).sum();
+            assert!((r - rhs[i]).abs() < 1e-12);
+        }
+        for j in 0..n - m {
+            assert_eq!(x[m + j], zv[j]);
         }
     }
 

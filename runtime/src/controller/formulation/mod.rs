@@ -3,6 +3,7 @@
 //! | file           | formulation                                                            |
 //! |----------------|------------------------------------------------------------------------|
 //! | `condensed.rs` | dense backend: hard equalities eliminated, one QP over `z` per level   |
+//! | `elimination.rs` | the structured elimination's pivot columns and small LU (condensed)  |
 //! | `full.rs`      | conic backend (and the dense one facing exact cones): the full QP      |
 //! | `nullspace.rs` | `formulation = "nullspace"`: pseudoinverse and null-space projection   |
 //! | `position/`    | `formulation = "position"`: the increment QP of docs/method.md §6.8    |
@@ -12,6 +13,7 @@
 //! [`Workspace`] (hard rows over the full `x`, every task's rows, the load weights).
 
 pub(crate) mod condensed;
+pub(crate) mod elimination;
 pub(crate) mod full;
 pub(crate) mod levels;
 pub(crate) mod nullspace;
@@ -79,6 +81,18 @@ pub(crate) trait Formulation: Send {
     /// test hook).
     #[cfg_attr(not(feature = "diagnostics"), allow(dead_code))]
     fn full_problem(&self, _parts: full::Parts<'_>, _k: usize) -> Option<QpProblem> {
+        None
+    }
+
+    /// Test hook: with `on`, the dense formulation eliminates the hard equalities with the
+    /// orthonormal QR basis in every tick instead of the structured one (docs/method.md §5).
+    #[cfg_attr(not(feature = "diagnostics"), allow(dead_code))]
+    fn force_qr_basis(&mut self, _on: bool) {}
+
+    /// Whether the last tick's hard equalities were eliminated with the structured basis (dense
+    /// formulation; test hook).
+    #[cfg_attr(not(feature = "diagnostics"), allow(dead_code))]
+    fn structured_basis(&self) -> Option<bool> {
         None
     }
 
