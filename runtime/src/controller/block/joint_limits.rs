@@ -4,6 +4,7 @@
 use super::{Basis, IneqRows, Param};
 use crate::model::Model;
 use crate::program::LimitsProgram;
+use crate::qp::col_slice_mut;
 use crate::qp::kernels::copy;
 
 /// Writes the joint-limit rows `r0..r0 + nj` at the state `(q, v)`; with `increment = Some(dt)`
@@ -29,17 +30,23 @@ pub(crate) fn fill(
         }
         Basis::Null(ns) if ns.structured() => {
             // Rows of the structured Z: a unit row for a free joint, a row of Z_S for a pivot.
-            out.c.as_mut().subrows_mut(r0, nj).fill(0.0);
+            let zs = ns.zs();
+            let nz = zs.nrows();
+            for k in 0..nz {
+                col_slice_mut(out.c.as_mut(), k)[r0..r0 + nj].fill(0.0);
+            }
             for j in 0..nj {
-                match (ns.free_index(bnv + j), ns.pivot_index(bnv + j)) {
-                    (Some(f), _) => out.c[(r0 + j, f)] = 1.0,
-                    (None, Some(r)) => {
-                        let zs = ns.zs();
-                        for k in 0..zs.nrows() {
-                            out.c[(r0 + j, k)] = zs[(k, r)];
-                        }
+                if let Some(f) = ns.free_index(bnv + j) {
+                    col_slice_mut(out.c.as_mut(), f)[r0 + j] = 1.0;
+                } else if let Some(r) = ns.pivot_index(bnv + j) {
+                    let src = zs
+                        .col(r)
+                        .try_as_col_major()
+                        .expect("column-major")
+                        .as_slice();
+                    for (k, &v) in src.iter().enumerate() {
+                        col_slice_mut(out.c.as_mut(), k)[r0 + j] = v;
                     }
-                    (None, None) => unreachable!("a structured column is free or a pivot"),
                 }
             }
         }

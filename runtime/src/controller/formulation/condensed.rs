@@ -1,11 +1,23 @@
 //! Null-space condensation of the hard equalities (docs/method.md §5, dynamics and contact rows).
 //!
 //! The floating-base rows of the dynamics and the contact rows `E x = e` hold in every level, so
-//! they are eliminated once per tick instead of being handed to the solver: with the Householder
-//! QR `Eᵀ = Q [R; 0]`, every solution is `x = x_p + Z z` where `x_p = Q [R⁻ᵀ e; 0]` and
-//! `Z = Q [0; I]` (orthonormal, `E Z = 0`). A level's QP then has `n − m` variables, no hard
-//! equality and the same inequality rows, `C Z z ∈ [l − C x_p, u − C x_p]`; its Hessian is
-//! `Zᵀ H Z`, formed from the weighted task rows `(J Z)` rather than from `H` itself.
+//! they are eliminated once per tick instead of being handed to the solver: every solution is
+//! `x = x_p + Z z` with `E Z = 0`. A level's QP then has `n − m` variables, no hard equality and
+//! the same inequality rows, `C Z z ∈ [l − C x_p, u − C x_p]`; its Hessian is `Zᵀ H Z`, formed
+//! from the weighted task rows `(J Z)` rather than from `H` itself. Two bases:
+//!
+//! * **structured** (eq. (5.3), used whenever it applies): `m` pivot columns `S` are chosen from
+//!   the structure ([`super::elimination::Pivots`]: the base accelerations for the
+//!   floating-base rows, each foot's leg joints for its rows) and the others `F` stay free,
+//!   `x_F = z`, `x_S = E_S⁻¹ (e − E_F z)`, so `Z = Π [Z_S; I]` with `Z_S = −E_S⁻¹ E_F` and
+//!   `x_p = Π [E_S⁻¹ e; 0]`. `E_F` is zero outside a few rows (a foot's Jacobian touches only
+//!   the base and its leg), so `Z_S` costs a small LU and `|R|` solves. Rows over free columns
+//!   (the cones over the forces, the joint limits, a posture row) are copies; `Z` is not
+//!   orthonormal, so `Zᵀ D Z = D_F + Z_Sᵀ D_S Z_S` and `Zᵀ D x_p = Z_Sᵀ D_S x_p,S` are formed
+//!   exactly (the same strictly convex QP, another parametrisation: the same optimum);
+//! * **QR** (the fallback when the structure does not allow pivots or `E_S` is ill-conditioned):
+//!   with the Householder QR `Eᵀ = Q [R; 0]`, `x_p = Q [R⁻ᵀ e; 0]` (minimum norm) and
+//!   `Z = Q [0; I]` (orthonormal).
 //!
 //! The inequality rows over `z` are written by the same block code as the full ones
 //! ([`crate::controller::block`], through [`Param`] with `M = Z`); a task row's condensed row is
@@ -27,7 +39,8 @@ use crate::qp::kernels::{
 use crate::qp::{col_slice_mut, ConstraintRef, Numerical, QpError, QpProblem};
 use faer::{Mat, MatRef};
 
-/// The null-space basis of `m` hard equality rows over `n` variables, refreshed every tick.
+/// The null-space basis of `m` hard equality rows over `n` variables, refreshed every tick:
+/// structured ([`Self::factor_structured`]) or orthonormal ([`Self::factor`]).
 ///
 /// The QR is our own unblocked Householder loop on the column-major dot and axpy kernels: at
 /// these sizes (`n ≈ 50`, `m ≈ 18`) faer's blocked QR and Householder application spend several
@@ -62,8 +75,9 @@ pub(crate) struct NullSpace {
     free: Vec<usize>,
     /// Per column of `x`: its index among the pivots `S` (structured basis), else `NONE`.
     pivot: Vec<usize>,
-    /// The pivot columns `S`, one per row.
+    /// The pivot columns `S`, one per row, and the free ones `F` in order.
     cols: Vec<usize>,
+    free_cols: Vec<usize>,
     /// `E_S`, factored.
     lu: SmallLu,
     /// The rows `R` of `E` with a non-zero over the free columns.
@@ -100,6 +114,7 @@ impl NullSpace {
             free: vec![NONE; n],
             pivot: vec![NONE; n],
             cols: vec![0; m],
+            free_cols: Vec::with_capacity(n),
             lu: SmallLu::new(m),
             rows: Vec::with_capacity(m),
             eft: Mat::zeros(nz, m),
@@ -196,7 +211,7 @@ impl NullSpace {
         self.cols.copy_from_slice(cols);
         if m > 0 {
             for (r, &c) in cols.iter().enumerate() {
-                col_slice_mut(self.lu.lu.as_mut(), r).copy_from_slice(col_ref(e_mat, c));
+                self.lu.set_col(r, col_ref(e_mat, c));
             }
             if !self.lu.factor() || self.lu.condition() > COND_MAX {
                 self.free.fill(NONE);
@@ -206,22 +221,23 @@ impl NullSpace {
         }
         // E_F is zero outside a few rows (the floating-base ones for feet): Z_Sᵀ = −E_Fᵀ P_Rᵀ
         // with P_R = E_S⁻¹ restricted to those rows' unit vectors.
-        self.rows.clear();
-        for i in 0..m {
-            let mut any = false;
-            for c in 0..n {
-                if self.free[c] != NONE && e_mat[(i, c)] != 0.0 {
-                    any = true;
-                    break;
+        self.y.fill(0.0);
+        for c in 0..n {
+            if self.free[c] != NONE {
+                for (y, &v) in self.y.iter_mut().zip(col_ref(e_mat, c)) {
+                    if v != 0.0 {
+                        *y = 1.0;
+                    }
                 }
             }
-            if any {
-                self.rows.push(i);
-            }
         }
+        self.rows.clear();
+        self.rows.extend((0..m).filter(|&i| self.y[i] != 0.0));
+        self.free_cols.clear();
         for c in 0..n {
             let f = self.free[c];
             if f != NONE {
+                self.free_cols.push(c);
                 let src = col_ref(e_mat, c);
                 for (rho, &i) in self.rows.iter().enumerate() {
                     self.eft[(f, rho)] = src[i];
@@ -293,6 +309,11 @@ impl NullSpace {
     /// The pivot columns `S` (structured basis).
     pub fn pivots(&self) -> &[usize] {
         &self.cols
+    }
+
+    /// The free columns `F`, in the order of `z` (structured basis).
+    pub fn free_cols(&self) -> &[usize] {
+        &self.free_cols
     }
 
     /// `Z_Sᵀ` (`(n − m) × m`): column `r` is row `S_r` of `Z` (structured basis).
@@ -452,22 +473,15 @@ fn row_times_z(
 /// column of `T` is a row of the result, a pivot column `c` adds `T_jc · Z_S` row to the columns
 /// `j` where it is non-zero (a leg's columns touch its own joints only).
 fn tz_structured(ns: &NullSpace, tmat: &[f64], nj: usize, mut tzt: faer::MatMut<'_, f64>) {
-    tzt.fill(0.0);
-    for c in 0..tmat.len() / nj {
-        let tc = &tmat[c * nj..(c + 1) * nj];
-        match ns.free_index(c) {
-            Some(f) => {
-                for (j, &t) in tc.iter().enumerate() {
-                    tzt[(f, j)] += t;
-                }
-            }
-            None => {
-                let zr = ns.z_row(c);
-                for (j, &t) in tc.iter().enumerate() {
-                    if t != 0.0 {
-                        axpy(t, zr, col_slice_mut(tzt.as_mut(), j));
-                    }
-                }
+    for j in 0..nj {
+        let out = col_slice_mut(tzt.as_mut(), j);
+        for (o, &c) in out.iter_mut().zip(ns.free_cols()) {
+            *o = tmat[c * nj + j];
+        }
+        for &c in ns.pivots() {
+            let t = tmat[c * nj + j];
+            if t != 0.0 {
+                axpy(t, ns.z_row(c), out);
             }
         }
     }

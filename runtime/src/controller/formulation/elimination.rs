@@ -15,7 +15,6 @@
 use super::super::Plan;
 use crate::controller::state::State;
 use crate::program::Program;
-use faer::{Mat, MatMut};
 
 /// Condition number (1-norm estimate, rows equilibrated) above which `E_S` is not used: the
 /// QR basis is taken instead, so the basis never loses more than about `1e−16 · COND_MAX`.
@@ -90,10 +89,12 @@ impl Pivots {
 }
 
 /// LU with partial pivoting of a small square matrix (`E_S`) after scaling its rows to unit
-/// max-norm, with a 1-norm condition estimate. Sized once.
+/// max-norm, with a 1-norm condition estimate. Column-major in one flat buffer (no per-entry
+/// bounds checks of a matrix type in the `O(n³)` loops); sized once.
 pub(crate) struct SmallLu {
-    /// The matrix (filled by the caller), overwritten by `L` (unit, below) and `U`.
-    pub lu: Mat<f64>,
+    n: usize,
+    /// The matrix (see [`Self::set_col`]), overwritten by `L` (unit, below) and `U`.
+    a: Vec<f64>,
     /// Row `i` of the factors is row `perm[i]` of the matrix.
     perm: Vec<usize>,
     /// Row scales `1 / max_j |A_ij|`.
@@ -109,7 +110,8 @@ impl SmallLu {
     /// Storage for `n × n`.
     pub fn new(n: usize) -> SmallLu {
         SmallLu {
-            lu: Mat::zeros(n, n),
+            n,
+            a: vec![0.0; n * n],
             perm: vec![0; n],
             scale: vec![0.0; n],
             norm: 0.0,
@@ -118,23 +120,31 @@ impl SmallLu {
         }
     }
 
-    /// Factors the matrix in [`Self::lu`]; `false` when a row is zero or a pivot vanishes.
+    /// Sets column `j` of the matrix to be factored.
+    pub fn set_col(&mut self, j: usize, src: &[f64]) {
+        let n = self.n;
+        self.a[j * n..(j + 1) * n].copy_from_slice(src);
+    }
+
+    /// Factors the matrix set by [`Self::set_col`]; `false` when a row is zero or a pivot
+    /// vanishes.
     pub fn factor(&mut self) -> bool {
-        let n = self.lu.nrows();
-        for i in 0..n {
-            let mut s = 0.0_f64;
-            for j in 0..n {
-                s = s.max(self.lu[(i, j)].abs());
+        let n = self.n;
+        let a = &mut self.a;
+        self.scale.fill(0.0);
+        for c in a.chunks_exact(n) {
+            for (s, v) in self.scale.iter_mut().zip(c) {
+                *s = s.max(v.abs());
             }
-            if s == 0.0 || !s.is_finite() {
+        }
+        for s in &mut self.scale {
+            if *s == 0.0 || !s.is_finite() {
                 return false;
             }
-            self.scale[i] = 1.0 / s;
-            self.perm[i] = i;
+            *s = 1.0 / *s;
         }
         self.norm = 0.0;
-        for j in 0..n {
-            let c = col_mut(self.lu.as_mut(), j);
+        for c in a.chunks_exact_mut(n) {
             let mut s1 = 0.0;
             for (v, s) in c.iter_mut().zip(&self.scale) {
                 *v *= s;
@@ -142,12 +152,15 @@ impl SmallLu {
             }
             self.norm = self.norm.max(s1);
         }
+        for (i, p) in self.perm.iter_mut().enumerate() {
+            *p = i;
+        }
         for k in 0..n {
+            let ck = &a[k * n..(k + 1) * n];
             let (mut p, mut best) = (k, 0.0);
-            for i in k..n {
-                let a = self.lu[(i, k)].abs();
-                if a > best {
-                    (p, best) = (i, a);
+            for (i, v) in ck.iter().enumerate().skip(k) {
+                if v.abs() > best {
+                    (p, best) = (i, v.abs());
                 }
             }
             if best < 1e-14 {
@@ -155,21 +168,22 @@ impl SmallLu {
             }
             if p != k {
                 self.perm.swap(p, k);
-                for j in 0..n {
-                    let t = self.lu[(p, j)];
-                    self.lu[(p, j)] = self.lu[(k, j)];
-                    self.lu[(k, j)] = t;
+                for c in a.chunks_exact_mut(n) {
+                    c.swap(p, k);
                 }
             }
-            let inv = 1.0 / self.lu[(k, k)];
-            for i in k + 1..n {
-                self.lu[(i, k)] *= inv;
+            let (left, right) = a.split_at_mut((k + 1) * n);
+            let ck = &mut left[k * n..];
+            let inv = 1.0 / ck[k];
+            for v in &mut ck[k + 1..] {
+                *v *= inv;
             }
-            for j in k + 1..n {
-                let ukj = self.lu[(k, j)];
+            let lk = &ck[k + 1..];
+            for c in right.chunks_exact_mut(n) {
+                let ukj = c[k];
                 if ukj != 0.0 {
-                    for i in k + 1..n {
-                        self.lu[(i, j)] -= self.lu[(i, k)] * ukj;
+                    for (v, l) in c[k + 1..].iter_mut().zip(lk) {
+                        *v -= l * ukj;
                     }
                 }
             }
@@ -179,40 +193,39 @@ impl SmallLu {
 
     /// `b ← A⁻¹ b` (the unscaled matrix).
     pub fn solve(&mut self, b: &mut [f64]) {
-        let n = b.len();
-        for i in 0..n {
-            self.w[i] = b[self.perm[i]] * self.scale[self.perm[i]];
+        for (w, &p) in self.w.iter_mut().zip(&self.perm) {
+            *w = b[p] * self.scale[p];
         }
         self.solve_scaled();
-        b.copy_from_slice(&self.w[..n]);
+        b.copy_from_slice(&self.w);
     }
 
     /// `A⁻¹ e_i` into `out`.
     pub fn solve_unit(&mut self, i: usize, out: &mut [f64]) {
-        let n = out.len();
-        for r in 0..n {
-            self.w[r] = if self.perm[r] == i { self.scale[i] } else { 0.0 };
+        for (w, &p) in self.w.iter_mut().zip(&self.perm) {
+            *w = if p == i { self.scale[i] } else { 0.0 };
         }
         self.solve_scaled();
-        out.copy_from_slice(&self.w[..n]);
+        out.copy_from_slice(&self.w);
     }
 
     /// `w ← U⁻¹ L⁻¹ w` (the permuted, scaled right-hand side in `w`).
     fn solve_scaled(&mut self) {
-        let n = self.w.len();
-        for j in 0..n {
-            let wj = self.w[j];
+        let n = self.n;
+        let w = &mut self.w;
+        for (j, c) in self.a.chunks_exact(n).enumerate() {
+            let wj = w[j];
             if wj != 0.0 {
-                for i in j + 1..n {
-                    self.w[i] -= self.lu[(i, j)] * wj;
+                for (v, l) in w[j + 1..].iter_mut().zip(&c[j + 1..]) {
+                    *v -= l * wj;
                 }
             }
         }
-        for j in (0..n).rev() {
-            self.w[j] /= self.lu[(j, j)];
-            let wj = self.w[j];
-            for i in 0..j {
-                self.w[i] -= self.lu[(i, j)] * wj;
+        for (j, c) in self.a.chunks_exact(n).enumerate().rev() {
+            w[j] /= c[j];
+            let wj = w[j];
+            for (v, u) in w[..j].iter_mut().zip(&c[..j]) {
+                *v -= u * wj;
             }
         }
     }
@@ -220,14 +233,13 @@ impl SmallLu {
     /// Estimate of the 1-norm condition number of the row-equilibrated matrix `Â = P D A = L U`
     /// (Hager's estimator, one refinement step: a lower bound, tight in practice).
     pub fn condition(&mut self) -> f64 {
-        let n = self.w.len();
-        let norm = self.norm;
+        let n = self.n;
         // y = Â⁻¹ (1/n), ξ = sign(y), t = Â⁻ᵀ ξ; a better vector e_j where |t_j| is largest.
         self.w.fill(1.0 / n as f64);
         self.solve_scaled();
         let est1: f64 = self.w.iter().map(|v| v.abs()).sum();
-        for i in 0..n {
-            self.w2[i] = if self.w[i] >= 0.0 { 1.0 } else { -1.0 };
+        for (s, w) in self.w2.iter_mut().zip(&self.w) {
+            *s = if *w >= 0.0 { 1.0 } else { -1.0 };
         }
         self.solve_scaled_t();
         let (mut j, mut best) = (0, 0.0);
@@ -240,38 +252,28 @@ impl SmallLu {
         self.w[j] = 1.0;
         self.solve_scaled();
         let est2: f64 = self.w.iter().map(|v| v.abs()).sum();
-        norm * est1.max(est2)
+        self.norm * est1.max(est2)
     }
 
     /// `w2 ← L⁻ᵀ U⁻ᵀ w2`.
     fn solve_scaled_t(&mut self) {
-        let n = self.w2.len();
-        for j in 0..n {
-            let mut s = self.w2[j];
-            for i in 0..j {
-                s -= self.lu[(i, j)] * self.w2[i];
-            }
-            self.w2[j] = s / self.lu[(j, j)];
+        let n = self.n;
+        let w = &mut self.w2;
+        for (j, c) in self.a.chunks_exact(n).enumerate() {
+            let s: f64 = c[..j].iter().zip(&w[..j]).map(|(u, v)| u * v).sum();
+            w[j] = (w[j] - s) / c[j];
         }
-        for j in (0..n).rev() {
-            let mut s = self.w2[j];
-            for i in j + 1..n {
-                s -= self.lu[(i, j)] * self.w2[i];
-            }
-            self.w2[j] = s;
+        for (j, c) in self.a.chunks_exact(n).enumerate().rev() {
+            let s: f64 = c[j + 1..].iter().zip(&w[j + 1..]).map(|(l, v)| l * v).sum();
+            w[j] -= s;
         }
     }
-}
-
-/// Column `j` of a column-major matrix, mutably.
-#[inline]
-fn col_mut(m: MatMut<'_, f64>, j: usize) -> &mut [f64] {
-    crate::qp::col_slice_mut(m, j)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use faer::Mat;
 
     #[test]
     fn lu_solves_and_estimates_the_condition() {
@@ -280,7 +282,13 @@ mod tests {
             ((i * 3 + j * 7) % 11) as f64 - 5.0 + 10.0 * f64::from(u8::from(i == j))
         });
         let mut lu = SmallLu::new(n);
-        lu.lu.copy_from(&a);
+        let set = |lu: &mut SmallLu, m: &Mat<f64>| {
+            for j in 0..n {
+                let c: Vec<f64> = (0..n).map(|i| m[(i, j)]).collect();
+                lu.set_col(j, &c);
+            }
+        };
+        set(&mut lu, &a);
         assert!(lu.factor());
         let x0 = [1.0, -2.0, 0.5, 3.0, -1.5];
         let mut b: Vec<f64> = (0..n)
@@ -297,13 +305,13 @@ mod tests {
             assert!((r - f64::from(u8::from(i == 2))).abs() < 1e-12);
         }
         let c = lu.condition();
-        assert!(c >= 1.0 && c < 1e3, "{c}");
+        assert!((1.0..1e3).contains(&c), "{c}");
         // A nearly singular matrix is flagged.
         let mut s = a.clone();
         for j in 0..n {
             s[(4, j)] = s[(0, j)] + 1e-10 * s[(1, j)];
         }
-        lu.lu.copy_from(&s);
+        set(&mut lu, &s);
         assert!(!lu.factor() || lu.condition() > COND_MAX);
     }
 }
