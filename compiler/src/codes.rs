@@ -10,8 +10,6 @@ pub const UNKNOWN_FRAME: &str = "E101";
 pub const NO_JOINT: &str = "E102";
 /// A controlled joint without a torque limit in the URDF or in `[limits.torque]`.
 pub const NO_TORQUE_LIMIT: &str = "E103";
-/// An exact (second-order) friction cone with the dense backend.
-pub const EXACT_CONE_DENSE: &str = "E104";
 /// A posture task none of whose joints is controlled.
 pub const NO_CONTROLLED_JOINT: &str = "E105";
 /// A self-contact between links of one rigid body, or whose frame is not on its first link.
@@ -76,7 +74,6 @@ pub const ALL: &[&str] = &[
     UNKNOWN_FRAME,
     NO_JOINT,
     NO_TORQUE_LIMIT,
-    EXACT_CONE_DENSE,
     NO_CONTROLLED_JOINT,
     BAD_SELF_CONTACT,
     PARTIAL_REFERENCE,

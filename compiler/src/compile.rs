@@ -1025,33 +1025,11 @@ impl Compiler<'_, '_> {
 
     fn solver(&mut self) -> SolverSettings {
         let s = &self.spec.controller.solver;
-        let exact: Vec<&Contact> = self
-            .spec
-            .contacts
-            .iter()
-            .filter(|c| c.cone.value == wbc_spec::Cone::Exact)
-            .collect();
+        // The dense backend solves exact cones too (by sequential linearisation, docs/method.md
+        // §5.4), faster than clarabel: "auto" always picks it; clarabel stays the oracle.
         let backend = match s.backend.value {
-            wbc_spec::Backend::Auto if exact.is_empty() => Backend::Dense,
-            wbc_spec::Backend::Dense => {
-                for c in &exact {
-                    self.r.diags.push(
-                        Diagnostic::error(
-                            codes::EXACT_CONE_DENSE,
-                            c.cone.span,
-                            format!(
-                                "contact \"{}\" has an exact (second-order) friction cone, which the dense backend cannot solve",
-                                c.name.value
-                            ),
-                        )
-                        .with_label("needs clarabel")
-                        .with_hint("set `solver.backend = \"clarabel\"` (or \"auto\"), or use `cone = \"pyramid\"`")
-                        .with_note(s.backend.span, "dense backend chosen here"),
-                    );
-                }
-                Backend::Dense
-            }
-            _ => Backend::Clarabel,
+            wbc_spec::Backend::Auto | wbc_spec::Backend::Dense => Backend::Dense,
+            wbc_spec::Backend::Clarabel => Backend::Clarabel,
         };
         SolverSettings {
             backend,

@@ -646,26 +646,24 @@ pub struct SolvedSize {
     /// levels above.
     pub full_eq: usize,
     /// Variables of the QP the backend solves: `full_n` minus the hard equality rows when
-    /// they are condensed (dense backend, linear cones), else `full_n`.
+    /// they are condensed (dense backend), else `full_n`.
     pub n: usize,
     /// Equality rows of the solved QP (only the inherited ones when condensed).
     pub eq: usize,
     /// Linear inequality rows (linear cones, limits and the minimax epigraph rows, in every
-    /// level).
+    /// level; condensed, also one cut row per exact cone).
     pub ineq: usize,
-    /// Rows of second-order friction cones (3 per exact cone).
+    /// Rows of second-order friction cones (3 per exact cone; 0 when condensed).
     pub soc: usize,
     /// Objective rows of the level (task rows and load-term rows).
     pub objective: usize,
 }
 
-/// Whether the runtime condenses the hard equalities of `program`: the dense backend without
-/// second-order cones (`Controller::new`), and the QP formulation (the nullspace baseline solves
-/// no QP).
+/// Whether the runtime condenses the hard equalities of `program`: the dense backend
+/// (`Controller::new`), with a QP formulation (the nullspace baseline solves no QP). Its exact
+/// cones become one cut row each (docs/method.md §5.4).
 pub fn condensed(program: &Program) -> bool {
-    program.formulation != Formulation::Nullspace
-        && program.solver.backend == Backend::Dense
-        && program.contacts.iter().all(|c| c.cone == Cone::Pyramid)
+    program.formulation != Formulation::Nullspace && program.solver.backend == Backend::Dense
 }
 
 /// Every level's QP size as the runtime allocates it, highest level first.
@@ -693,6 +691,12 @@ pub fn solved_sizes(program: &Program) -> Vec<SolvedSize> {
             .map(|b| rows(b, RowKind::Inequality))
             .sum::<usize>();
     let cond = condensed(program);
+    // Condensed, each 3-row second-order cone is one linear cut row.
+    let (ineq, soc) = if cond {
+        (ineq + soc / 3, 0)
+    } else {
+        (ineq, soc)
+    };
     let mut inherited = 0;
     l.levels
         .iter()

@@ -45,6 +45,14 @@ pub struct Scenario {
     /// formulations by two scenarios that differ in this line (and their plants).
     #[serde(default)]
     pub formulation: Option<String>,
+    /// Compiles the task file with this `[controller.solver] backend` in place of its own
+    /// (`"auto"`, `"dense"`, `"clarabel"`): the same program on two backends.
+    #[serde(default)]
+    pub backend: Option<String>,
+    /// Compiles the task file with every contact's `cone` set to this (`"pyramid"`, `"exact"`):
+    /// the same task file with exact friction cones.
+    #[serde(default)]
+    pub cone: Option<String>,
     /// Simulated time (s).
     pub duration: f64,
     /// Contact settling at start (s): the robot starts exactly touching the floor and sinks into
@@ -528,9 +536,18 @@ impl Scenario {
     /// Compiles the task file into the program (compiler warnings dropped); a walk needs the
     /// task file's `[walking]` section.
     pub fn build_program(&self) -> Result<Program, ScenarioError> {
-        let program = match &self.formulation {
-            None => compile_spec(&self.spec_path())?,
-            Some(f) => compile_spec_as(&self.spec_path(), f)?,
+        let program = if self.formulation.is_none() && self.backend.is_none() && self.cone.is_none()
+        {
+            compile_spec(&self.spec_path())?
+        } else {
+            compile_spec_as(
+                &self.spec_path(),
+                &Overrides {
+                    formulation: self.formulation.as_deref(),
+                    backend: self.backend.as_deref(),
+                    cone: self.cone.as_deref(),
+                },
+            )?
         };
         if self.walk.is_some() && program.walking.is_none() {
             return Err(ScenarioError::Invalid(format!(
@@ -637,20 +654,42 @@ pub fn compile_spec(spec: &Path) -> Result<Program, ScenarioError> {
     }
 }
 
-/// [`compile_spec`] with `[controller] formulation` replaced by `formulation` (its spelling in
-/// a task file).
-pub fn compile_spec_as(spec: &Path, formulation: &str) -> Result<Program, ScenarioError> {
-    use wbc_spec::Keyword;
-    let f = wbc_spec::Formulation::from_keyword(formulation).ok_or_else(|| {
-        let all: Vec<&str> = wbc_spec::Formulation::VARIANTS
-            .iter()
-            .map(|v| v.0)
-            .collect();
+/// The task-file lines a scenario may replace (each spelled as in a task file).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Overrides<'a> {
+    /// `[controller] formulation`.
+    pub formulation: Option<&'a str>,
+    /// `[controller.solver] backend`.
+    pub backend: Option<&'a str>,
+    /// Every contact's `cone`.
+    pub cone: Option<&'a str>,
+}
+
+/// The keyword `text` of scenario key `key`, or an error listing the valid ones.
+fn keyword<K: wbc_spec::Keyword>(key: &str, text: &str) -> Result<K, ScenarioError> {
+    K::from_keyword(text).ok_or_else(|| {
+        let all: Vec<&str> = K::VARIANTS.iter().map(|v| v.0).collect();
         ScenarioError::Invalid(format!(
-            "`formulation` = \"{formulation}\": expected one of {}",
+            "`{key}` = \"{text}\": expected one of {}",
             all.join(", ")
         ))
-    })?;
+    })
+}
+
+/// [`compile_spec`] with the lines of `with` replaced.
+pub fn compile_spec_as(spec: &Path, with: &Overrides<'_>) -> Result<Program, ScenarioError> {
+    let formulation = with
+        .formulation
+        .map(|f| keyword::<wbc_spec::Formulation>("formulation", f))
+        .transpose()?;
+    let backend = with
+        .backend
+        .map(|b| keyword::<wbc_spec::Backend>("backend", b))
+        .transpose()?;
+    let cone = with
+        .cone
+        .map(|c| keyword::<wbc_spec::Cone>("cone", c))
+        .transpose()?;
     let mut sources = wbc_spec::SourceMap::new();
     let fail = |d: wbc_spec::Diagnostics, sources: &wbc_spec::SourceMap| {
         ScenarioError::Invalid(format!(
@@ -660,7 +699,17 @@ pub fn compile_spec_as(spec: &Path, formulation: &str) -> Result<Program, Scenar
         ))
     };
     let (mut parsed, _) = wbc_spec::load(spec, &mut sources).map_err(|d| fail(d, &sources))?;
-    parsed.controller.formulation.value = f;
+    if let Some(f) = formulation {
+        parsed.controller.formulation.value = f;
+    }
+    if let Some(b) = backend {
+        parsed.controller.solver.backend.value = b;
+    }
+    if let Some(c) = cone {
+        for contact in &mut parsed.contacts {
+            contact.cone.value = c;
+        }
+    }
     match wbc_compiler::compile::compile(&parsed, &mut sources) {
         Ok((p, _warnings)) => Ok(p),
         Err(d) => Err(fail(d, &sources)),

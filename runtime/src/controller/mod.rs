@@ -200,6 +200,9 @@ impl Command {
 pub struct TickInfo {
     /// QP iterations summed over levels.
     pub iterations: usize,
+    /// QP solves of the exact cones' rounds, summed over levels (dense backend with
+    /// `cone = "exact"`; 0 otherwise): how many linearisations a tick needed.
+    pub cone_rounds: usize,
     /// Levels solved.
     pub levels: usize,
     /// Active inequality sides (or cones) at the last level's solution.

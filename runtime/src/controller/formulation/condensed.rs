@@ -16,6 +16,7 @@ use super::super::block::contact::eliminated;
 use super::super::block::{self, epigraph, Basis, IneqRows, Param};
 use super::super::load::{level_row_count, level_rows, Loads, RowView};
 use super::super::{Command, Plan, StepError, TickInfo, MIN_REGULARIZATION};
+use super::cones::{self, ConeCuts};
 use super::levels::{self, Level};
 use super::{Formulation, Tick};
 use crate::program::Program;
@@ -212,6 +213,9 @@ pub(crate) struct CondensedQp {
     cr: Vec<f64>,
     /// Scratch: the row lists of the sparse `T`.
     sparse: SparseRows,
+    /// The exact friction cones' rows over `z` and their linearisations (their cut rows follow
+    /// the `m_in` linear rows in every level's QP).
+    cones: ConeCuts,
     levels: Vec<Level>,
 }
 
@@ -258,6 +262,7 @@ impl CondensedQp {
             .unwrap_or(0);
         let nz = n - m;
         let cost_rows: usize = plan.contacts.iter().map(|c| c.cost.rows).sum();
+        let nc = plan.rows.cone_dims.len();
         CondensedQp {
             ns: NullSpace::new(n, m),
             tz: Mat::zeros(nj, nz),
@@ -275,8 +280,9 @@ impl CondensedQp {
             ct: Mat::zeros(nz, cost_rows),
             cr: vec![0.0; cost_rows],
             sparse: SparseRows::new(nj, n),
+            cones: ConeCuts::new(nc, nz, program.levels.len()),
             levels: levels::build(program, plan, loads, nz, |inherited| {
-                QpProblem::new(nz, inherited, m_in)
+                QpProblem::new(nz, inherited, m_in + nc)
             }),
         }
     }
@@ -361,6 +367,9 @@ impl CondensedQp {
             &mut out,
             &mut self.czt,
         );
+        if self.cones.count() > 0 {
+            self.cones.condense(&self.ns, hard.cone_k(), hard.cone_d());
+        }
         Ok(())
     }
 
@@ -426,12 +435,55 @@ impl CondensedQp {
                 qp.b_mut()[i] = if fixed { 0.0 } else { b };
             }
         }
-        copy(self.cz.as_ref(), qp.c_mut());
+        let m_in = self.lz.len();
+        copy(self.cz.as_ref(), qp.c_mut().subrows_mut(0, m_in));
         let (l, u) = qp.bounds_mut();
+        let (l, u) = (&mut l[..m_in], &mut u[..m_in]);
         l.copy_from_slice(&self.lz);
         u.copy_from_slice(&self.uz);
         epigraph::relax(&tick.plan.rows, &ws.loads, k, l, u);
     }
+
+    /// Solves level `k`'s assembled QP into `z`; with exact cones, in rounds of cuts and
+    /// curvature (see [`cones`]) until the conic problem is solved.
+    fn solve_level(&mut self, k: usize, plan: &Plan, info: &mut TickInfo) -> Result<(), StepError> {
+        let level = &mut self.levels[k];
+        if self.cones.count() == 0 {
+            return solve_once(level, k, plan, info);
+        }
+        let first = self.lz.len();
+        self.cones.keep_base(&level.qp);
+        for _ in 0..cones::MAX_ROUNDS {
+            self.cones.linearise(k, first, &mut level.qp);
+            solve_once(level, k, plan, info)?;
+            info.cone_rounds += 1;
+            if self
+                .cones
+                .advance(k, first, &level.z, level.y_in())
+                .is_none()
+            {
+                return Ok(());
+            }
+        }
+        let worst = self.cones.advance(k, first, &level.z, level.y_in());
+        Err(cones::not_converged(k, worst.unwrap_or(0), plan))
+    }
+}
+
+/// One solve of `level`'s QP, counted into `info`.
+fn solve_once(
+    level: &mut Level,
+    k: usize,
+    plan: &Plan,
+    info: &mut TickInfo,
+) -> Result<(), StepError> {
+    let ts = std::time::Instant::now();
+    let result = level.solve(k, true, plan);
+    info.solve_time += ts.elapsed().as_secs_f64();
+    let si = result?;
+    info.iterations += si.iterations;
+    info.active = si.active_set_size;
+    Ok(())
 }
 
 impl Formulation for CondensedQp {
@@ -447,13 +499,11 @@ impl Formulation for CondensedQp {
         let mut info = TickInfo::default();
         for k in 0..self.levels.len() {
             self.assemble_level(&tick, k);
-            let ts = std::time::Instant::now();
-            let result = self.levels[k].solve(k, true, plan);
-            info.solve_time += ts.elapsed().as_secs_f64();
-            let si = result?;
-            info.iterations += si.iterations;
+            if let Err(e) = self.solve_level(k, plan, &mut info) {
+                self.cones.reset();
+                return Err(e);
+            }
             info.levels += 1;
-            info.active = si.active_set_size;
             let level = &mut self.levels[k];
             self.ns.expand(&level.z, &mut level.x);
         }

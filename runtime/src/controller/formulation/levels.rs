@@ -67,6 +67,11 @@ pub(crate) fn build(
 }
 
 impl Level {
+    /// The inequality multipliers of the last successful solve.
+    pub fn y_in(&self) -> &[f64] {
+        &self.backend.duals().y_in
+    }
+
     /// Solves the level's QP into `x` (full) or `z` (condensed, `eq_offset` = the hard
     /// equalities eliminated before, for naming a culprit).
     pub fn solve(
@@ -82,10 +87,16 @@ impl Level {
                 QpError::Numerical(Numerical::ResidualTooLarge { worst, .. }) => Some(worst),
                 _ => None,
             });
-            // Condensed levels number only their inherited equalities.
+            // Condensed levels number only their inherited equalities; their inequality rows
+            // after the linear ones are the exact cones' cuts, one per cone.
             let culprit = match culprit {
                 Some(ConstraintRef::Eq(i)) if condensed => {
                     Some(ConstraintRef::Eq(plan.rows.eq + i))
+                }
+                Some(ConstraintRef::Lower(i) | ConstraintRef::Upper(i))
+                    if condensed && i >= plan.rows.ineq =>
+                {
+                    Some(ConstraintRef::Cone(i - plan.rows.ineq))
                 }
                 c => c,
             };

@@ -3,7 +3,8 @@
 //! | file           | formulation                                                            |
 //! |----------------|------------------------------------------------------------------------|
 //! | `condensed.rs` | dense backend: hard equalities eliminated, one QP over `z` per level   |
-//! | `full.rs`      | conic backend (and the dense one facing exact cones): the full QP      |
+//! | `cones.rs`     | the dense backend's exact cones: cuts and curvature, round by round    |
+//! | `full.rs`      | conic backend (clarabel): the full QP with its second-order cones      |
 //! | `nullspace.rs` | `formulation = "nullspace"`: pseudoinverse and null-space projection   |
 //! | `position/`    | `formulation = "position"`: the increment QP of docs/method.md §6.8    |
 //! | `levels.rs`    | what the QP formulations share: a level's QP, backend and solution     |
@@ -12,6 +13,7 @@
 //! [`Workspace`] (hard rows over the full `x`, every task's rows, the load weights).
 
 pub(crate) mod condensed;
+pub(crate) mod cones;
 pub(crate) mod full;
 pub(crate) mod levels;
 pub(crate) mod nullspace;
@@ -101,9 +103,9 @@ pub(crate) fn select(program: &Program, plan: &Plan, ws: &Workspace) -> Box<dyn 
     if program.formulation == Kind::Position {
         return Box::new(position::PositionQp::new(program, plan, ws));
     }
-    // The dense backend solves every level in the null space of the hard equalities; the conic
-    // backend (and the dense one facing cones, which it rejects) gets the full QP.
-    if program.solver.backend == Backend::Dense && plan.rows.cone_dims.is_empty() {
+    // The dense backend solves every level in the null space of the hard equalities (exact
+    // cones by sequential linearisation); the conic backend gets the full QP.
+    if program.solver.backend == Backend::Dense {
         Box::new(condensed::CondensedQp::new(program, plan, &ws.loads))
     } else {
         Box::new(full::FullQp::new(program, plan, &ws.loads))

@@ -1,0 +1,219 @@
+//! Exact friction cones on the dense backend: sequential linearisation of the second-order cones
+//! inside the condensed formulation (docs/method.md §5.4).
+//!
+//! Each exact cone `s = K x + d = (t, u) ∈ SOC`, `‖u‖ ≤ t` (`t = μ f_z`, `u = (f_x, f_y)`), is
+//! the constraint `φ(s) = ‖u‖ − t ≤ 0`. Around a point `s̄` with direction `û = ū/‖ū‖` the
+//! active-set QP gets
+//!
+//! * the **cut** `t − ûᵀu ≥ 0` (5.7): the linearisation of `φ` at `s̄` (`φ` is positively
+//!   homogeneous, so the cut does not depend on `‖ū‖`), a supporting plane of the cone, so every
+//!   QP is a relaxation of the conic one;
+//! * the **curvature** `½ λ/‖ū‖ (e⊥ᵀu)²` (5.8), `e⊥ ⟂ û`: the cone's part of the Lagrangian's
+//!   Hessian `λ ∇²φ(s̄) = λ/‖ū‖ (I − ûûᵀ)` (rank one for a 3-row cone), `λ ≥ 0` the cut's
+//!   multiplier in the last QP.
+//!
+//! One QP solve per round is one Newton (SQP) step on the KKT conditions of the conic problem, so
+//! the rounds converge quadratically; the previous tick's directions and weights start the next
+//! tick, where one or two rounds usually suffice. A round is accepted as the solution when every
+//! cone is feasible to [`TOL`] and every cone with an active cut moved its force by at most
+//! [`TOL`] between linearisation point and solution (the KKT conditions of the conic problem then
+//! hold to that accuracy). All storage is sized once; a round allocates nothing.
+
+use super::super::{Plan, StepError};
+use super::condensed::NullSpace;
+use crate::qp::kernels::{axpy, dot};
+use crate::qp::{col_slice_mut, ConstraintRef, QpError, QpProblem};
+use faer::{Mat, MatRef};
+
+/// A cone counts as met, and a linearisation as converged, within `TOL · (1 + t)` (newtons, `t`
+/// the cone's radius `μ f_z`).
+pub(crate) const TOL: f64 = 1e-9;
+
+/// Rounds per level and tick before the tick fails (usually 1–3 are needed).
+pub(crate) const MAX_ROUNDS: usize = 30;
+
+/// The floor of `‖ū‖` in the curvature weight, relative to `1 + t`: at the apex `φ` has no
+/// Hessian, and the weight stays finite.
+const APEX: f64 = 1e-6;
+
+/// Per level, where each cone is linearised.
+struct Linearisation {
+    /// `û` of each cone (zero before the first solve: the cut is then `t ≥ 0`).
+    dir: Vec<[f64; 2]>,
+    /// `λ/‖ū‖` of each cone.
+    weight: Vec<f64>,
+}
+
+/// The exact cones of a condensed program: their rows over `z` and one linearisation per level.
+pub(crate) struct ConeCuts {
+    /// Number of cones.
+    nc: usize,
+    /// `(K Z)ᵀ` (`nz × 3 nc`): column `3c + r` is row `r` of cone `c` over `z`.
+    kzt: Mat<f64>,
+    /// `K x_p + d`: the cone rows at `z = 0`.
+    kd: Vec<f64>,
+    /// The level's Hessian and linear term before the curvature terms.
+    h0: Mat<f64>,
+    g0: Vec<f64>,
+    /// Scratch row over `z`.
+    row: Vec<f64>,
+    levels: Vec<Linearisation>,
+}
+
+impl ConeCuts {
+    /// Storage for `nc` cones over `nz` condensed variables and `levels` levels.
+    pub fn new(nc: usize, nz: usize, levels: usize) -> ConeCuts {
+        ConeCuts {
+            nc,
+            kzt: Mat::zeros(nz, 3 * nc),
+            kd: vec![0.0; 3 * nc],
+            h0: Mat::zeros(nz, nz),
+            g0: vec![0.0; nz],
+            row: vec![0.0; nz],
+            levels: (0..levels)
+                .map(|_| Linearisation {
+                    dir: vec![[0.0; 2]; nc],
+                    weight: vec![0.0; nc],
+                })
+                .collect(),
+        }
+    }
+
+    /// Number of cones (one cut row each, after the linear inequality rows).
+    pub fn count(&self) -> usize {
+        self.nc
+    }
+
+    /// The cone rows over `z`: `K Z` and `K x_p + d`, from the full rows `K x + d`.
+    pub fn condense(&mut self, ns: &NullSpace, k: MatRef<'_, f64>, d: &[f64]) {
+        let xp = ns.xp();
+        for r in 0..3 * self.nc {
+            let out = col_slice_mut(self.kzt.as_mut(), r);
+            out.fill(0.0);
+            let mut s = d[r];
+            for c in 0..k.ncols() {
+                let a = k[(r, c)];
+                if a != 0.0 {
+                    axpy(a, ns.z_row(c), out);
+                    s += a * xp[c];
+                }
+            }
+            self.kd[r] = s;
+        }
+    }
+
+    /// Keeps the level's assembled `H` and `g` as the base the curvature terms are added to.
+    pub fn keep_base(&mut self, qp: &QpProblem) {
+        self.h0.copy_from(qp.h());
+        self.g0.copy_from_slice(qp.g());
+    }
+
+    /// Writes level `k`'s cuts (rows `first..first + nc`) and curvature terms into `qp`.
+    pub fn linearise(&mut self, k: usize, first: usize, qp: &mut QpProblem) {
+        let nz = self.row.len();
+        qp.h_mut().copy_from(&self.h0);
+        qp.g_mut().copy_from_slice(&self.g0);
+        let lin = &self.levels[k];
+        for c in 0..self.nc {
+            let [u0, u1] = lin.dir[c];
+            let w = lin.weight[c];
+            if w <= 0.0 {
+                continue;
+            }
+            // (5.8): ½ w (e⊥ᵀ u)², e⊥ = (−û₁, û₀), u = (K_u Z) z + d_u.
+            let (a0, a1) = (col(&self.kzt, 3 * c + 1), col(&self.kzt, 3 * c + 2));
+            for i in 0..nz {
+                self.row[i] = -u1 * a0[i] + u0 * a1[i];
+            }
+            let b = -u1 * self.kd[3 * c + 1] + u0 * self.kd[3 * c + 2];
+            axpy(w * b, &self.row, qp.g_mut());
+            let mut h = qp.h_mut();
+            for j in 0..nz {
+                let wj = w * self.row[j];
+                if wj != 0.0 {
+                    for i in j..nz {
+                        h[(i, j)] += wj * self.row[i];
+                    }
+                }
+            }
+        }
+        // (5.7): t − ûᵀu ≥ 0 over z.
+        let mut cm = qp.c_mut();
+        for c in 0..self.nc {
+            let [u0, u1] = lin.dir[c];
+            let kz = |r| col(&self.kzt, 3 * c + r);
+            let (t, a0, a1) = (kz(0), kz(1), kz(2));
+            for j in 0..nz {
+                cm[(first + c, j)] = t[j] - u0 * a0[j] - u1 * a1[j];
+            }
+        }
+        let (l, u) = qp.bounds_mut();
+        for c in 0..self.nc {
+            let [u0, u1] = lin.dir[c];
+            let kd = &self.kd[3 * c..3 * c + 3];
+            l[first + c] = -(kd[0] - u0 * kd[1] - u1 * kd[2]);
+            u[first + c] = f64::INFINITY;
+        }
+    }
+
+    /// After a round's solve `z` with inequality multipliers `y_in` (the cuts' at
+    /// `first..first + nc`): moves level `k`'s linearisation to `z` and tells whether `z` solves
+    /// the conic problem (see the module docs): `None` if it does, else the cone farthest from
+    /// convergence.
+    pub fn advance(&mut self, k: usize, first: usize, z: &[f64], y_in: &[f64]) -> Option<usize> {
+        let mut worst: Option<(usize, f64)> = None;
+        for c in 0..self.nc {
+            let s = |r: usize| dot(col(&self.kzt, 3 * c + r), z) + self.kd[3 * c + r];
+            let (t, u) = (s(0), [s(1), s(2)]);
+            let norm = u[0].hypot(u[1]);
+            let tol = TOL * (1.0 + t.abs());
+            // The dense backend's multiplier of an active lower side is ≤ 0.
+            let lambda = (-y_in[first + c]).max(0.0);
+            let lin = &mut self.levels[k];
+            let dir = if norm > 0.0 {
+                [u[0] / norm, u[1] / norm]
+            } else {
+                [0.0; 2]
+            };
+            let moved = norm * (dir[0] - lin.dir[c][0]).hypot(dir[1] - lin.dir[c][1]);
+            // How far the round is from solving this cone, in units of its tolerance.
+            let miss = (norm - t).max(if lambda > 0.0 { moved } else { 0.0 }) / tol;
+            if miss > 1.0 && worst.is_none_or(|(_, m)| miss > m) {
+                worst = Some((c, miss));
+            }
+            lin.dir[c] = dir;
+            lin.weight[c] = lambda / norm.max(APEX * (1.0 + t.abs()));
+        }
+        worst.map(|(c, _)| c)
+    }
+
+    /// Forgets every level's linearisation (after a failed tick, so that a bad point does not
+    /// start the next one).
+    pub fn reset(&mut self) {
+        for lin in &mut self.levels {
+            lin.dir.fill([0.0; 2]);
+            lin.weight.fill(0.0);
+        }
+    }
+}
+
+/// The error of level `level` whose rounds did not converge, naming cone `cone` (the farthest
+/// from convergence in the last round).
+pub(crate) fn not_converged(level: usize, cone: usize, plan: &Plan) -> StepError {
+    StepError::Solver {
+        level,
+        error: QpError::IterationLimit {
+            iterations: MAX_ROUNDS,
+        },
+        culprit: Some(plan.rows.locate(ConstraintRef::Cone(cone), &[])),
+    }
+}
+
+/// Column `j` of a column-major matrix.
+#[inline(always)]
+fn col(m: &Mat<f64>, j: usize) -> &[f64] {
+    m.col(j)
+        .try_as_col_major()
+        .expect("column-major")
+        .as_slice()
+}
