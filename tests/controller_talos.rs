@@ -40,13 +40,15 @@ fn standing_tick(robot: Robot, file: &str, backend: Backend) {
 fn standing_tick_balances_gravity() {
     for robot in Robot::ALL {
         let name = robot.name();
-        for file in [format!("{name}_tick"), format!("{name}_tick_four_forces")] {
+        for file in [
+            format!("{name}_tick"),
+            format!("{name}_tick_four_forces"),
+            format!("{name}_tick_exact_cone"),
+        ] {
             for backend in [Backend::Dense, Backend::Clarabel] {
                 standing_tick(robot, &file, backend);
             }
         }
-        // Second-order friction cones: clarabel only.
-        standing_tick(robot, &format!("{name}_tick_exact_cone"), Backend::Clarabel);
     }
 }
 

@@ -1,5 +1,6 @@
-//! A counting global allocator around 10,000 control ticks on TALOS (default dense backend): a
-//! CoM moving sideways, the right foot released and re-activated, and a deliberately infeasible
+//! A counting global allocator around 10,000 control ticks on TALOS (default dense backend; linear
+//! cones, four forces, exact cones): a CoM moving sideways, friction lowered so the cones bind
+//! (ticks 1000–3000), the right foot released and re-activated, and a deliberately infeasible
 //! tick (all torque limits at zero) — zero allocations after `Controller::new`.
 
 #![allow(clippy::needless_range_loop)]
@@ -16,7 +17,11 @@ static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 
 #[test]
 fn ten_thousand_ticks_allocate_nothing() {
-    for file in ["talos_tick", "talos_tick_four_forces"] {
+    for file in [
+        "talos_tick",
+        "talos_tick_four_forces",
+        "talos_tick_exact_cone",
+    ] {
         let robot = Robot::Talos;
         let p = compile_example(file);
         let nj = p.model.nj();
@@ -28,14 +33,20 @@ fn ten_thousand_ticks_allocate_nothing() {
         let mut cmd = c.command();
         let com = c.task("com").unwrap();
         let right = c.contact("right_foot").unwrap();
+        let left = c.contact("left_foot").unwrap();
         c.step(&q, &v, &mut cmd).unwrap();
         let c0: [f64; 3] = c.reference(com).position().unwrap();
-        let (mut ok, mut failed) = (0, 0);
+        let (mut ok, mut failed, mut max_rounds) = (0, 0, 0);
         let dt = p.dt;
         let before = allocations();
         for i in 0..10_000 {
             common::sway_com(&mut c, com, c0, 0.04, i as f64 * dt);
             match i {
+                1000 | 3000 => {
+                    let mu = if i == 1000 { 0.02 } else { p.contacts[0].mu };
+                    c.set_contact_friction(left, mu).unwrap();
+                    c.set_contact_friction(right, mu).unwrap();
+                }
                 4000 => c.set_contact_active(right, false).unwrap(),
                 4030 => c.set_contact_active(right, true).unwrap(),
                 7000 => {
@@ -60,7 +71,10 @@ fn ten_thousand_ticks_allocate_nothing() {
                 trace_next();
             }
             match c.step(&q, &v, &mut cmd) {
-                Ok(_) => ok += 1,
+                Ok(info) => {
+                    ok += 1;
+                    max_rounds = max_rounds.max(info.cone_rounds);
+                }
                 Err(_) => failed += 1,
             }
             common::euler_plant(&p.model, &cmd, dt, &mut q, &mut v, &mut qn);
@@ -72,8 +86,14 @@ fn ten_thousand_ticks_allocate_nothing() {
         }
         let allocs = allocations() - before;
         println!(
-            "{file}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations"
+            "{file}: {ok} ticks solved, {failed} failed (the infeasible one), {allocs} allocations, at most {max_rounds} cone rounds per tick"
         );
+        if file.ends_with("exact_cone") {
+            assert!(
+                max_rounds > 1,
+                "the exact cones never needed a second round"
+            );
+        }
         assert!(failed >= 1, "the infeasible tick must fail");
         assert!(ok >= 9_900, "only {ok} ticks solved");
         assert_eq!(allocs, 0, "allocations in 10,000 ticks");

@@ -1,4 +1,4 @@
-//! Exact (second-order) friction cones on the dense backend (docs/method.md §5.4) against the
+//! Exact (second-order) friction cones on the dense backend (docs/method.md §5.1) against the
 //! clarabel oracle: the same compiled program, the backend switched, the same optimum to 1e-6 on
 //! every primal variable — with the cones inactive, with the CoP rows active, and with the
 //! friction cones themselves active (low friction and a sideways CoM acceleration).

@@ -651,7 +651,7 @@ pub struct SolvedSize {
     /// Equality rows of the solved QP (only the inherited ones when condensed).
     pub eq: usize,
     /// Linear inequality rows (linear cones, limits and the minimax epigraph rows, in every
-    /// level; condensed, also one cut row per exact cone).
+    /// level; condensed, also four rows per exact cone).
     pub ineq: usize,
     /// Rows of second-order friction cones (3 per exact cone; 0 when condensed).
     pub soc: usize,
@@ -661,7 +661,7 @@ pub struct SolvedSize {
 
 /// Whether the runtime condenses the hard equalities of `program`: the dense backend
 /// (`Controller::new`), with a QP formulation (the nullspace baseline solves no QP). Its exact
-/// cones become one cut row each (docs/method.md §5.4).
+/// cones become four linear rows each (docs/method.md §5.1).
 pub fn condensed(program: &Program) -> bool {
     program.formulation != Formulation::Nullspace && program.solver.backend == Backend::Dense
 }
@@ -691,9 +691,10 @@ pub fn solved_sizes(program: &Program) -> Vec<SolvedSize> {
             .map(|b| rows(b, RowKind::Inequality))
             .sum::<usize>();
     let cond = condensed(program);
-    // Condensed, each 3-row second-order cone is one linear cut row.
+    // Condensed, each 3-row second-order cone is four linear rows: its cut and the square around
+    // it (runtime/src/controller/formulation/cones.rs).
     let (ineq, soc) = if cond {
-        (ineq + soc / 3, 0)
+        (ineq + 4 * (soc / 3), 0)
     } else {
         (ineq, soc)
     };

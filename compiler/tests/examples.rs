@@ -133,7 +133,7 @@ fn contact_variants() {
     assert_eq!(p.layout.n, 38 + 24);
     assert_eq!(block(&p, "cone:left_foot").rows, 4 * 4 + 1);
     let p = compile("talos_exact_cone");
-    assert_eq!(p.solver.backend, wbc_runtime::program::Backend::Clarabel);
+    assert_eq!(p.solver.backend, wbc_runtime::program::Backend::Dense);
     assert_eq!(block(&p, "cone:left_foot").rows, 13);
     assert_eq!(block(&p, "soc:left_foot").rows, 3);
     let p = compile("talos_hand_support");

@@ -77,6 +77,23 @@ fn g1_walk_4_steps() {
     forward("g1_walk", 0.10);
 }
 
+/// The walks with every contact's `cone = "exact"` (scenario key `cone`): the dense backend's
+/// second-order cones, in the same closed loop and under the same criteria.
+#[test]
+fn exact_cone_walks_4_steps() {
+    for (name, step) in [("talos_walk_exact", 0.15), ("g1_walk_exact", 0.10)] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../scenarios")
+            .join(format!("{name}.toml"));
+        let program = Scenario::load(&path).unwrap().build_program().unwrap();
+        assert!(program
+            .contacts
+            .iter()
+            .all(|c| c.cone == wbc_runtime::program::Cone::Exact));
+        forward(name, step);
+    }
+}
+
 #[test]
 fn talos_walk_in_place() {
     passes("talos_walk_in_place");

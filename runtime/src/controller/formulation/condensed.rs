@@ -282,7 +282,7 @@ impl CondensedQp {
             sparse: SparseRows::new(nj, n),
             cones: ConeCuts::new(nc, nz, program.levels.len()),
             levels: levels::build(program, plan, loads, nz, |inherited| {
-                QpProblem::new(nz, inherited, m_in + nc)
+                QpProblem::new(nz, inherited, m_in + cones::ROWS * nc)
             }),
         }
     }

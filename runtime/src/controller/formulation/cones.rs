@@ -1,24 +1,28 @@
 //! Exact friction cones on the dense backend: sequential linearisation of the second-order cones
-//! inside the condensed formulation (docs/method.md §5.4).
+//! inside the condensed formulation (docs/method.md §5.1).
 //!
 //! Each exact cone `s = K x + d = (t, u) ∈ SOC`, `‖u‖ ≤ t` (`t = μ f_z`, `u = (f_x, f_y)`), is
 //! the constraint `φ(s) = ‖u‖ − t ≤ 0`. Around a point `s̄` with direction `û = ū/‖ū‖` the
 //! active-set QP gets
 //!
-//! * the **cut** `t − ûᵀu ≥ 0` (5.7): the linearisation of `φ` at `s̄` (`φ` is positively
+//! * the **cut** `t − ûᵀu ≥ 0` (5.3): the linearisation of `φ` at `s̄` (`φ` is positively
 //!   homogeneous, so the cut does not depend on `‖ū‖`), a supporting plane of the cone, so every
 //!   QP is a relaxation of the conic one;
-//! * the **curvature** `½ λ/‖ū‖ (e⊥ᵀu)²` (5.8), `e⊥ ⟂ û`: the cone's part of the Lagrangian's
+//! * the **curvature** `½ λ/‖ū‖ (e⊥ᵀu)²` (5.4), `e⊥ ⟂ û`: the cone's part of the Lagrangian's
 //!   Hessian `λ ∇²φ(s̄) = λ/‖ū‖ (I − ûûᵀ)` (rank one for a 3-row cone), `λ ≥ 0` the cut's
 //!   multiplier in the last QP.
 //!
 //! One QP solve per round is one Newton (SQP) step on the KKT conditions of the conic problem, so
 //! the rounds converge quadratically; the previous tick's directions and weights start the next
 //! tick, where one or two rounds usually suffice. A round is accepted as the solution when every
-//! cone is feasible to [`TOL`] and every cone with an active cut moved its force by at most
-//! [`TOL`] between linearisation point and solution (the KKT conditions of the conic problem then
-//! hold to that accuracy). All storage is sized once; a round allocates nothing.
+//! cone is feasible to [`TOL`] and, for every cone, either its force direction moved by at most
+//! [`TOL`] between linearisation point and solution or the stationarity error the old direction
+//! leaves, `λ ‖Δû‖`, is within [`DUAL_TOL`] (a cut with a vanishing multiplier barely acts, and
+//! its direction is then only as sharp as the QP's flat directions allow): the KKT conditions of
+//! the conic problem then hold to that accuracy. All storage is sized once; a round allocates
+//! nothing.
 
+use super::super::block::contact::eliminated;
 use super::super::{Plan, StepError};
 use super::condensed::NullSpace;
 use crate::qp::kernels::{axpy, dot};
@@ -29,6 +33,13 @@ use faer::{Mat, MatRef};
 /// the cone's radius `μ f_z`).
 pub(crate) const TOL: f64 = 1e-9;
 
+/// A linearisation is converged when the stationarity error it leaves, `λ ‖Δû‖`, is within
+/// `DUAL_TOL · (1 + ‖g‖_∞)` of the level's linear term `g`.
+pub(crate) const DUAL_TOL: f64 = 1e-12;
+
+/// Rows per cone in a round's QP: the cut and the square around the cone.
+pub(crate) const ROWS: usize = 4;
+
 /// Rounds per level and tick before the tick fails (usually 1–3 are needed).
 pub(crate) const MAX_ROUNDS: usize = 30;
 
@@ -36,9 +47,24 @@ pub(crate) const MAX_ROUNDS: usize = 30;
 /// Hessian, and the weight stays finite.
 const APEX: f64 = 1e-6;
 
+/// A curvature weight is at most this times the largest diagonal entry of the level's Hessian:
+/// near the apex `λ/‖ū‖` grows without bound, and a capped weight only slows the rounds down
+/// there (the fixed point does not depend on it).
+const W_CAP: f64 = 1e4;
+
+/// The direction a cone is first linearised at.
+const START: [f64; 2] = [1.0, 0.0];
+
+/// The normals `±û, ±e⊥` of the four rows `t − pᵀu ≥ 0` of a cone linearised at `û`: the cut and
+/// the square around the cone it belongs to (every row supports the cone, so the QP of a round
+/// is a bounded relaxation of the conic one).
+fn box_normals([u0, u1]: [f64; 2]) -> [[f64; 2]; 4] {
+    [[u0, u1], [-u0, -u1], [-u1, u0], [u1, -u0]]
+}
+
 /// Per level, where each cone is linearised.
 struct Linearisation {
-    /// `û` of each cone (zero before the first solve: the cut is then `t ≥ 0`).
+    /// `û` of each cone ([`START`] before the first solve).
     dir: Vec<[f64; 2]>,
     /// `λ/‖ū‖` of each cone.
     weight: Vec<f64>,
@@ -55,6 +81,12 @@ pub(crate) struct ConeCuts {
     /// The level's Hessian and linear term before the curvature terms.
     h0: Mat<f64>,
     g0: Vec<f64>,
+    /// Per cone, whether the hard equalities fix its rows (its contact released).
+    fixed: Vec<bool>,
+    /// The largest diagonal entry of the base Hessian (caps the curvature weights).
+    h_scale: f64,
+    /// [`DUAL_TOL`] scaled by the base linear term.
+    dual_tol: f64,
     /// Scratch row over `z`.
     row: Vec<f64>,
     levels: Vec<Linearisation>,
@@ -69,36 +101,47 @@ impl ConeCuts {
             kd: vec![0.0; 3 * nc],
             h0: Mat::zeros(nz, nz),
             g0: vec![0.0; nz],
+            fixed: vec![false; nc],
+            h_scale: 0.0,
+            dual_tol: DUAL_TOL,
             row: vec![0.0; nz],
             levels: (0..levels)
                 .map(|_| Linearisation {
-                    dir: vec![[0.0; 2]; nc],
+                    dir: vec![START; nc],
                     weight: vec![0.0; nc],
                 })
                 .collect(),
         }
     }
 
-    /// Number of cones (one cut row each, after the linear inequality rows).
+    /// Number of cones (four rows each after the linear inequality rows, [`ROWS`]).
     pub fn count(&self) -> usize {
         self.nc
     }
 
-    /// The cone rows over `z`: `K Z` and `K x_p + d`, from the full rows `K x + d`.
+    /// The cone rows over `z`: `K Z` and `K x_p + d`, from the full rows `K x + d`. A cone whose
+    /// rows the hard equalities fix (a released contact's forces, `w = 0`) keeps only rounding
+    /// noise: it is marked fixed, and its rows in the rounds' QPs are void.
     pub fn condense(&mut self, ns: &NullSpace, k: MatRef<'_, f64>, d: &[f64]) {
         let xp = ns.xp();
-        for r in 0..3 * self.nc {
-            let out = col_slice_mut(self.kzt.as_mut(), r);
-            out.fill(0.0);
-            let mut s = d[r];
-            for c in 0..k.ncols() {
-                let a = k[(r, c)];
-                if a != 0.0 {
-                    axpy(a, ns.z_row(c), out);
-                    s += a * xp[c];
+        for c in 0..self.nc {
+            let mut fixed = true;
+            for r in 3 * c..3 * c + 3 {
+                let out = col_slice_mut(self.kzt.as_mut(), r);
+                out.fill(0.0);
+                let (mut s, mut full2) = (d[r], 0.0);
+                for j in 0..k.ncols() {
+                    let a = k[(r, j)];
+                    if a != 0.0 {
+                        axpy(a, ns.z_row(j), out);
+                        s += a * xp[j];
+                        full2 += a * a;
+                    }
                 }
+                fixed &= eliminated(out, full2);
+                self.kd[r] = s;
             }
-            self.kd[r] = s;
+            self.fixed[c] = fixed;
         }
     }
 
@@ -106,9 +149,13 @@ impl ConeCuts {
     pub fn keep_base(&mut self, qp: &QpProblem) {
         self.h0.copy_from(qp.h());
         self.g0.copy_from_slice(qp.g());
+        let h = qp.h();
+        self.h_scale = (0..h.nrows()).map(|i| h[(i, i)]).fold(0.0, f64::max);
+        self.dual_tol = DUAL_TOL * (1.0 + qp.g().iter().fold(0.0, |m: f64, x| m.max(x.abs())));
     }
 
-    /// Writes level `k`'s cuts (rows `first..first + nc`) and curvature terms into `qp`.
+    /// Writes level `k`'s cuts and squares (rows `first..first + 4 nc`) and curvature terms into
+    /// `qp`.
     pub fn linearise(&mut self, k: usize, first: usize, qp: &mut QpProblem) {
         let nz = self.row.len();
         qp.h_mut().copy_from(&self.h0);
@@ -117,10 +164,10 @@ impl ConeCuts {
         for c in 0..self.nc {
             let [u0, u1] = lin.dir[c];
             let w = lin.weight[c];
-            if w <= 0.0 {
+            if w <= 0.0 || self.fixed[c] {
                 continue;
             }
-            // (5.8): ½ w (e⊥ᵀ u)², e⊥ = (−û₁, û₀), u = (K_u Z) z + d_u.
+            // (5.4): ½ w (e⊥ᵀ u)², e⊥ = (−û₁, û₀), u = (K_u Z) z + d_u.
             let (a0, a1) = (col(&self.kzt, 3 * c + 1), col(&self.kzt, 3 * c + 2));
             for i in 0..nz {
                 self.row[i] = -u1 * a0[i] + u0 * a1[i];
@@ -137,52 +184,68 @@ impl ConeCuts {
                 }
             }
         }
-        // (5.7): t − ûᵀu ≥ 0 over z.
+        // (5.3): t ∓ ûᵀu ≥ 0 and t ∓ e⊥ᵀu ≥ 0 over z, rows first + 4c + 0..4.
         let mut cm = qp.c_mut();
         for c in 0..self.nc {
             let [u0, u1] = lin.dir[c];
             let kz = |r| col(&self.kzt, 3 * c + r);
             let (t, a0, a1) = (kz(0), kz(1), kz(2));
-            for j in 0..nz {
-                cm[(first + c, j)] = t[j] - u0 * a0[j] - u1 * a1[j];
+            for (i, [p0, p1]) in box_normals([u0, u1]).into_iter().enumerate() {
+                for j in 0..nz {
+                    cm[(first + 4 * c + i, j)] = t[j] - p0 * a0[j] - p1 * a1[j];
+                }
             }
         }
         let (l, u) = qp.bounds_mut();
         for c in 0..self.nc {
-            let [u0, u1] = lin.dir[c];
             let kd = &self.kd[3 * c..3 * c + 3];
-            l[first + c] = -(kd[0] - u0 * kd[1] - u1 * kd[2]);
-            u[first + c] = f64::INFINITY;
+            for (i, [p0, p1]) in box_normals(lin.dir[c]).into_iter().enumerate() {
+                l[first + 4 * c + i] = if self.fixed[c] {
+                    f64::NEG_INFINITY
+                } else {
+                    -(kd[0] - p0 * kd[1] - p1 * kd[2])
+                };
+                u[first + 4 * c + i] = f64::INFINITY;
+            }
         }
     }
 
     /// After a round's solve `z` with inequality multipliers `y_in` (the cuts' at
-    /// `first..first + nc`): moves level `k`'s linearisation to `z` and tells whether `z` solves
+    /// `first + 4c`): moves level `k`'s linearisation to `z` and tells whether `z` solves
     /// the conic problem (see the module docs): `None` if it does, else the cone farthest from
     /// convergence.
     pub fn advance(&mut self, k: usize, first: usize, z: &[f64], y_in: &[f64]) -> Option<usize> {
         let mut worst: Option<(usize, f64)> = None;
         for c in 0..self.nc {
+            if self.fixed[c] {
+                continue;
+            }
             let s = |r: usize| dot(col(&self.kzt, 3 * c + r), z) + self.kd[3 * c + r];
             let (t, u) = (s(0), [s(1), s(2)]);
             let norm = u[0].hypot(u[1]);
             let tol = TOL * (1.0 + t.abs());
             // The dense backend's multiplier of an active lower side is ≤ 0.
-            let lambda = (-y_in[first + c]).max(0.0);
+            let lambda = (-y_in[first + 4 * c]).max(0.0);
             let lin = &mut self.levels[k];
-            let dir = if norm > 0.0 {
+            // At the apex any direction is one; keep the last.
+            let dir = if norm > APEX * (1.0 + t.abs()) {
                 [u[0] / norm, u[1] / norm]
             } else {
-                [0.0; 2]
+                lin.dir[c]
             };
-            let moved = norm * (dir[0] - lin.dir[c][0]).hypot(dir[1] - lin.dir[c][1]);
-            // How far the round is from solving this cone, in units of its tolerance.
-            let miss = (norm - t).max(if lambda > 0.0 { moved } else { 0.0 }) / tol;
+            let turned = (dir[0] - lin.dir[c][0]).hypot(dir[1] - lin.dir[c][1]);
+            // How far the round is from solving this cone, in units of the tolerances: its
+            // violation, and the error `λ ‖Δû‖` the cut's old direction leaves in the conic
+            // problem's stationarity (below the dual tolerance the direction is as good as any
+            // the QP can resolve; above it, the force moved by `‖u‖ ‖Δû‖` must be within `tol`).
+            let stationarity = lambda * turned / self.dual_tol;
+            let moved = norm * turned / tol;
+            let miss = ((norm - t) / tol).max(stationarity.min(moved));
             if miss > 1.0 && worst.is_none_or(|(_, m)| miss > m) {
                 worst = Some((c, miss));
             }
             lin.dir[c] = dir;
-            lin.weight[c] = lambda / norm.max(APEX * (1.0 + t.abs()));
+            lin.weight[c] = (lambda / norm.max(APEX * (1.0 + t.abs()))).min(W_CAP * self.h_scale);
         }
         worst.map(|(c, _)| c)
     }
@@ -191,7 +254,7 @@ impl ConeCuts {
     /// start the next one).
     pub fn reset(&mut self) {
         for lin in &mut self.levels {
-            lin.dir.fill([0.0; 2]);
+            lin.dir.fill(START);
             lin.weight.fill(0.0);
         }
     }

@@ -88,7 +88,7 @@ impl Level {
                 _ => None,
             });
             // Condensed levels number only their inherited equalities; their inequality rows
-            // after the linear ones are the exact cones' cuts, one per cone.
+            // after the linear ones are the exact cones' cuts, four per cone.
             let culprit = match culprit {
                 Some(ConstraintRef::Eq(i)) if condensed => {
                     Some(ConstraintRef::Eq(plan.rows.eq + i))
@@ -96,7 +96,9 @@ impl Level {
                 Some(ConstraintRef::Lower(i) | ConstraintRef::Upper(i))
                     if condensed && i >= plan.rows.ineq =>
                 {
-                    Some(ConstraintRef::Cone(i - plan.rows.ineq))
+                    Some(ConstraintRef::Cone(
+                        (i - plan.rows.ineq) / super::cones::ROWS,
+                    ))
                 }
                 c => c,
             };
