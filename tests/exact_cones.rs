@@ -1,7 +1,8 @@
 //! Exact (second-order) friction cones on the dense backend (docs/method.md §5.1) against the
-//! clarabel oracle: the same compiled program, the backend switched, the same optimum to 1e-6 on
-//! every primal variable — with the cones inactive, with the CoP rows active, and with the
-//! friction cones themselves active (low friction and a sideways CoM acceleration).
+//! clarabel oracle on TALOS (wrench cones, four forces) and G1: the same compiled program, the
+//! backend switched, the same optimum to 1e-6 on every primal variable — with the cones
+//! inactive, with the CoP rows active, and with the friction cones themselves active (low
+//! friction, the CoM target far out).
 
 mod common;
 
@@ -24,12 +25,17 @@ struct Tick {
     violation: f64,
 }
 
-/// A tick of the TALOS program `file` solved by `backend`, after a nominal one: the CoM target
-/// moved by `shift`, both feet at friction `mu`.
+/// A tick of the program `file` solved by `backend`, after a nominal one: the CoM target moved
+/// by `shift`, both feet at friction `mu`.
 fn tick(file: &str, backend: Backend, shift: [f64; 3], mu: f64) -> Tick {
     let mut p = compile_example(file);
     p.solver.backend = backend;
-    let q = Robot::Talos.standing(&p.model);
+    let robot = if file.starts_with("g1") {
+        Robot::G1
+    } else {
+        Robot::Talos
+    };
+    let q = robot.standing(&p.model);
     let v = vec![0.0; p.model.nv()];
     let mut c = Controller::new(&p).unwrap();
     let mut cmd = c.command();
@@ -96,6 +102,7 @@ fn dense_exact_cones_match_clarabel() {
     for file in [
         "talos_backends_exact_cone",
         "talos_backends_four_forces_exact_cone",
+        "g1_backends_exact_cone",
     ] {
         for (case, shift, mu) in [
             ("nominal", [0.0; 3], 0.3),

@@ -91,7 +91,7 @@ impl Compiler<'_, '_> {
                         codes::POSITION_BACKEND,
                         c.cone.span,
                         format!(
-                            "contact \"{}\": an exact friction cone, which the position formulation's dense backend cannot solve",
+                            "contact \"{}\": an exact friction cone, which the position formulation does not linearise (only the inverse-dynamics QP does)",
                             c.name.value
                         ),
                     )

@@ -42,8 +42,10 @@
 //! basis of their null space (Householder QR of `Eᵀ`), and every level solves a QP over `z`
 //! (`n − 18` variables on two 6D feet) with no hard equality, its inequality rows `C Z` and its
 //! Hessian `Zᵀ H Z` built from the weighted task rows times `Z`. The active-set solver then spends
-//! its iterations on inequalities only (see `formulation/condensed.rs`). The conic backend solves
-//! the full QP (`formulation/full.rs`); `Controller::full_problem` (feature `diagnostics`)
+//! its iterations on inequalities only (see `formulation/condensed.rs`). Exact friction cones are
+//! solved there too, in rounds of one QP each that linearise every cone and add its curvature
+//! (`formulation/cones.rs`, docs/method.md §5.1). The conic backend solves the full QP with its
+//! second-order cones (`formulation/full.rs`); `Controller::full_problem` (feature `diagnostics`)
 //! rebuilds it for any backend, for tests and `wbc::check`.
 //!
 //! # Failure and the safe command

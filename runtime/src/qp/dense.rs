@@ -795,7 +795,7 @@ impl QpBackend for DenseBackend {
         }
         if qp.has_cones() {
             return Err(QpError::Unsupported(
-                "second-order cones: use the clarabel backend",
+                "second-order cones: use the clarabel backend, or linearise them (the controller's exact cones)",
             ));
         }
         qp.check_finite()?;

@@ -1,7 +1,8 @@
 //! Quadratic-programming layer of the runtime: a dense problem description sized once
 //! ([`QpProblem`]), the [`QpBackend`] trait, the fast allocation-free dense active-set backend
-//! ([`DenseBackend`]) and the conic backend on clarabel ([`ClarabelBackend`], exact friction
-//! cones, test oracle and fallback).
+//! ([`DenseBackend`], linear constraints; the controller solves exact friction cones on it in
+//! rounds of linearisations) and the conic backend on clarabel ([`ClarabelBackend`], exact
+//! second-order cones, the test oracle).
 
 pub mod backend;
 pub mod clarabel;
