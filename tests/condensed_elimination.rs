@@ -27,13 +27,21 @@ fn rel_diff(a: &Command, b: &Command) -> f64 {
 }
 
 /// The last level's full QP (hard equalities kept) of `c`'s last tick solved by the dense
-/// backend: `[v̇; w]` relative to `cmd`'s, the yardstick of what rounding leaves.
+/// backend (by clarabel with exact cones, which the full QP keeps as second-order cones):
+/// `[v̇; w]` relative to `cmd`'s, the yardstick of what rounding leaves.
 fn full_qp_diff(c: &wbc_runtime::controller::Controller, cmd: &Command, levels: usize) -> f64 {
-    use wbc_runtime::qp::{DenseBackend, DenseOptions, QpBackend};
+    use wbc_runtime::qp::{
+        ClarabelBackend, ClarabelOptions, DenseBackend, DenseOptions, QpBackend,
+    };
     let full = c.full_problem(levels - 1);
-    let mut b = DenseBackend::for_problem(&full, DenseOptions::default());
     let mut xf = vec![0.0; full.n()];
-    b.solve(&full, &mut xf).expect("full QP");
+    if full.cone_dims().is_empty() {
+        let mut b = DenseBackend::for_problem(&full, DenseOptions::default());
+        b.solve(&full, &mut xf).expect("full QP");
+    } else {
+        let mut b = ClarabelBackend::new(&full, ClarabelOptions::default());
+        b.solve(&full, &mut xf).expect("full conic QP");
+    }
     let nv = cmd.vdot().len();
     rel(cmd.vdot(), &xf[..nv]).max(rel(cmd.forces(), &xf[nv..nv + cmd.forces().len()]))
 }
@@ -109,6 +117,7 @@ fn structured_and_qr_bases_give_the_same_ticks() {
             format!("{name}_tick_strict_four_forces"),
             format!("{name}_four_forces"),
             format!("{name}_lift_foot_four_forces"),
+            format!("{name}_tick_exact_cone"),
         ] {
             let a = compare(&file, robot, TICKS, |_, _| {});
             println!(

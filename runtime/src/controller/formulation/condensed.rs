@@ -6,7 +6,7 @@
 //! the same inequality rows, `C Z z ∈ [l − C x_p, u − C x_p]`; its Hessian is `Zᵀ H Z`, formed
 //! from the weighted task rows `(J Z)` rather than from `H` itself. Two bases:
 //!
-//! * **structured** (eq. (5.3), used whenever it applies): `m` pivot columns `S` are chosen from
+//! * **structured** (eq. (5.5), used whenever it applies): `m` pivot columns `S` are chosen from
 //!   the structure ([`super::elimination::Pivots`]: the base accelerations for the
 //!   floating-base rows, each foot's leg joints for its rows) and the others `F` stay free,
 //!   `x_F = z`, `x_S = E_S⁻¹ (e − E_F z)`, so `Z = Π [Z_S; I]` with `Z_S = −E_S⁻¹ E_F` and
@@ -28,6 +28,7 @@ use super::super::block::contact::eliminated;
 use super::super::block::{self, epigraph, Basis, IneqRows, Param};
 use super::super::load::{level_row_count, level_rows, Loads, RowView};
 use super::super::{Command, Plan, StepError, TickInfo, MIN_REGULARIZATION};
+use super::cones::{self, ConeCuts};
 use super::elimination::{Pivots, SmallLu, COND_MAX};
 use super::levels::{self, Level};
 use super::{Formulation, Tick};
@@ -86,7 +87,7 @@ pub(crate) struct NullSpace {
     eft: Mat<f64>,
     /// `E_S⁻¹ e_r` for `r ∈ R` (`m × m`, the first `|R|` columns used).
     p: Mat<f64>,
-    /// The pivot rows of `Z` as columns, `Z_Sᵀ = −E_Fᵀ E_S⁻ᵀ` (`nz × m`, eq. (5.3)).
+    /// The pivot rows of `Z` as columns, `Z_Sᵀ = −E_Fᵀ E_S⁻ᵀ` (`nz × m`, eq. (5.5)).
     zs: Mat<f64>,
 }
 
@@ -189,7 +190,7 @@ impl NullSpace {
         Ok(())
     }
 
-    /// The structured basis (module docs, eq. (5.3)) for `E x = e` with the pivot columns
+    /// The structured basis (module docs, eq. (5.5)) for `E x = e` with the pivot columns
     /// `cols` (one per row): `x_S = E_S⁻¹ (e − E_F z)`, `x_F = z`. `false`, leaving the basis
     /// unusable, when `E_S` is singular or its condition estimate exceeds [`COND_MAX`]: the
     /// caller then factors with [`Self::factor`].
@@ -433,6 +434,9 @@ pub(crate) struct CondensedQp {
     zsw: Mat<f64>,
     /// Test hook: always the QR basis.
     force_qr: bool,
+    /// The exact friction cones' rows over `z` and their linearisations (their cut rows follow
+    /// the `m_in` linear rows in every level's QP).
+    cones: ConeCuts,
     levels: Vec<Level>,
 }
 
@@ -497,6 +501,7 @@ impl CondensedQp {
             .unwrap_or(0);
         let nz = n - m;
         let cost_rows: usize = plan.contacts.iter().map(|c| c.cost.rows).sum();
+        let nc = plan.rows.cone_dims.len();
         CondensedQp {
             ns: NullSpace::new(n, m),
             tz: Mat::zeros(nj, nz),
@@ -520,8 +525,9 @@ impl CondensedQp {
             beta: vec![0.0; m],
             zsw: Mat::zeros(nz, m),
             force_qr: false,
+            cones: ConeCuts::new(nc, nz, program.levels.len()),
             levels: levels::build(program, plan, loads, nz, |inherited| {
-                QpProblem::new(nz, inherited, m_in)
+                QpProblem::new(nz, inherited, m_in + cones::ROWS * nc)
             }),
         }
     }
@@ -634,6 +640,9 @@ impl CondensedQp {
             &mut out,
             &mut self.czt,
         );
+        if self.cones.count() > 0 {
+            self.cones.condense(&self.ns, hard.cone_k(), hard.cone_d());
+        }
         Ok(())
     }
 
@@ -739,12 +748,55 @@ impl CondensedQp {
                 qp.b_mut()[i] = if fixed { 0.0 } else { b };
             }
         }
-        copy(self.cz.as_ref(), qp.c_mut());
+        let m_in = self.lz.len();
+        copy(self.cz.as_ref(), qp.c_mut().subrows_mut(0, m_in));
         let (l, u) = qp.bounds_mut();
+        let (l, u) = (&mut l[..m_in], &mut u[..m_in]);
         l.copy_from_slice(&self.lz);
         u.copy_from_slice(&self.uz);
         epigraph::relax(&tick.plan.rows, &ws.loads, k, l, u);
     }
+
+    /// Solves level `k`'s assembled QP into `z`; with exact cones, in rounds of cuts and
+    /// curvature (see [`cones`]) until the conic problem is solved.
+    fn solve_level(&mut self, k: usize, plan: &Plan, info: &mut TickInfo) -> Result<(), StepError> {
+        let level = &mut self.levels[k];
+        if self.cones.count() == 0 {
+            return solve_once(level, k, plan, info);
+        }
+        let first = self.lz.len();
+        self.cones.keep_base(&level.qp);
+        for _ in 0..cones::MAX_ROUNDS {
+            self.cones.linearise(k, first, &mut level.qp);
+            solve_once(level, k, plan, info)?;
+            info.cone_rounds += 1;
+            if self
+                .cones
+                .advance(k, first, &level.z, level.y_in())
+                .is_none()
+            {
+                return Ok(());
+            }
+        }
+        let worst = self.cones.advance(k, first, &level.z, level.y_in());
+        Err(cones::not_converged(k, worst.unwrap_or(0), plan))
+    }
+}
+
+/// One solve of `level`'s QP, counted into `info`.
+fn solve_once(
+    level: &mut Level,
+    k: usize,
+    plan: &Plan,
+    info: &mut TickInfo,
+) -> Result<(), StepError> {
+    let ts = std::time::Instant::now();
+    let result = level.solve(k, true, plan);
+    info.solve_time += ts.elapsed().as_secs_f64();
+    let si = result?;
+    info.iterations += si.iterations;
+    info.active = si.active_set_size;
+    Ok(())
 }
 
 impl Formulation for CondensedQp {
@@ -760,13 +812,11 @@ impl Formulation for CondensedQp {
         let mut info = TickInfo::default();
         for k in 0..self.levels.len() {
             self.assemble_level(&tick, k);
-            let ts = std::time::Instant::now();
-            let result = self.levels[k].solve(k, true, plan);
-            info.solve_time += ts.elapsed().as_secs_f64();
-            let si = result?;
-            info.iterations += si.iterations;
+            if let Err(e) = self.solve_level(k, plan, &mut info) {
+                self.cones.reset();
+                return Err(e);
+            }
             info.levels += 1;
-            info.active = si.active_set_size;
             let level = &mut self.levels[k];
             self.ns.expand(&level.z, &mut level.x);
         }
