@@ -11,7 +11,9 @@
 //!   floating-base rows, each foot's leg joints for its rows) and the others `F` stay free,
 //!   `x_F = z`, `x_S = E_S⁻¹ (e − E_F z)`, so `Z = Π [Z_S; I]` with `Z_S = −E_S⁻¹ E_F` and
 //!   `x_p = Π [E_S⁻¹ e; 0]`. `E_F` is zero outside a few rows (a foot's Jacobian touches only
-//!   the base and its leg), so `Z_S` costs a small LU and `|R|` solves. Rows over free columns
+//!   the base and its leg), so `Z_S` costs `|R|` solves with `E_S`, factored by its blocks
+//!   (eq. (5.6), [`super::elimination::BlockLu`]: a `6 × 6` LU per foot and one of the base's
+//!   Schur complement) or, when a block is ill-conditioned, whole. Rows over free columns
 //!   (the cones over the forces, the joint limits, a posture row) are copies; `Z` is not
 //!   orthonormal, so `Zᵀ D Z = D_F + Z_Sᵀ D_S Z_S` and `Zᵀ D x_p = Z_Sᵀ D_S x_p,S` are formed
 //!   exactly (the same strictly convex QP, another parametrisation: the same optimum);
@@ -21,7 +23,7 @@
 //!
 //! The inequality rows over `z` are written by the same block code as the full ones
 //! ([`crate::controller::block`], through [`Param`] with `M = Z`); a task row's condensed row is
-//! its row times `Z`, whatever its kind. All storage is sized in [`NullSpace::new`] and
+//! its row times `Z`, whatever its kind. All storage is sized in [`NullSpace::with_blocks`] and
 //! [`CondensedQp::new`]; a tick allocates nothing.
 
 use super::super::block::contact::eliminated;
@@ -29,7 +31,7 @@ use super::super::block::{self, epigraph, Basis, IneqRows, Param};
 use super::super::load::{level_row_count, level_rows, Loads, RowView};
 use super::super::{Command, Plan, StepError, TickInfo, MIN_REGULARIZATION};
 use super::cones::{self, ConeCuts};
-use super::elimination::{Pivots, SmallLu, COND_MAX};
+use super::elimination::{PivotLu, Pivots};
 use super::levels::{self, Level};
 use super::{Formulation, Tick};
 use crate::program::Program;
@@ -80,7 +82,7 @@ pub(crate) struct NullSpace {
     cols: Vec<usize>,
     free_cols: Vec<usize>,
     /// `E_S`, factored.
-    lu: SmallLu,
+    lu: PivotLu,
     /// The rows `R` of `E` with a non-zero over the free columns.
     rows: Vec<usize>,
     /// `E_Fᵀ` on the rows `R` (`nz × m`, the first `|R|` columns used).
@@ -96,7 +98,15 @@ const NONE: usize = usize::MAX;
 
 impl NullSpace {
     /// Storage for `m ≤ n` equality rows over `n` variables.
+    #[cfg(test)]
     pub fn new(n: usize, m: usize) -> NullSpace {
+        Self::with_blocks(n, m, None)
+    }
+
+    /// Storage for `m ≤ n` equality rows over `n` variables whose structured basis has `nb`
+    /// floating-base rows and then one block of rows per contact, of the sizes `blocks`
+    /// ([`super::elimination::BlockLu`]).
+    pub fn with_blocks(n: usize, m: usize, blocks: Option<(usize, &[usize])>) -> NullSpace {
         let nz = n - m;
         NullSpace {
             n,
@@ -116,7 +126,7 @@ impl NullSpace {
             pivot: vec![NONE; n],
             cols: vec![0; m],
             free_cols: Vec::with_capacity(n),
-            lu: SmallLu::new(m),
+            lu: PivotLu::new(m, blocks),
             rows: Vec::with_capacity(m),
             eft: Mat::zeros(nz, m),
             p: Mat::zeros(m, m),
@@ -192,7 +202,7 @@ impl NullSpace {
 
     /// The structured basis (module docs, eq. (5.5)) for `E x = e` with the pivot columns
     /// `cols` (one per row): `x_S = E_S⁻¹ (e − E_F z)`, `x_F = z`. `false`, leaving the basis
-    /// unusable, when `E_S` is singular or its condition estimate exceeds [`COND_MAX`]: the
+    /// unusable, when `E_S` is singular or its condition estimate exceeds [`super::elimination::COND_MAX`]: the
     /// caller then factors with [`Self::factor`].
     pub fn factor_structured(&mut self, e_mat: MatRef<'_, f64>, e: &[f64], cols: &[usize]) -> bool {
         let (n, m) = (self.n, self.m);
@@ -210,15 +220,10 @@ impl NullSpace {
             k += 1;
         }
         self.cols.copy_from_slice(cols);
-        if m > 0 {
-            for (r, &c) in cols.iter().enumerate() {
-                self.lu.set_col(r, col_ref(e_mat, c));
-            }
-            if !self.lu.factor() || self.lu.condition() > COND_MAX {
-                self.free.fill(NONE);
-                self.pivot.fill(NONE);
-                return false;
-            }
+        if m > 0 && !self.lu.factor(m, |r| col_ref(e_mat, cols[r])) {
+            self.free.fill(NONE);
+            self.pivot.fill(NONE);
+            return false;
         }
         // E_F is zero outside a few rows (the floating-base ones for feet): Z_Sᵀ = −E_Fᵀ P_Rᵀ
         // with P_R = E_S⁻¹ restricted to those rows' unit vectors.
@@ -502,8 +507,9 @@ impl CondensedQp {
         let nz = n - m;
         let cost_rows: usize = plan.contacts.iter().map(|c| c.cost.rows).sum();
         let nc = plan.rows.cone_dims.len();
+        let pivots = Pivots::new(program, plan);
         CondensedQp {
-            ns: NullSpace::new(n, m),
+            ns: NullSpace::with_blocks(n, m, Some((plan.rows.fb, &pivots.blocks))),
             tz: Mat::zeros(nj, nz),
             tzt: Mat::zeros(nz, nj),
             txp: vec![0.0; nj],
@@ -519,7 +525,7 @@ impl CondensedQp {
             ct: Mat::zeros(nz, cost_rows),
             cr: vec![0.0; cost_rows],
             sparse: SparseRows::new(nj, n),
-            pivots: Pivots::new(program, plan),
+            pivots,
             dpiv: vec![0.0; m],
             wpiv: vec![0.0; m],
             beta: vec![0.0; m],

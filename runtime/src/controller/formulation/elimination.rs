@@ -8,9 +8,13 @@
 //! those `m` pivot columns `S` and the others `F`, `E x = e` reads `E_S x_S + E_F x_F = e`, so
 //! `x_F = z` is free and `x_S = E_S⁻¹ (e − E_F z)`: `Z = Π [−E_S⁻¹ E_F; I]`. A foot's rows touch
 //! the base and its leg only, so `E_F` is zero outside the floating-base rows and `Z` is the
-//! identity but for `m` rows of rank ≤ 6. When the structure does not allow it (a self-contact,
-//! a chain shorter than its rows, two contacts on one chain, a released contact with `G w = 0`
-//! rows) or `E_S` is ill-conditioned (a straight knee), the caller keeps the QR basis.
+//! identity but for `m` rows of rank ≤ 6. `E_S` has the arrow pattern of eq. (5.6) (base rows
+//! and columns first, then one diagonal block per contact), and [`BlockLu`] factors it by
+//! blocks: one `6 × 6` LU per sole and one of the base's Schur complement; when a block is
+//! ill-conditioned (a straight knee) or the pattern does not hold, [`SmallLu`] factors `E_S`
+//! whole. When the structure does not allow pivots at all (a self-contact, a chain shorter than
+//! its rows, two contacts on one chain, a released contact with `G w = 0` rows) or `E_S` is
+//! ill-conditioned, the caller keeps the QR basis.
 
 use super::super::Plan;
 use crate::controller::state::State;
@@ -29,6 +33,9 @@ pub(crate) struct Pivots {
     base: usize,
     /// This tick's pivot columns, one per hard equality row.
     pub cols: Vec<usize>,
+    /// The contacts' row counts, in row order after the `base` floating-base rows: the diagonal
+    /// blocks of `E_S` ([`BlockLu`]).
+    pub blocks: Vec<usize>,
     /// Scratch: columns taken.
     used: Vec<bool>,
 }
@@ -53,6 +60,7 @@ impl Pivots {
             chains,
             base: if plan.rows.fb > 0 { base } else { 0 },
             cols: Vec::with_capacity(plan.rows.eq),
+            blocks: plan.contacts.iter().map(|c| c.motion_rows).collect(),
             used: vec![false; plan.n],
         }
     }
@@ -270,6 +278,364 @@ impl SmallLu {
     }
 }
 
+/// A `6 × 6` LU with partial pivoting after row equilibration, with a 1-norm condition
+/// estimate: [`SmallLu`] at a size fixed at compile time, so that its loops unroll (a sole's
+/// block and the base's Schur complement in [`BlockLu`]).
+#[derive(Clone, Copy, Default)]
+struct Lu6 {
+    /// Columns of `L` (unit, below) and `U`.
+    a: [[f64; 6]; 6],
+    /// Row `i` of the factors is row `perm[i]` of the matrix.
+    perm: [usize; 6],
+    /// Row scales `1 / max_j |A_ij|`.
+    scale: [f64; 6],
+    /// `‖Â‖₁` of the scaled matrix.
+    norm: f64,
+}
+
+impl Lu6 {
+    /// Factors the matrix of columns `a`; `false` when a row is zero or a pivot vanishes.
+    fn factor(&mut self, mut a: [[f64; 6]; 6]) -> bool {
+        let mut s = [0.0_f64; 6];
+        for c in &a {
+            for i in 0..6 {
+                s[i] = s[i].max(c[i].abs());
+            }
+        }
+        for v in &mut s {
+            if *v == 0.0 || !v.is_finite() {
+                return false;
+            }
+            *v = 1.0 / *v;
+        }
+        self.norm = 0.0;
+        for c in &mut a {
+            let mut s1 = 0.0;
+            for i in 0..6 {
+                c[i] *= s[i];
+                s1 += c[i].abs();
+            }
+            self.norm = self.norm.max(s1);
+        }
+        self.scale = s;
+        self.perm = [0, 1, 2, 3, 4, 5];
+        for k in 0..6 {
+            let (mut p, mut best) = (k, 0.0);
+            for i in k..6 {
+                if a[k][i].abs() > best {
+                    (p, best) = (i, a[k][i].abs());
+                }
+            }
+            if best < 1e-14 {
+                return false;
+            }
+            if p != k {
+                self.perm.swap(p, k);
+                for c in &mut a {
+                    c.swap(p, k);
+                }
+            }
+            let inv = 1.0 / a[k][k];
+            for i in k + 1..6 {
+                a[k][i] *= inv;
+            }
+            let lk = a[k];
+            for c in &mut a[k + 1..] {
+                let u = c[k];
+                for i in k + 1..6 {
+                    c[i] -= lk[i] * u;
+                }
+            }
+        }
+        self.a = a;
+        true
+    }
+
+    /// `w ← U⁻¹ L⁻¹ w`.
+    fn solve_scaled(&self, w: &mut [f64; 6]) {
+        let a = &self.a;
+        for j in 0..6 {
+            for i in j + 1..6 {
+                w[i] -= a[j][i] * w[j];
+            }
+        }
+        for j in (0..6).rev() {
+            w[j] /= a[j][j];
+            for i in 0..j {
+                w[i] -= a[j][i] * w[j];
+            }
+        }
+    }
+
+    /// `w ← L⁻ᵀ U⁻ᵀ w`.
+    fn solve_scaled_t(&self, w: &mut [f64; 6]) {
+        let a = &self.a;
+        for j in 0..6 {
+            let mut s = w[j];
+            for i in 0..j {
+                s -= a[j][i] * w[i];
+            }
+            w[j] = s / a[j][j];
+        }
+        for j in (0..6).rev() {
+            for i in j + 1..6 {
+                w[j] -= a[j][i] * w[i];
+            }
+        }
+    }
+
+    /// `b ← A⁻¹ b` (the unscaled matrix; `b` of length 6).
+    fn solve(&self, b: &mut [f64]) {
+        let mut w = [0.0; 6];
+        for i in 0..6 {
+            let p = self.perm[i];
+            w[i] = b[p] * self.scale[p];
+        }
+        self.solve_scaled(&mut w);
+        b[..6].copy_from_slice(&w);
+    }
+
+    /// The estimate of [`SmallLu::condition`].
+    fn condition(&self) -> f64 {
+        let mut w = [1.0 / 6.0; 6];
+        self.solve_scaled(&mut w);
+        let est1: f64 = w.iter().map(|v| v.abs()).sum();
+        let mut t = w.map(|v| if v >= 0.0 { 1.0 } else { -1.0 });
+        self.solve_scaled_t(&mut t);
+        let (mut j, mut best) = (0, 0.0);
+        for (i, v) in t.iter().enumerate() {
+            if v.abs() > best {
+                (j, best) = (i, v.abs());
+            }
+        }
+        let mut e = [0.0; 6];
+        e[j] = 1.0;
+        self.solve_scaled(&mut e);
+        let est2: f64 = e.iter().map(|v| v.abs()).sum();
+        self.norm * est1.max(est2)
+    }
+}
+
+/// `E_S` factored by its block structure (docs/method.md eq. (5.6)): with the floating-base rows
+/// and pivots first and then one diagonal block per contact,
+///
+/// ```text
+/// E_S = [E_bb E_b1 … E_bk; E_1b E_11 0 …; …; E_kb 0 … E_kk]
+/// ```
+///
+/// (a foot's rows touch the base and its own leg only; a released contact's rows `w_c = 0` its
+/// own forces only). Each `E_ii` gets a `6 × 6` LU, the base the LU of the Schur complement
+/// `S = E_bb − Σ E_bi E_ii⁻¹ E_ib` (`6 × 6`): a solve is one `6 × 6` solve per block and one for
+/// the base, instead of the `m × m` LU's `O(m²)` (`m = 18` for two feet, `O(m³)` to factor).
+/// Only for `6`-row contacts (soles) and a free-flyer base (or none).
+pub(crate) struct BlockLu {
+    /// Order `m` of `E_S` and the size `nb` of the base block (0 or 6).
+    m: usize,
+    nb: usize,
+    /// One LU per contact block (rows `nb + 6i..nb + 6i + 6`).
+    lu: Vec<Lu6>,
+    /// The base's Schur complement, factored.
+    schur: Lu6,
+    /// `E_S` as set (column-major `m × m`).
+    es: Vec<f64>,
+    /// Per contact block, `W_i = E_ii⁻¹ E_ib` (its columns).
+    w: Vec<[[f64; 6]; 6]>,
+}
+
+impl BlockLu {
+    /// Storage for `nb` base rows followed by contact blocks of the sizes `blocks`; `None`
+    /// unless `nb` is 0 or 6 and every block has 6 rows.
+    pub fn new(nb: usize, blocks: &[usize]) -> Option<BlockLu> {
+        if !(nb == 0 || nb == 6) || blocks.iter().any(|&b| b != 6) {
+            return None;
+        }
+        let m = nb + 6 * blocks.len();
+        Some(BlockLu {
+            m,
+            nb,
+            lu: vec![Lu6::default(); blocks.len()],
+            schur: Lu6::default(),
+            es: vec![0.0; m * m],
+            w: vec![[[0.0; 6]; 6]; blocks.len()],
+        })
+    }
+
+    /// Sets column `j` of `E_S`.
+    pub fn set_col(&mut self, j: usize, src: &[f64]) {
+        let m = self.m;
+        self.es[j * m..(j + 1) * m].copy_from_slice(src);
+    }
+
+    /// Column `j` of `E_S` as set (for the dense fallback).
+    pub fn col(&self, j: usize) -> &[f64] {
+        &self.es[j * self.m..(j + 1) * self.m]
+    }
+
+    /// Rows `r0..r0 + 6` of column `c` of `E_S`.
+    #[inline(always)]
+    fn get6(&self, c: usize, r0: usize) -> [f64; 6] {
+        let o = c * self.m + r0;
+        self.es[o..o + 6].try_into().expect("six rows")
+    }
+
+    /// Factors `E_S` by blocks; `false` when `E_S` has non-zeros outside the arrow pattern, or a
+    /// diagonal block or the Schur complement is singular or its condition estimate exceeds
+    /// [`COND_MAX`] (a straight knee makes its leg's block singular while `E_S` may be regular:
+    /// the caller then factors `E_S` whole).
+    pub fn factor(&mut self) -> bool {
+        let (m, nb, k) = (self.m, self.nb, self.lu.len());
+        // The arrow pattern: block i's rows vanish on block j's columns (i ≠ j).
+        for i in 0..k {
+            for j in (0..k).filter(|&j| j != i) {
+                for c in nb + 6 * j..nb + 6 * j + 6 {
+                    if self.get6(c, nb + 6 * i).iter().any(|&v| v != 0.0) {
+                        return false;
+                    }
+                }
+            }
+        }
+        for i in 0..k {
+            let r0 = nb + 6 * i;
+            let mut a = [[0.0; 6]; 6];
+            for (j, c) in a.iter_mut().enumerate() {
+                *c = self.get6(r0 + j, r0);
+            }
+            let mut lu = Lu6::default();
+            if !lu.factor(a) || lu.condition() > COND_MAX {
+                return false;
+            }
+            // W_i = E_ii⁻¹ E_ib, column by column.
+            for c in 0..nb {
+                let mut wc = self.get6(c, r0);
+                lu.solve(&mut wc);
+                self.w[i][c] = wc;
+            }
+            self.lu[i] = lu;
+        }
+        if nb == 0 {
+            return true;
+        }
+        // S = E_bb − Σ_i E_bi W_i.
+        let mut s = [[0.0; 6]; 6];
+        for (c, sc) in s.iter_mut().enumerate() {
+            *sc = self.get6(c, 0);
+            for i in 0..k {
+                for j in 0..6 {
+                    let e = self.get6(nb + 6 * i + j, 0);
+                    let wjc = self.w[i][c][j];
+                    for r in 0..6 {
+                        sc[r] -= e[r] * wjc;
+                    }
+                }
+            }
+        }
+        debug_assert_eq!(m, nb + 6 * k);
+        self.schur.factor(s) && self.schur.condition() <= COND_MAX
+    }
+
+    /// `b ← E_S⁻¹ b`: `y_i = E_ii⁻¹ b_i`, `x_b = S⁻¹ (b_b − Σ E_bi y_i)`, `x_i = y_i − W_i x_b`.
+    pub fn solve(&self, b: &mut [f64]) {
+        let nb = self.nb;
+        for (i, lu) in self.lu.iter().enumerate() {
+            lu.solve(&mut b[nb + 6 * i..nb + 6 * i + 6]);
+        }
+        if nb == 0 {
+            return;
+        }
+        let (bb, bc) = b.split_at_mut(nb);
+        for (j, &y) in bc.iter().enumerate() {
+            if y != 0.0 {
+                let e = self.get6(nb + j, 0);
+                for r in 0..6 {
+                    bb[r] -= e[r] * y;
+                }
+            }
+        }
+        self.schur.solve(bb);
+        for (i, w) in self.w.iter().enumerate() {
+            let bi = &mut bc[6 * i..6 * i + 6];
+            for (c, wc) in w.iter().enumerate() {
+                for r in 0..6 {
+                    bi[r] -= wc[r] * bb[c];
+                }
+            }
+        }
+    }
+}
+
+/// `E_S` factored: by its blocks ([`BlockLu`]) when its pattern allows and the blocks are
+/// well-conditioned, else whole ([`SmallLu`]).
+pub(crate) struct PivotLu {
+    block: Option<BlockLu>,
+    dense: SmallLu,
+    /// Whether the last factorisation is the block one.
+    blocked: bool,
+}
+
+impl PivotLu {
+    /// Storage for `m × m`, with the block structure `nb` base rows then contact blocks of the
+    /// sizes `blocks` when known.
+    pub fn new(m: usize, blocks: Option<(usize, &[usize])>) -> PivotLu {
+        PivotLu {
+            block: blocks
+                .filter(|(nb, b)| nb + b.iter().sum::<usize>() == m)
+                .and_then(|(nb, b)| BlockLu::new(nb, b)),
+            dense: SmallLu::new(m),
+            blocked: false,
+        }
+    }
+
+    /// Factors the `m × m` matrix whose column `j` is `col(j)`; `false` when it is singular or
+    /// its condition estimate exceeds [`COND_MAX`].
+    pub fn factor<'a>(&mut self, m: usize, col: impl Fn(usize) -> &'a [f64]) -> bool {
+        self.blocked = match &mut self.block {
+            Some(b) => {
+                for j in 0..m {
+                    b.set_col(j, col(j));
+                }
+                b.factor()
+            }
+            None => false,
+        };
+        if self.blocked {
+            return true;
+        }
+        for j in 0..m {
+            match &self.block {
+                Some(b) => self.dense.set_col(j, b.col(j)),
+                None => self.dense.set_col(j, col(j)),
+            }
+        }
+        self.dense.factor() && self.dense.condition() <= COND_MAX
+    }
+
+    /// Whether the last factorisation is the block one.
+    #[cfg(test)]
+    pub fn blocked(&self) -> bool {
+        self.blocked
+    }
+
+    /// `b ← E_S⁻¹ b`.
+    pub fn solve(&mut self, b: &mut [f64]) {
+        match &mut self.block {
+            Some(lu) if self.blocked => lu.solve(b),
+            _ => self.dense.solve(b),
+        }
+    }
+
+    /// `E_S⁻¹ e_i` into `out`.
+    pub fn solve_unit(&mut self, i: usize, out: &mut [f64]) {
+        match &mut self.block {
+            Some(lu) if self.blocked => {
+                out.fill(0.0);
+                out[i] = 1.0;
+                lu.solve(out);
+            }
+            _ => self.dense.solve_unit(i, out),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -313,5 +679,47 @@ mod tests {
         }
         set(&mut lu, &s);
         assert!(!lu.factor() || lu.condition() > COND_MAX);
+    }
+    #[test]
+    fn block_lu_solves_the_arrow_pattern_like_the_dense_lu() {
+        // 6 base rows and two 6-row contact blocks, the contacts' rows zero on each other's
+        // columns.
+        let m = 18;
+        let a = Mat::from_fn(m, m, |i, j| {
+            let (bi, bj) = (i / 6, j / 6);
+            if bi > 0 && bj > 0 && bi != bj {
+                0.0
+            } else {
+                ((i * 5 + j * 11) % 13) as f64 - 6.0 + 20.0 * f64::from(u8::from(i == j))
+            }
+        });
+        let cols: Vec<Vec<f64>> = (0..m)
+            .map(|j| (0..m).map(|i| a[(i, j)]).collect())
+            .collect();
+        let mut lu = PivotLu::new(m, Some((6, &[6, 6])));
+        assert!(lu.factor(m, |j| &cols[j]));
+        assert!(lu.blocked());
+        let mut dense = PivotLu::new(m, None);
+        assert!(dense.factor(m, |j| &cols[j]));
+        assert!(!dense.blocked());
+        let b: Vec<f64> = (0..m).map(|i| (i as f64 * 0.7).sin()).collect();
+        let (mut x, mut y) = (b.clone(), b.clone());
+        lu.solve(&mut x);
+        dense.solve(&mut y);
+        for i in 0..m {
+            let r: f64 = (0..m).map(|j| a[(i, j)] * x[j]).sum();
+            assert!((r - b[i]).abs() < 1e-12, "row {i}: {r} vs {}", b[i]);
+            assert!((x[i] - y[i]).abs() < 1e-12);
+        }
+        lu.solve_unit(3, &mut x);
+        dense.solve_unit(3, &mut y);
+        for i in 0..m {
+            assert!((x[i] - y[i]).abs() < 1e-12);
+        }
+        // A non-zero outside the pattern: the dense LU takes over.
+        let mut c2 = cols.clone();
+        c2[7][13] = 0.5;
+        assert!(lu.factor(m, |j| &c2[j]));
+        assert!(!lu.blocked());
     }
 }
