@@ -372,23 +372,30 @@ impl ContactRows {
         scratch: &mut Mat<f64>,
     ) {
         let (nr, d) = (self.cone_rows, self.d);
-        match p.basis {
+        // Whether the rows are in place (else in `scratch`, transposed).
+        let in_place = match p.basis {
             Basis::Identity => {
                 for r in 0..nr {
                     for f in 0..d {
                         out.c[(r0 + r, self.offset + f)] = self.cone[r * d + f];
                     }
                 }
+                true
             }
             Basis::Null(ns) if (0..d).all(|f| ns.free_index(self.offset + f).is_some()) => {
-                // Structured basis with free forces: the rows themselves, scattered.
-                for r in 0..nr {
-                    let dst = col_slice_mut(scratch.as_mut(), r);
-                    dst.fill(0.0);
-                    for f in 0..d {
-                        ns.add_z_row(self.offset + f, self.cone[r * d + f], dst);
+                // Structured basis with free forces: the rows themselves, written in place (a
+                // copy of a non-zero row never vanishes).
+                for k in 0..out.c.ncols() {
+                    col_slice_mut(out.c.as_mut(), k)[r0..r0 + nr].fill(0.0);
+                }
+                for f in 0..d {
+                    let k = ns.free_index(self.offset + f).expect("free force");
+                    let dst = &mut col_slice_mut(out.c.as_mut(), k)[r0..r0 + nr];
+                    for (r, o) in dst.iter_mut().enumerate() {
+                        *o = self.cone[r * d + f];
                     }
                 }
+                true
             }
             Basis::Null(ns) => {
                 // Z_cᵀ Cᵀ (one product per contact), then transposed into place.
@@ -399,16 +406,14 @@ impl ContactRows {
                     cone.transpose(),
                     1.0,
                 );
+                false
             }
-        }
+        };
         for r in 0..nr {
             let row = r0 + r;
             let a = &self.cone[r * d..(r + 1) * d];
             let (lo, hi) = self.cone_bounds(s, r);
-            let gone = match p.basis {
-                Basis::Identity => false,
-                Basis::Null(_) => eliminated(col_slice_mut(scratch.as_mut(), r), dot(a, a)),
-            };
+            let gone = !in_place && eliminated(col_slice_mut(scratch.as_mut(), r), dot(a, a));
             if gone {
                 out.l[row] = f64::NEG_INFINITY;
                 out.u[row] = f64::INFINITY;
@@ -418,7 +423,7 @@ impl ContactRows {
                 out.u[row] = hi - cx;
             }
         }
-        if let Basis::Null(_) = p.basis {
+        if !in_place {
             transpose(
                 scratch.as_ref().subcols(0, nr),
                 out.c.as_mut().subrows_mut(r0, nr),

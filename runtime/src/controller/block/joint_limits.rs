@@ -29,24 +29,23 @@ pub(crate) fn fill(
             }
         }
         Basis::Null(ns) if ns.structured() => {
-            // Rows of the structured Z: a unit row for a free joint, a row of Z_S for a pivot.
+            // Rows of the structured Z, column by column of `z`: a unit row for a free joint,
+            // a row of Z_S for a pivot.
             let zs = ns.zs();
-            let nz = zs.nrows();
-            for k in 0..nz {
-                col_slice_mut(out.c.as_mut(), k)[r0..r0 + nj].fill(0.0);
+            let (free, pivots) = (ns.free_cols(), ns.pivots());
+            for (k, &c) in free.iter().enumerate() {
+                let dst = &mut col_slice_mut(out.c.as_mut(), k)[r0..r0 + nj];
+                dst.fill(0.0);
+                if (bnv..bnv + nj).contains(&c) {
+                    dst[c - bnv] = 1.0;
+                }
             }
-            for j in 0..nj {
-                if let Some(f) = ns.free_index(bnv + j) {
-                    col_slice_mut(out.c.as_mut(), f)[r0 + j] = 1.0;
-                } else if let Some(r) = ns.pivot_index(bnv + j) {
-                    let src = zs
-                        .col(r)
-                        .try_as_col_major()
-                        .expect("column-major")
-                        .as_slice();
-                    for (k, &v) in src.iter().enumerate() {
-                        col_slice_mut(out.c.as_mut(), k)[r0 + j] = v;
-                    }
+            for (r, &c) in pivots.iter().enumerate() {
+                if (bnv..bnv + nj).contains(&c) {
+                    out.c
+                        .as_mut()
+                        .row_mut(r0 + c - bnv)
+                        .copy_from(zs.col(r).transpose());
                 }
             }
         }
