@@ -322,6 +322,16 @@ impl NullSpace {
         &self.free_cols
     }
 
+    /// `E_Fᵀ` on the rows `R` with a non-zero over the free columns (`nz × |R|`) and
+    /// `P = E_S⁻¹ I_R` (`m × |R|`): `Z_Sᵀ = −E_Fᵀ Pᵀ` (structured basis, eq. (5.7)).
+    pub fn rank_factors(&self) -> (MatRef<'_, f64>, MatRef<'_, f64>) {
+        let nr = self.rows.len();
+        (
+            self.eft.as_ref().subcols(0, nr),
+            self.p.as_ref().subcols(0, nr),
+        )
+    }
+
     /// `Z_Sᵀ` (`(n − m) × m`): column `r` is row `S_r` of `Z` (structured basis).
     pub fn zs(&self) -> MatRef<'_, f64> {
         self.zs.as_ref()
@@ -435,7 +445,9 @@ pub(crate) struct CondensedQp {
     /// linear coefficients.
     wpiv: Vec<f64>,
     beta: Vec<f64>,
-    /// `Z_Sᵀ` scaled by `√wpiv` (`nz × m`).
+    /// The pivots' weights in the rank-`|R|` form, eq. (5.7): `G = Pᵀ W_S P` (`|R| × |R|`, in
+    /// an `m × m` buffer) and `E_Fᵀ G` (`nz × |R|`, in `nz × m`).
+    gpiv: Mat<f64>,
     zsw: Mat<f64>,
     /// Test hook: always the QR basis.
     force_qr: bool,
@@ -529,6 +541,7 @@ impl CondensedQp {
             dpiv: vec![0.0; m],
             wpiv: vec![0.0; m],
             beta: vec![0.0; m],
+            gpiv: Mat::zeros(m, m),
             zsw: Mat::zeros(nz, m),
             force_qr: false,
             cones: ConeCuts::new(nc, nz, program.levels.len()),
@@ -710,17 +723,26 @@ impl CondensedQp {
             let yt = self.yt.as_ref().subcols(0, p);
             let mut h = qp.h_mut();
             if structured && !self.wpiv.is_empty() {
-                let zs = self.ns.zs();
-                for (r, &w) in self.wpiv.iter().enumerate() {
-                    let src = col_ref(zs, r);
-                    let dst = col_slice_mut(self.zsw.as_mut(), r);
-                    let sw = w.sqrt();
-                    for (o, &z) in dst.iter_mut().zip(src) {
-                        *o = sw * z;
+                // Z_Sᵀ W_S Z_S = E_Fᵀ (Pᵀ W_S P) E_F (5.7): a product of inner size |R|.
+                let (eft, pr) = self.ns.rank_factors();
+                let nr = pr.ncols();
+                let mut gm = self.gpiv.as_mut().submatrix_mut(0, 0, nr, nr);
+                for a in 0..nr {
+                    let pa = col_ref(pr, a);
+                    for b in 0..=a {
+                        let pb = col_ref(pr, b);
+                        let mut sum = 0.0;
+                        for ((&w, &x), &y) in self.wpiv.iter().zip(pa).zip(pb) {
+                            sum += w * x * y;
+                        }
+                        gm[(a, b)] = sum;
+                        gm[(b, a)] = sum;
                     }
                 }
-                let zsw = self.zsw.as_ref();
-                gemm_lower(h.as_mut(), zsw, zsw.transpose(), 1.0);
+                let f = self.zsw.as_mut().subcols_mut(0, nr);
+                gemm_over(f, eft, self.gpiv.as_ref().submatrix(0, 0, nr, nr), 1.0);
+                let f = self.zsw.as_ref().subcols(0, nr);
+                gemm_lower(h.as_mut(), f, eft.transpose(), 1.0);
             }
             gemm_lower(h.as_mut(), yt, yt.transpose(), 1.0);
             if lowest && !self.cr.is_empty() {
