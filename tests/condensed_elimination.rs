@@ -52,6 +52,8 @@ struct Agreement {
     bases: f64,
     /// Largest relative difference of the QR controller's solution from the full QP's.
     qr_vs_full: f64,
+    /// The same for the structured controller.
+    structured_vs_full: f64,
     /// Ticks that took the structured basis.
     structured: usize,
 }
@@ -77,6 +79,7 @@ fn compare(
     let mut out = Agreement {
         bases: 0.0,
         qr_vs_full: 0.0,
+        structured_vs_full: 0.0,
         structured: 0,
     };
     for k in 0..ticks {
@@ -94,6 +97,9 @@ fn compare(
             out.qr_vs_full = out
                 .qr_vs_full
                 .max(full_qp_diff(&b.ctl, &b.cmd, info.levels));
+            out.structured_vs_full =
+                out.structured_vs_full
+                    .max(full_qp_diff(&a.ctl, &a.cmd, info.levels));
         }
         euler_plant(&p.model, &a.cmd, p.dt, &mut a.q, &mut a.v, &mut qn);
         b.q.copy_from_slice(&a.q);
@@ -103,8 +109,12 @@ fn compare(
 }
 
 const TICKS: usize = 200;
-/// Agreement asked of the two bases (relative to the largest entry of each command vector).
-const TOL: f64 = 1e-6;
+/// Agreement asked of the two bases (relative to the largest entry of each command vector), and
+/// of the structured basis with the full QP. Measured: ≤ 1.5e-8 between the bases with wrench
+/// contacts (the QR basis's own error; the structured one meets the full QP to 1e-13 there),
+/// ≤ 4e-8 with four corner forces (base rows solved for v̇_b, see docs/method.md §5), 4.9e-8 at
+/// straight knees.
+const TOL: f64 = 1e-7;
 
 #[test]
 fn structured_and_qr_bases_give_the_same_ticks() {
@@ -121,8 +131,8 @@ fn structured_and_qr_bases_give_the_same_ticks() {
         ] {
             let a = compare(&file, robot, TICKS, |_, _| {});
             println!(
-                "{file}: structured vs QR max relative difference {:.2e} (QR vs full QP {:.2e}), structured {} of {TICKS} ticks",
-                a.bases, a.qr_vs_full, a.structured
+                "{file}: structured vs QR max relative difference {:.2e} (vs full QP: QR {:.2e}, structured {:.2e}), structured {} of {TICKS} ticks",
+                a.bases, a.qr_vs_full, a.structured_vs_full, a.structured
             );
             assert_eq!(
                 a.structured, TICKS,
@@ -133,6 +143,14 @@ fn structured_and_qr_bases_give_the_same_ticks() {
                 "{file}: structured and QR bases differ by {:.2e}",
                 a.bases
             );
+            // The exact-cone files' full QP is clarabel's, an interior-point yardstick (~1e-5).
+            if !file.ends_with("exact_cone") {
+                assert!(
+                    a.structured_vs_full <= TOL,
+                    "{file}: structured basis and full QP differ by {:.2e}",
+                    a.structured_vs_full
+                );
+            }
         }
     }
 }

@@ -7,16 +7,17 @@
 //! from the weighted task rows `(J Z)` rather than from `H` itself. Two bases:
 //!
 //! * **structured** (eq. (5.5), used whenever it applies): `m` pivot columns `S` are chosen from
-//!   the structure ([`super::elimination::Pivots`]: the base accelerations for the
-//!   floating-base rows, each foot's leg joints for its rows) and the others `F` stay free,
-//!   `x_F = z`, `x_S = E_S⁻¹ (e − E_F z)`, so `Z = Π [Z_S; I]` with `Z_S = −E_S⁻¹ E_F` and
-//!   `x_p = Π [E_S⁻¹ e; 0]`. `E_F` is zero outside a few rows (a foot's Jacobian touches only
-//!   the base and its leg), so `Z_S` costs `|R|` solves with `E_S`, factored by its blocks
-//!   (eq. (5.6), [`super::elimination::BlockLu`]: a `6 × 6` LU per foot and one of the base's
-//!   Schur complement) or, when a block is ill-conditioned, whole. Rows over free columns
-//!   (the cones over the forces, the joint limits, a posture row) are copies; `Z` is not
-//!   orthonormal, so `Zᵀ D Z = D_F + Z_Sᵀ D_S Z_S` and `Zᵀ D x_p = Z_Sᵀ D_S x_p,S` are formed
-//!   exactly (the same strictly convex QP, another parametrisation: the same optimum);
+//!   the structure ([`super::elimination::Pivots`]: one sole's wrench, else the base
+//!   accelerations, for the floating-base rows, each foot's leg joints for its rows) and the
+//!   others `F` stay free, `x_F = z`, `x_S = E_S⁻¹ (e − E_F z)`, so `Z = Π [Z_S; I]` with
+//!   `Z_S = −E_S⁻¹ E_F` and `x_p = Π [E_S⁻¹ e; 0]`. `Z_S` costs `|R|` solves with `E_S` (`R` the
+//!   rows non-zero over `F`: the floating-base rows with `v̇_b` pivots, all with a sole's
+//!   wrench), factored by its blocks (eq. (5.6), [`super::elimination::BlockLu`]: a `6 × 6` LU
+//!   per foot and one of the base's Schur complement) or, when a block is ill-conditioned,
+//!   whole. Rows over free columns (the cones over the other contacts' forces, the joint limits,
+//!   a posture row) are copies; `Z` is not orthonormal, so `Zᵀ D Z = D_F + Z_Sᵀ D_S Z_S` and
+//!   `Zᵀ D x_p = Z_Sᵀ D_S x_p,S` are formed exactly (the same strictly convex QP, another
+//!   parametrisation: the same optimum);
 //! * **QR** (the fallback when the structure does not allow pivots or `E_S` is ill-conditioned):
 //!   with the Householder QR `Eᵀ = Q [R; 0]`, `x_p = Q [R⁻ᵀ e; 0]` (minimum norm) and
 //!   `Z = Q [0; I]` (orthonormal).
@@ -723,26 +724,40 @@ impl CondensedQp {
             let yt = self.yt.as_ref().subcols(0, p);
             let mut h = qp.h_mut();
             if structured && !self.wpiv.is_empty() {
-                // Z_Sᵀ W_S Z_S = E_Fᵀ (Pᵀ W_S P) E_F (5.7): a product of inner size |R|.
                 let (eft, pr) = self.ns.rank_factors();
                 let nr = pr.ncols();
-                let mut gm = self.gpiv.as_mut().submatrix_mut(0, 0, nr, nr);
-                for a in 0..nr {
-                    let pa = col_ref(pr, a);
-                    for b in 0..=a {
-                        let pb = col_ref(pr, b);
-                        let mut sum = 0.0;
-                        for ((&w, &x), &y) in self.wpiv.iter().zip(pa).zip(pb) {
-                            sum += w * x * y;
+                if 2 * nr <= self.wpiv.len() {
+                    // Z_Sᵀ W_S Z_S = E_Fᵀ (Pᵀ W_S P) E_F (5.7): a product of inner size |R|.
+                    let mut gm = self.gpiv.as_mut().submatrix_mut(0, 0, nr, nr);
+                    for a in 0..nr {
+                        let pa = col_ref(pr, a);
+                        for b in 0..=a {
+                            let pb = col_ref(pr, b);
+                            let mut sum = 0.0;
+                            for ((&w, &x), &y) in self.wpiv.iter().zip(pa).zip(pb) {
+                                sum += w * x * y;
+                            }
+                            gm[(a, b)] = sum;
+                            gm[(b, a)] = sum;
                         }
-                        gm[(a, b)] = sum;
-                        gm[(b, a)] = sum;
                     }
+                    let f = self.zsw.as_mut().subcols_mut(0, nr);
+                    gemm_over(f, eft, self.gpiv.as_ref().submatrix(0, 0, nr, nr), 1.0);
+                    let f = self.zsw.as_ref().subcols(0, nr);
+                    gemm_lower(h.as_mut(), f, eft.transpose(), 1.0);
+                } else {
+                    // |R| near m (the base accelerations free): (√W_S Z_S)ᵀ (√W_S Z_S).
+                    let zs = self.ns.zs();
+                    for (r, &w) in self.wpiv.iter().enumerate() {
+                        let sw = w.sqrt();
+                        let dst = col_slice_mut(self.zsw.as_mut(), r);
+                        for (o, &z) in dst.iter_mut().zip(col_ref(zs, r)) {
+                            *o = sw * z;
+                        }
+                    }
+                    let zsw = self.zsw.as_ref();
+                    gemm_lower(h.as_mut(), zsw, zsw.transpose(), 1.0);
                 }
-                let f = self.zsw.as_mut().subcols_mut(0, nr);
-                gemm_over(f, eft, self.gpiv.as_ref().submatrix(0, 0, nr, nr), 1.0);
-                let f = self.zsw.as_ref().subcols(0, nr);
-                gemm_lower(h.as_mut(), f, eft.transpose(), 1.0);
             }
             gemm_lower(h.as_mut(), yt, yt.transpose(), 1.0);
             if lowest && !self.cr.is_empty() {

@@ -2,14 +2,17 @@
 //! elimination"): which variables the rows `E x = e` are solved for, and the small dense LU that
 //! solves them.
 //!
-//! The floating-base rows (1.2) are solved for the base accelerations `v̇_b`, each active
-//! contact's rows `J_c v̇ = −J̇_c v` for as many joint accelerations of its own chain (the joints
-//! nearest the contact frame), a released contact's rows `w_c = 0` for its force variables. With
-//! those `m` pivot columns `S` and the others `F`, `E x = e` reads `E_S x_S + E_F x_F = e`, so
-//! `x_F = z` is free and `x_S = E_S⁻¹ (e − E_F z)`: `Z = Π [−E_S⁻¹ E_F; I]`. A foot's rows touch
-//! the base and its leg only, so `E_F` is zero outside the floating-base rows and `Z` is the
-//! identity but for `m` rows of rank ≤ 6. `E_S` has the arrow pattern of eq. (5.6) (base rows
-//! and columns first, then one diagonal block per contact), and [`BlockLu`] factors it by
+//! The floating-base rows (1.2) are solved for the wrench of the first active contact with six
+//! force variables (the anchor; `v̇_b` when there is none), each active contact's rows
+//! `J_c v̇ = −J̇_c v` for as many joint accelerations of its own chain (the joints nearest the
+//! contact frame), a released contact's rows `w_c = 0` for its force variables. With those `m`
+//! pivot columns `S` and the others `F`, `E x = e` reads `E_S x_S + E_F x_F = e`, so `x_F = z`
+//! is free and `x_S = E_S⁻¹ (e − E_F z)`: `Z = Π [−E_S⁻¹ E_F; I]`. The anchor keeps `Z`
+//! well-conditioned where `v̇_b` pivots do not (docs/method.md §5): a free contact wrench is then
+//! an internal force, balanced by the anchor's, instead of a large base acceleration nearly
+//! parallel to the other feet's. A foot's rows touch the base and its leg only, so `Z` is the
+//! identity but for `m` rows. `E_S` has the arrow pattern of eq. (5.6) (base rows and columns
+//! first, then one diagonal block per contact), and [`BlockLu`] factors it by
 //! blocks: one `6 × 6` LU per sole and one of the base's Schur complement; when a block is
 //! ill-conditioned (a straight knee) or the pattern does not hold, [`SmallLu`] factors `E_S`
 //! whole. When the structure does not allow pivots at all (a self-contact, a chain shorter than
@@ -70,7 +73,18 @@ impl Pivots {
     pub fn choose(&mut self, plan: &Plan, state: &State) -> bool {
         self.cols.clear();
         self.used.fill(false);
-        self.cols.extend(0..self.base);
+        // The floating-base rows are solved for the wrench of the first active wrench contact
+        // (the anchor) when there is one, else for v̇_b (see the module docs).
+        let anchor = (0..plan.contacts.len())
+            .find(|&ci| state.contacts[ci].active && plan.contacts[ci].d == 6)
+            .filter(|_| self.base == 6);
+        match anchor {
+            Some(a) => {
+                let o = plan.contacts[a].offset;
+                self.cols.extend(o..o + 6);
+            }
+            None => self.cols.extend(0..self.base),
+        }
         for (ci, c) in plan.contacts.iter().enumerate() {
             let mr = c.motion_rows;
             if state.contacts[ci].active {
