@@ -452,8 +452,10 @@ pub(crate) struct BlockLu {
     schur: Lu6,
     /// `E_S` as set (column-major `m × m`).
     es: Vec<f64>,
-    /// Per contact block, `W_i = E_ii⁻¹ E_ib` (its columns).
+    /// Per contact block, `W_i = E_ii⁻¹ E_ib` (its columns), and whether it is zero (`E_ib = 0`:
+    /// the floating-base rows solved for a contact's wrench, which its own rows do not touch).
     w: Vec<[[f64; 6]; 6]>,
+    w_zero: Vec<bool>,
 }
 
 impl BlockLu {
@@ -471,6 +473,7 @@ impl BlockLu {
             schur: Lu6::default(),
             es: vec![0.0; m * m],
             w: vec![[[0.0; 6]; 6]; blocks.len()],
+            w_zero: vec![true; blocks.len()],
         })
     }
 
@@ -519,9 +522,13 @@ impl BlockLu {
                 return false;
             }
             // W_i = E_ii⁻¹ E_ib, column by column.
+            self.w_zero[i] = true;
             for c in 0..nb {
                 let mut wc = self.get6(c, r0);
-                lu.solve(&mut wc);
+                if wc.iter().any(|&v| v != 0.0) {
+                    lu.solve(&mut wc);
+                    self.w_zero[i] = false;
+                }
                 self.w[i][c] = wc;
             }
             self.lu[i] = lu;
@@ -548,10 +555,15 @@ impl BlockLu {
     }
 
     /// `b ← E_S⁻¹ b`: `y_i = E_ii⁻¹ b_i`, `x_b = S⁻¹ (b_b − Σ E_bi y_i)`, `x_i = y_i − W_i x_b`.
+    /// Zero blocks of `b` and zero `W_i` are skipped (a unit right-hand side touches one block).
     pub fn solve(&self, b: &mut [f64]) {
         let nb = self.nb;
+        let nonzero = |v: &[f64]| v.iter().any(|&x| x != 0.0);
         for (i, lu) in self.lu.iter().enumerate() {
-            lu.solve(&mut b[nb + 6 * i..nb + 6 * i + 6]);
+            let bi = &mut b[nb + 6 * i..nb + 6 * i + 6];
+            if nonzero(bi) {
+                lu.solve(bi);
+            }
         }
         if nb == 0 {
             return;
@@ -565,8 +577,14 @@ impl BlockLu {
                 }
             }
         }
+        if !nonzero(bb) {
+            return;
+        }
         self.schur.solve(bb);
         for (i, w) in self.w.iter().enumerate() {
+            if self.w_zero[i] {
+                continue;
+            }
             let bi = &mut bc[6 * i..6 * i + 6];
             for (c, wc) in w.iter().enumerate() {
                 for r in 0..6 {
