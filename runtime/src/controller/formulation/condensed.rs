@@ -447,8 +447,9 @@ pub(crate) struct CondensedQp {
     wpiv: Vec<f64>,
     beta: Vec<f64>,
     /// The pivots' weights in the rank-`|R|` form, eq. (5.7): `G = Pᵀ W_S P` (`|R| × |R|`, in
-    /// an `m × m` buffer) and `E_Fᵀ G` (`nz × |R|`, in `nz × m`).
+    /// an `m × m` buffer).
     gpiv: Mat<f64>,
+    /// `E_Fᵀ G` (`nz × |R|`, eq. (5.7)) or, when `|R|` is near `m`, `Z_Sᵀ √W_S` (`nz × m`).
     zsw: Mat<f64>,
     /// Test hook: always the QR basis.
     force_qr: bool,

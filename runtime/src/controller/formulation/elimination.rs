@@ -430,6 +430,16 @@ impl Lu6 {
     }
 }
 
+/// The columns of `A⁻¹` from its LU.
+fn unit_inverse(lu: &Lu6) -> [[f64; 6]; 6] {
+    let mut inv = [[0.0; 6]; 6];
+    for (j, c) in inv.iter_mut().enumerate() {
+        c[j] = 1.0;
+        lu.solve(c);
+    }
+    inv
+}
+
 /// `E_S` factored by its block structure (docs/method.md eq. (5.6)): with the floating-base rows
 /// and pivots first and then one diagonal block per contact,
 ///
@@ -456,6 +466,10 @@ pub(crate) struct BlockLu {
     /// the floating-base rows solved for a contact's wrench, which its own rows do not touch).
     w: Vec<[[f64; 6]; 6]>,
     w_zero: Vec<bool>,
+    /// The columns of `E_ii⁻¹` per contact block and of `S⁻¹`: a unit solve is then products
+    /// of `6 × 6` blocks ([`Self::solve_unit`]).
+    inv: Vec<[[f64; 6]; 6]>,
+    sinv: [[f64; 6]; 6],
 }
 
 impl BlockLu {
@@ -474,6 +488,8 @@ impl BlockLu {
             es: vec![0.0; m * m],
             w: vec![[[0.0; 6]; 6]; blocks.len()],
             w_zero: vec![true; blocks.len()],
+            inv: vec![[[0.0; 6]; 6]; blocks.len()],
+            sinv: [[0.0; 6]; 6],
         })
     }
 
@@ -531,6 +547,7 @@ impl BlockLu {
                 }
                 self.w[i][c] = wc;
             }
+            self.inv[i] = unit_inverse(&lu);
             self.lu[i] = lu;
         }
         if nb == 0 {
@@ -551,7 +568,55 @@ impl BlockLu {
             }
         }
         debug_assert_eq!(m, nb + 6 * k);
-        self.schur.factor(s) && self.schur.condition() <= COND_MAX
+        if !self.schur.factor(s) || self.schur.condition() > COND_MAX {
+            return false;
+        }
+        self.sinv = unit_inverse(&self.schur);
+        true
+    }
+
+    /// `E_S⁻¹ e_i` into `out` from the blocks' inverses: for a base row `x_b = S⁻¹ e_i`; for row
+    /// `j` of contact block `c`, `y = E_cc⁻¹ e_j`, `x_b = −S⁻¹ E_bc y`; then `x_l = δ_lc y −
+    /// W_l x_b` per contact block `l`.
+    pub fn solve_unit(&self, i: usize, out: &mut [f64]) {
+        let nb = self.nb;
+        out.fill(0.0);
+        let mut xb = [0.0; 6];
+        if i < nb {
+            xb = self.sinv[i];
+        } else {
+            let (c, j) = ((i - nb) / 6, (i - nb) % 6);
+            let y = self.inv[c][j];
+            out[nb + 6 * c..nb + 6 * c + 6].copy_from_slice(&y);
+            if nb == 0 {
+                return;
+            }
+            // E_bc y, then −S⁻¹ of it.
+            let mut t = [0.0; 6];
+            for (jj, &yj) in y.iter().enumerate() {
+                let e = self.get6(nb + 6 * c + jj, 0);
+                for r in 0..6 {
+                    t[r] += e[r] * yj;
+                }
+            }
+            for (k, &tk) in t.iter().enumerate() {
+                for r in 0..6 {
+                    xb[r] -= self.sinv[k][r] * tk;
+                }
+            }
+        }
+        out[..nb].copy_from_slice(&xb[..nb]);
+        for (l, w) in self.w.iter().enumerate() {
+            if self.w_zero[l] {
+                continue;
+            }
+            let dst = &mut out[nb + 6 * l..nb + 6 * l + 6];
+            for (k, wk) in w.iter().enumerate() {
+                for r in 0..6 {
+                    dst[r] -= wk[r] * xb[k];
+                }
+            }
+        }
     }
 
     /// `b ← E_S⁻¹ b`: `y_i = E_ii⁻¹ b_i`, `x_b = S⁻¹ (b_b − Σ E_bi y_i)`, `x_i = y_i − W_i x_b`.
@@ -658,11 +723,7 @@ impl PivotLu {
     /// `E_S⁻¹ e_i` into `out`.
     pub fn solve_unit(&mut self, i: usize, out: &mut [f64]) {
         match &mut self.block {
-            Some(lu) if self.blocked => {
-                out.fill(0.0);
-                out[i] = 1.0;
-                lu.solve(out);
-            }
+            Some(lu) if self.blocked => lu.solve_unit(i, out),
             _ => self.dense.solve_unit(i, out),
         }
     }
@@ -743,10 +804,13 @@ mod tests {
             assert!((r - b[i]).abs() < 1e-12, "row {i}: {r} vs {}", b[i]);
             assert!((x[i] - y[i]).abs() < 1e-12);
         }
-        lu.solve_unit(3, &mut x);
-        dense.solve_unit(3, &mut y);
-        for i in 0..m {
-            assert!((x[i] - y[i]).abs() < 1e-12);
+        // A base row and a row of each contact block.
+        for u in [3, 9, 15] {
+            lu.solve_unit(u, &mut x);
+            dense.solve_unit(u, &mut y);
+            for i in 0..m {
+                assert!((x[i] - y[i]).abs() < 1e-12, "e_{u}: {} vs {}", x[i], y[i]);
+            }
         }
         // A non-zero outside the pattern: the dense LU takes over.
         let mut c2 = cols.clone();
