@@ -21,13 +21,21 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 fn main() {
-    const BLOCKS: usize = 40;
+    // `WBC_BLOCKS` shortens the run (e.g. under callgrind); `WBC_ROBOT` picks one robot.
+    let blocks: usize = std::env::var("WBC_BLOCKS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(40);
     const TICKS: usize = 1000;
+    let only = std::env::var("WBC_ROBOT").ok();
     for robot in Robot::ALL {
+        if only.as_deref().is_some_and(|o| o != robot.name()) {
+            continue;
+        }
         let mut twins = FormulationTwins::new(robot);
         let mut qm = twins.q.clone();
         let (mut ts, mut ps, mut ratios) = (vec![], vec![], vec![]);
-        for _ in 0..BLOCKS {
+        for _ in 0..blocks {
             let start = Instant::now();
             for _ in 0..TICKS {
                 black_box(twins.torque_tick());
@@ -44,13 +52,13 @@ fn main() {
         }
         let r = median(&mut ratios);
         println!(
-            "{}: tick median torque {:.1} µs, position {:.1} µs; position/torque {:.3} (quartiles {:.3}–{:.3}, {BLOCKS} paired blocks of {TICKS})",
+            "{}: tick median torque {:.1} µs, position {:.1} µs; position/torque {:.3} (quartiles {:.3}–{:.3}, {blocks} paired blocks of {TICKS})",
             robot.name(),
             median(&mut ts),
             median(&mut ps),
             r,
-            ratios[BLOCKS / 4],
-            ratios[3 * BLOCKS / 4],
+            ratios[blocks / 4],
+            ratios[3 * blocks / 4],
         );
     }
 }
