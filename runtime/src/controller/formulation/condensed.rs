@@ -453,20 +453,17 @@ impl CondensedQp {
         }
         let first = self.lz.len();
         self.cones.keep_base(&level.qp);
+        let mut worst = 0;
         for _ in 0..cones::MAX_ROUNDS {
             self.cones.linearise(k, first, &mut level.qp);
             solve_once(level, k, plan, info)?;
             info.cone_rounds += 1;
-            if self
-                .cones
-                .advance(k, first, &level.z, level.y_in())
-                .is_none()
-            {
-                return Ok(());
+            match self.cones.advance(k, first, &level.z, level.y_in()) {
+                None => return Ok(()),
+                Some(c) => worst = c,
             }
         }
-        let worst = self.cones.advance(k, first, &level.z, level.y_in());
-        Err(cones::not_converged(k, worst.unwrap_or(0), plan))
+        Err(cones::not_converged(k, worst, plan))
     }
 }
 

@@ -6,8 +6,9 @@
 //! active-set QP gets
 //!
 //! * the **cut** `t − ûᵀu ≥ 0` (5.3): the linearisation of `φ` at `s̄` (`φ` is positively
-//!   homogeneous, so the cut does not depend on `‖ū‖`), a supporting plane of the cone, so every
-//!   QP is a relaxation of the conic one;
+//!   homogeneous, so the cut does not depend on `‖ū‖`), a supporting plane of the cone; with
+//!   `t + ûᵀu ≥ 0` and `t ∓ e⊥ᵀu ≥ 0` it forms the square around the cone, so every round's QP
+//!   is a bounded relaxation of the conic one;
 //! * the **curvature** `½ λ/‖ū‖ (e⊥ᵀu)²` (5.4), `e⊥ ⟂ û`: the cone's part of the Lagrangian's
 //!   Hessian `λ ∇²φ(s̄) = λ/‖ū‖ (I − ûûᵀ)` (rank one for a 3-row cone), `λ ≥ 0` the cut's
 //!   multiplier in the last QP.
@@ -279,4 +280,72 @@ fn col(m: &Mat<f64>, j: usize) -> &[f64] {
         .try_as_col_major()
         .expect("column-major")
         .as_slice()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::qp::{DenseBackend, DenseOptions, QpBackend};
+
+    /// The projection of `f0` onto the cone `‖(f_x, f_y)‖ ≤ f_z` (μ = 1), in closed form.
+    fn projection(f0: [f64; 3]) -> [f64; 3] {
+        let (r, t) = (f0[0].hypot(f0[1]), f0[2]);
+        if r <= t {
+            f0
+        } else if r <= -t {
+            [0.0; 3]
+        } else {
+            let a = 0.5 * (1.0 + t / r);
+            [a * f0[0], a * f0[1], 0.5 * (r + t)]
+        }
+    }
+
+    /// `min ½‖f − f0‖²` over one exact cone in rounds (the loop of the condensed formulation):
+    /// the closed-form projection to 1e-9, in few rounds from a cold start, and one round once
+    /// started at the solution.
+    #[test]
+    fn rounds_find_the_projection_onto_the_cone() {
+        let mut ns = NullSpace::new(3, 0);
+        ns.factor(Mat::<f64>::zeros(0, 3).as_ref(), &[]).unwrap();
+        // s = K f: (t, u) = (f_z, f_x, f_y).
+        let k = Mat::from_fn(3, 3, |r, c| {
+            [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]][r][c]
+        });
+        for f0 in [
+            [3.0, 4.0, 1.0],
+            [-2.0, 0.5, 0.3],
+            [0.1, -0.2, 5.0],
+            [1.0, 1.0, -3.0],
+            [40.0, -30.0, 20.0],
+        ] {
+            let mut cuts = ConeCuts::new(1, 3, 1);
+            cuts.condense(&ns, k.as_ref(), &[0.0; 3]);
+            let mut qp = QpProblem::new(3, 0, ROWS);
+            for i in 0..3 {
+                qp.h_mut()[(i, i)] = 1.0;
+                qp.g_mut()[i] = -f0[i];
+            }
+            let mut backend = DenseBackend::for_problem(&qp, DenseOptions::default());
+            let mut z = [0.0; 3];
+            let mut solve = |cuts: &mut ConeCuts, qp: &mut QpProblem, z: &mut [f64; 3]| {
+                for round in 1..=MAX_ROUNDS {
+                    cuts.linearise(0, 0, qp);
+                    backend.solve(qp, z).unwrap();
+                    if cuts.advance(0, 0, z, &backend.duals().y_in).is_none() {
+                        return round;
+                    }
+                }
+                panic!("{f0:?}: no convergence");
+            };
+            cuts.keep_base(&qp);
+            let rounds = solve(&mut cuts, &mut qp, &mut z);
+            let want = projection(f0);
+            let err = (0..3).map(|i| (z[i] - want[i]).abs()).fold(0.0, f64::max);
+            println!("{f0:?}: {rounds} rounds, error {err:.1e}");
+            assert!(err <= 1e-9, "{f0:?}: {z:?} against {want:?}");
+            assert!(rounds <= 8, "{f0:?}: {rounds} rounds");
+            // Started at its own solution, the next solve takes one round.
+            assert_eq!(solve(&mut cuts, &mut qp, &mut z), 1, "{f0:?}");
+        }
+    }
 }
