@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::compile_example;
+use common::{compile_example, standing_com_shifted};
 use wbc_compiler::robots::Robot;
 use wbc_runtime::controller::{Controller, Position, Target};
 use wbc_runtime::program::Backend;
@@ -56,31 +56,9 @@ fn standing_tick_balances_gravity() {
 /// interior-point oracle) with the CoM target moved by `shift` (far enough, the CoP rows become
 /// active), solved by `backend`: the backend is what the comparison varies.
 fn shifted_tick(file: &str, backend: Backend, shift: [f64; 3]) -> (Vec<f64>, Vec<f64>, f64, usize) {
-    let robot = Robot::Talos;
     let mut p = compile_example(file);
     p.solver.backend = backend;
-    let q = robot.standing(&p.model);
-    let v = vec![0.0; p.model.nv()];
-    let mut c = Controller::new(&p).unwrap();
-    let mut cmd = c.command();
-    c.step(&q, &v, &mut cmd).unwrap();
-    let com = c.task("com").unwrap();
-    let r = c
-        .reference(com)
-        .position()
-        .expect("a 3D reference")
-        .to_vec();
-    c.set_reference(
-        com,
-        Target::Position(Position([
-            r[0] + shift[0],
-            r[1] + shift[1],
-            r[2] + shift[2],
-        ])),
-        &[0.0; 3],
-        &[0.0; 3],
-    )
-    .unwrap();
+    let (mut c, mut cmd, q, v) = standing_com_shifted(&p, Robot::Talos, shift);
     let info = c
         .step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));

@@ -5,9 +5,11 @@
 
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use wbc_compiler::compile::compile_file;
 use wbc_compiler::robots::Robot;
-use wbc_runtime::controller::{Command, Controller, Position, Target};
+use wbc_runtime::controller::{Command, Controller};
 use wbc_runtime::program::{Backend, Program};
 use wbc_runtime::qp::{DenseBackend, DenseOptions, QpBackend};
 use wbc_spec::SourceMap;
@@ -53,29 +55,7 @@ fn max_ratio(p: &Program, tau: &[f64]) -> (f64, usize) {
 
 /// Two ticks at the standing pose, the second with the CoM target moved by `shift`.
 fn tick(p: &Program, shift: [f64; 3]) -> (Controller, Command) {
-    let q = Robot::Talos.standing(&p.model);
-    let v = vec![0.0; p.model.nv()];
-    let mut c = Controller::new(p).unwrap();
-    let mut cmd = c.command();
-    c.step(&q, &v, &mut cmd)
-        .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
-    let com = c.task("com").unwrap();
-    let r = c
-        .reference(com)
-        .position()
-        .expect("a 3D reference")
-        .to_vec();
-    c.set_reference(
-        com,
-        Target::Position(Position([
-            r[0] + shift[0],
-            r[1] + shift[1],
-            r[2] + shift[2],
-        ])),
-        &[0.0; 3],
-        &[0.0; 3],
-    )
-    .unwrap();
+    let (mut c, mut cmd, q, v) = common::standing_com_shifted(p, Robot::Talos, shift);
     c.step(&q, &v, &mut cmd)
         .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
     (c, cmd)

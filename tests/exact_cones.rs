@@ -6,9 +6,8 @@
 
 mod common;
 
-use common::compile_example;
+use common::{compile_example, standing_com_shifted};
 use wbc_compiler::robots::Robot;
-use wbc_runtime::controller::{Controller, Position, Target};
 use wbc_runtime::program::Backend;
 
 /// What one case's tick gives.
@@ -35,28 +34,7 @@ fn tick(file: &str, backend: Backend, shift: [f64; 3], mu: f64) -> Tick {
     } else {
         Robot::Talos
     };
-    let q = robot.standing(&p.model);
-    let v = vec![0.0; p.model.nv()];
-    let mut c = Controller::new(&p).unwrap();
-    let mut cmd = c.command();
-    c.step(&q, &v, &mut cmd).unwrap();
-    let com = c.task("com").unwrap();
-    let r = c
-        .reference(com)
-        .position()
-        .expect("a 3D reference")
-        .to_vec();
-    c.set_reference(
-        com,
-        Target::Position(Position([
-            r[0] + shift[0],
-            r[1] + shift[1],
-            r[2] + shift[2],
-        ])),
-        &[0.0; 3],
-        &[0.0; 3],
-    )
-    .unwrap();
+    let (mut c, mut cmd, q, v) = standing_com_shifted(&p, robot, shift);
     for name in ["left_foot", "right_foot"] {
         let h = c.contact(name).unwrap();
         c.set_contact_friction(h, mu).unwrap();

@@ -28,6 +28,33 @@ pub fn compile_example(name: &str) -> Program {
     }
 }
 
+/// A controller for `program` at `robot`'s standing state `(q, v = 0)` after one tick, the CoM
+/// reference that tick captured then moved by `shift` (no feedforward); returns it with its
+/// command and the state. Panics with the controller's description if the tick fails.
+pub fn standing_com_shifted(
+    program: &Program,
+    robot: Robot,
+    shift: [f64; 3],
+) -> (
+    wbc_runtime::controller::Controller,
+    wbc_runtime::controller::Command,
+    Vec<f64>,
+    Vec<f64>,
+) {
+    let q = robot.standing(&program.model);
+    let v = vec![0.0; program.model.nv()];
+    let mut c = wbc_runtime::controller::Controller::new(program).unwrap();
+    let mut cmd = c.command();
+    c.step(&q, &v, &mut cmd)
+        .unwrap_or_else(|e| panic!("{}", c.describe(&e)));
+    let com = c.task("com").expect("a `com` task");
+    let r = c.reference(com).position().expect("a 3D reference");
+    let moved = [r[0] + shift[0], r[1] + shift[1], r[2] + shift[2]];
+    c.set_reference(com, Target::Position(Position(moved)), &[0.0; 3], &[0.0; 3])
+        .unwrap();
+    (c, cmd, q, v)
+}
+
 /// TALOS's half-sitting with the legs in the deep squat of `examples/talos_squat_pads.toml`
 /// (hip pitch −1.12, knee 2.3, ankle pitch −1.18 rad).
 pub fn talos_squat(model: &Model) -> Vec<f64> {

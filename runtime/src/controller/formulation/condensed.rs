@@ -173,7 +173,7 @@ impl NullSpace {
 
 /// Column `j` of a column-major matrix.
 #[inline(always)]
-fn col(m: &Mat<f64>, j: usize) -> &[f64] {
+pub(crate) fn col(m: &Mat<f64>, j: usize) -> &[f64] {
     m.col(j)
         .try_as_col_major()
         .expect("column-major")

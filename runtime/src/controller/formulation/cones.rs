@@ -25,7 +25,7 @@
 
 use super::super::block::contact::eliminated;
 use super::super::{Plan, StepError};
-use super::condensed::NullSpace;
+use super::condensed::{col, NullSpace};
 use crate::qp::kernels::{axpy, dot};
 use crate::qp::{col_slice_mut, ConstraintRef, QpError, QpProblem};
 use faer::{Mat, MatRef};
@@ -271,15 +271,6 @@ pub(crate) fn not_converged(level: usize, cone: usize, plan: &Plan) -> StepError
         },
         culprit: Some(plan.rows.locate(ConstraintRef::Cone(cone), &[])),
     }
-}
-
-/// Column `j` of a column-major matrix.
-#[inline(always)]
-fn col(m: &Mat<f64>, j: usize) -> &[f64] {
-    m.col(j)
-        .try_as_col_major()
-        .expect("column-major")
-        .as_slice()
 }
 
 #[cfg(test)]
