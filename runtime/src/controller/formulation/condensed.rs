@@ -32,7 +32,7 @@ use super::super::block::{self, epigraph, Basis, IneqRows, Param};
 use super::super::load::{level_row_count, level_rows, Loads, RowView};
 use super::super::{Command, Plan, StepError, TickInfo, MIN_REGULARIZATION};
 use super::cones::{self, ConeCuts};
-use super::elimination::{PivotLu, Pivots};
+use super::elimination::{PivotLu, Pivots, Z_MAX};
 use super::levels::{self, Level};
 use super::{Formulation, Tick};
 use crate::program::Program;
@@ -265,6 +265,15 @@ impl NullSpace {
             );
         } else {
             self.zs.fill(0.0);
+        }
+        let zmax = (0..m).fold(0.0_f64, |a, r| {
+            col(&self.zs, r).iter().fold(a, |a, v| a.max(v.abs()))
+        });
+        if !(zmax <= Z_MAX) {
+            // Also NaN: E_S is nearly singular.
+            self.free.fill(NONE);
+            self.pivot.fill(NONE);
+            return false;
         }
         // x_p: x_S = E_S⁻¹ e, x_F = 0.
         self.y.copy_from_slice(e);
@@ -558,11 +567,19 @@ impl CondensedQp {
     fn condense_hard(&mut self, tick: &Tick<'_>) -> Result<(), usize> {
         let (program, ws) = (tick.program, &*tick.ws);
         let hard = &ws.hard;
+        // The anchored pivots first; when they fail (a nearly singular block: E_S is then block
+        // triangular, and the base no longer helps a short chain), v̇_b; then the QR basis.
+        let (pivots, ns) = (&mut self.pivots, &mut self.ns);
+        let mut attempt = |anchor: bool| {
+            let ok = pivots.choose(tick.plan, tick.state, anchor)
+                && ns.factor_structured(hard.a(), hard.b(), &pivots.cols);
+            (ok, pivots.anchored)
+        };
         let structured = !self.force_qr
-            && self.pivots.choose(tick.plan, tick.state)
-            && self
-                .ns
-                .factor_structured(hard.a(), hard.b(), &self.pivots.cols);
+            && match attempt(true) {
+                (true, _) => true,
+                (false, anchored) => anchored && attempt(false).0,
+            };
         if !structured {
             self.ns.factor(hard.a(), hard.b())?;
         }

@@ -27,6 +27,12 @@ use crate::program::Program;
 /// QR basis is taken instead, so the basis never loses more than about `1e−16 · COND_MAX`.
 pub const COND_MAX: f64 = 1e7;
 
+/// The largest entry of `Z_S` a structured basis may have (it is ~1 for unit steps of the free
+/// variables, ~10³ for a base acceleration's share of an anchor's wrench): beyond it `E_S` is
+/// nearly singular though its condition estimate (a lower bound) missed it, as for a point
+/// contact pivoting on three wrist joints whose axes pass near the point.
+pub const Z_MAX: f64 = 1e6;
+
 /// The pivot columns of the structured elimination, chosen from the contacts' activity.
 pub(crate) struct Pivots {
     /// Per contact, the joint velocity columns its motion rows may be solved for, deepest (nearest
@@ -41,6 +47,8 @@ pub(crate) struct Pivots {
     pub blocks: Vec<usize>,
     /// Scratch: columns taken.
     used: Vec<bool>,
+    /// Whether the last choice solves the floating-base rows for an anchor's wrench.
+    pub anchored: bool,
 }
 
 impl Pivots {
@@ -65,19 +73,23 @@ impl Pivots {
             cols: Vec::with_capacity(plan.rows.eq),
             blocks: plan.contacts.iter().map(|c| c.motion_rows).collect(),
             used: vec![false; plan.n],
+            anchored: false,
         }
     }
 
     /// Chooses one pivot column per hard equality row, in row order, for the contacts' activity
-    /// in `state`; `false` when the structure allows none (the QR basis is used then).
-    pub fn choose(&mut self, plan: &Plan, state: &State) -> bool {
+    /// in `state`, the floating-base rows solved for an anchor's wrench if `anchor` and there is
+    /// one ([`Self::anchored`] tells); `false` when the structure allows none (the QR basis is
+    /// used then).
+    pub fn choose(&mut self, plan: &Plan, state: &State, anchor: bool) -> bool {
         self.cols.clear();
         self.used.fill(false);
         // The floating-base rows are solved for the wrench of the first active wrench contact
         // (the anchor) when there is one, else for v̇_b (see the module docs).
         let anchor = (0..plan.contacts.len())
             .find(|&ci| state.contacts[ci].active && plan.contacts[ci].d == 6)
-            .filter(|_| self.base == 6);
+            .filter(|_| anchor && self.base == 6);
+        self.anchored = anchor.is_some();
         match anchor {
             Some(a) => {
                 let o = plan.contacts[a].offset;
