@@ -203,8 +203,9 @@ impl NullSpace {
 
     /// The structured basis (module docs, eq. (5.5)) for `E x = e` with the pivot columns
     /// `cols` (one per row): `x_S = E_S⁻¹ (e − E_F z)`, `x_F = z`. `false`, leaving the basis
-    /// unusable, when `E_S` is singular or its condition estimate exceeds [`super::elimination::COND_MAX`]: the
-    /// caller then factors with [`Self::factor`].
+    /// unusable, when `E_S` is singular, its condition estimate exceeds
+    /// [`super::elimination::COND_MAX`] or an entry of `Z_S` exceeds [`Z_MAX`]: the caller then
+    /// tries other pivots or factors with [`Self::factor`].
     pub fn factor_structured(&mut self, e_mat: MatRef<'_, f64>, e: &[f64], cols: &[usize]) -> bool {
         let (n, m) = (self.n, self.m);
         let nz = n - m;
@@ -564,7 +565,7 @@ impl CondensedQp {
 
     /// Eliminates the hard equalities and condenses what every level shares: the torque map,
     /// the regularisation and the inequality rows. Fails with a dependent row.
-    fn condense_hard(&mut self, tick: &Tick<'_>) -> Result<(), usize> {
+    fn condense_hard(&mut self, tick: &Tick<'_>, anchor: bool) -> Result<(), usize> {
         let (program, ws) = (tick.program, &*tick.ws);
         let hard = &ws.hard;
         // The anchored pivots first; when they fail (a nearly singular block: E_S is then block
@@ -576,7 +577,7 @@ impl CondensedQp {
             (ok, pivots.anchored)
         };
         let structured = !self.force_qr
-            && match attempt(true) {
+            && match attempt(anchor) {
                 (true, _) => true,
                 (false, anchored) => anchored && attempt(false).0,
             };
@@ -857,19 +858,27 @@ fn solve_once(
     Ok(())
 }
 
-impl Formulation for CondensedQp {
-    fn step(&mut self, tick: Tick<'_>, cmd: &mut Command) -> Result<TickInfo, StepError> {
+impl CondensedQp {
+    /// One tick with the structured basis anchored on a sole's wrench if `anchor` (see
+    /// [`Self::condense_hard`]).
+    fn step_with(
+        &mut self,
+        tick: &mut Tick<'_>,
+        anchor: bool,
+        cmd: &mut Command,
+    ) -> Result<TickInfo, StepError> {
         let plan = tick.plan;
-        self.condense_hard(&tick).map_err(|row| StepError::Solver {
-            level: 0,
-            error: QpError::Numerical(Numerical::Solver(
-                "the hard equality rows are linearly dependent",
-            )),
-            culprit: Some(plan.rows.locate(ConstraintRef::Eq(row), &[])),
-        })?;
+        self.condense_hard(tick, anchor)
+            .map_err(|row| StepError::Solver {
+                level: 0,
+                error: QpError::Numerical(Numerical::Solver(
+                    "the hard equality rows are linearly dependent",
+                )),
+                culprit: Some(plan.rows.locate(ConstraintRef::Eq(row), &[])),
+            })?;
         let mut info = TickInfo::default();
         for k in 0..self.levels.len() {
-            self.assemble_level(&tick, k);
+            self.assemble_level(tick, k);
             if let Err(e) = self.solve_level(k, plan, &mut info) {
                 self.cones.reset();
                 return Err(e);
@@ -881,6 +890,19 @@ impl Formulation for CondensedQp {
         let x = &self.levels[self.levels.len() - 1].x;
         info.worst_violation = tick.ws.accept(tick.program, plan, x, cmd)?;
         Ok(info)
+    }
+}
+
+impl Formulation for CondensedQp {
+    fn step(&mut self, mut tick: Tick<'_>, cmd: &mut Command) -> Result<TickInfo, StepError> {
+        match self.step_with(&mut tick, true, cmd) {
+            // A tick the anchored basis fails (measured: 1 of 10,000 ticks of the thermal soak,
+            // the active set's iteration limit) is retried once with v̇_b pivots.
+            Err(_) if self.ns.structured() && self.pivots.anchored => {
+                self.step_with(&mut tick, false, cmd)
+            }
+            r => r,
+        }
     }
 
     fn level_problem(&self, k: usize) -> Option<&QpProblem> {

@@ -15,9 +15,10 @@
 //! first, then one diagonal block per contact), and [`BlockLu`] factors it by
 //! blocks: one `6 × 6` LU per sole and one of the base's Schur complement; when a block is
 //! ill-conditioned (a straight knee) or the pattern does not hold, [`SmallLu`] factors `E_S`
-//! whole. When the structure does not allow pivots at all (a self-contact, a chain shorter than
-//! its rows, two contacts on one chain, a released contact with `G w = 0` rows) or `E_S` is
-//! ill-conditioned, the caller keeps the QR basis.
+//! whole. When `E_S` is ill-conditioned (or `Z_S` has an entry beyond [`Z_MAX`]) with the
+//! anchor's pivots, the caller tries `v̇_b`'s; when the structure does not allow pivots at all
+//! (a self-contact, a chain shorter than its rows, two contacts on one chain, a released contact
+//! with `G w = 0` rows) or `E_S` is ill-conditioned, it keeps the QR basis.
 
 use super::super::Plan;
 use crate::controller::state::State;
