@@ -267,11 +267,9 @@ impl NullSpace {
         } else {
             self.zs.fill(0.0);
         }
-        let zmax = (0..m).fold(0.0_f64, |a, r| {
-            col(&self.zs, r).iter().fold(a, |a, v| a.max(v.abs()))
-        });
-        if !(zmax <= Z_MAX) {
-            // Also NaN: E_S is nearly singular.
+        let too_large = |v: &f64| !v.is_finite() || v.abs() > Z_MAX;
+        if (0..m).any(|r| col(&self.zs, r).iter().any(too_large)) {
+            // E_S is nearly singular.
             self.free.fill(NONE);
             self.pivot.fill(NONE);
             return false;
