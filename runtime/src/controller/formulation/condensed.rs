@@ -204,7 +204,7 @@ impl NullSpace {
     /// The structured basis (module docs, eq. (5.5)) for `E x = e` with the pivot columns
     /// `cols` (one per row): `x_S = E_S⁻¹ (e − E_F z)`, `x_F = z`. `false`, leaving the basis
     /// unusable, when `E_S` is singular, its condition estimate exceeds
-    /// [`super::elimination::COND_MAX`] or an entry of `Z_S` exceeds [`Z_MAX`]: the caller then
+    /// [`super::elimination::COND_MAX`] or a row of `Z_S` exceeds in norm [`Z_MAX`]: the caller then
     /// tries other pivots or factors with [`Self::factor`].
     pub fn factor_structured(&mut self, e_mat: MatRef<'_, f64>, e: &[f64], cols: &[usize]) -> bool {
         let (n, m) = (self.n, self.m);
@@ -267,8 +267,12 @@ impl NullSpace {
         } else {
             self.zs.fill(0.0);
         }
-        let too_large = |v: &f64| !v.is_finite() || v.abs() > Z_MAX;
-        if (0..m).any(|r| col(&self.zs, r).iter().any(too_large)) {
+        // Each row of Z_S within Z_MAX in norm (one vectorised dot a row; NaN and ∞ fail too).
+        let too_large = |r: usize| {
+            let s = dot(col(&self.zs, r), col(&self.zs, r));
+            !s.is_finite() || s > Z_MAX * Z_MAX
+        };
+        if (0..m).any(too_large) {
             // E_S is nearly singular.
             self.free.fill(NONE);
             self.pivot.fill(NONE);

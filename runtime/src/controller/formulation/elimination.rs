@@ -15,7 +15,7 @@
 //! first, then one diagonal block per contact), and [`BlockLu`] factors it by
 //! blocks: one `6 × 6` LU per sole and one of the base's Schur complement; when a block is
 //! ill-conditioned (a straight knee) or the pattern does not hold, [`SmallLu`] factors `E_S`
-//! whole. When `E_S` is ill-conditioned (or `Z_S` has an entry beyond [`Z_MAX`]) with the
+//! whole. When `E_S` is ill-conditioned (or a row of `Z_S` has a norm beyond [`Z_MAX`]) with the
 //! anchor's pivots, the caller tries `v̇_b`'s; when the structure does not allow pivots at all
 //! (a self-contact, a chain shorter than its rows, two contacts on one chain, a released contact
 //! with `G w = 0` rows) or `E_S` is ill-conditioned, it keeps the QR basis.
@@ -28,8 +28,8 @@ use crate::program::Program;
 /// QR basis is taken instead, so the basis never loses more than about `1e−16 · COND_MAX`.
 pub const COND_MAX: f64 = 1e7;
 
-/// The largest entry of `Z_S` a structured basis may have (it is ~1 for unit steps of the free
-/// variables, ~10³ for a base acceleration's share of an anchor's wrench): beyond it `E_S` is
+/// The largest norm of a row of `Z_S` a structured basis may have (~1 for unit steps of the
+/// free variables, ~10³ for an anchor's wrench per unit base acceleration): beyond it `E_S` is
 /// nearly singular though its condition estimate (a lower bound) missed it, as for a point
 /// contact pivoting on three wrist joints whose axes pass near the point.
 pub const Z_MAX: f64 = 1e6;
