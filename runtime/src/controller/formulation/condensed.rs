@@ -957,13 +957,21 @@ mod tests {
                 assert!((ztz[(i, j)] - want).abs() < 1e-13);
             }
         }
-        let zv = [0.3, -0.7, 1.1, 0.2, -0.4];
-        let mut x = vec![0.0; n];
-        ns.expand(&zv, &mut x);
-        for i in 0..m {
-            let r: f64 = (0..n).map(|j| e[(i, j)] * x[j]).sum();
+        expanded_solves_the_rows(&ns, e.as_ref(), &rhs);
+    }
+
+    /// The test point in the null-space coordinates (`n − m = 5`).
+    const ZV: [f64; 5] = [0.3, -0.7, 1.1, 0.2, -0.4];
+
+    /// `x = x_p + Z ZV` satisfies `E x = rhs`; returns `x`.
+    fn expanded_solves_the_rows(ns: &NullSpace, e: MatRef<'_, f64>, rhs: &[f64]) -> Vec<f64> {
+        let mut x = vec![0.0; e.ncols()];
+        ns.expand(&ZV, &mut x);
+        for i in 0..e.nrows() {
+            let r: f64 = (0..e.ncols()).map(|j| e[(i, j)] * x[j]).sum();
             assert!((r - rhs[i]).abs() < 1e-12);
         }
+        x
     }
 
     #[test]
@@ -978,15 +986,9 @@ mod tests {
         let z = Mat::from_fn(n, n - m, |i, j| ns.z_row(i)[j]);
         let ez = &e * &z;
         assert!(ez.norm_max() < 1e-13, "{ez:?}");
-        let zv = [0.3, -0.7, 1.1, 0.2, -0.4];
-        let mut x = vec![0.0; n];
-        ns.expand(&zv, &mut x);
-        for i in 0..m {
-            let r: f64 = (0..n).map(|j| e[(i, j)] * x[j]).sum();
-            assert!((r - rhs[i]).abs() < 1e-12);
-        }
+        let x = expanded_solves_the_rows(&ns, e.as_ref(), &rhs);
         for j in 0..n - m {
-            assert_eq!(x[m + j], zv[j]);
+            assert_eq!(x[m + j], ZV[j]);
         }
     }
 
