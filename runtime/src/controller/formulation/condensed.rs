@@ -411,10 +411,7 @@ fn col_ref<'a>(m: MatRef<'a, f64>, j: usize) -> &'a [f64] {
 /// Column `j` of a column-major matrix.
 #[inline(always)]
 pub(crate) fn col(m: &Mat<f64>, j: usize) -> &[f64] {
-    m.col(j)
-        .try_as_col_major()
-        .expect("column-major")
-        .as_slice()
+    col_ref(m.as_ref(), j)
 }
 
 /// The dense formulation: per tick the hard equalities are eliminated once, then every level

@@ -187,27 +187,22 @@ impl ConeCuts {
             }
         }
         // (5.3): t ∓ ûᵀu ≥ 0 and t ∓ e⊥ᵀu ≥ 0 over z, rows first + 4c + 0..4.
-        let mut cm = qp.c_mut();
+        let (mut cm, l, u) = qp.ineq_mut();
         for c in 0..self.nc {
-            let [u0, u1] = lin.dir[c];
             let kz = |r| col(&self.kzt, 3 * c + r);
             let (t, a0, a1) = (kz(0), kz(1), kz(2));
-            for (i, [p0, p1]) in box_normals([u0, u1]).into_iter().enumerate() {
-                for j in 0..nz {
-                    cm[(first + 4 * c + i, j)] = t[j] - p0 * a0[j] - p1 * a1[j];
-                }
-            }
-        }
-        let (l, u) = qp.bounds_mut();
-        for c in 0..self.nc {
             let kd = &self.kd[3 * c..3 * c + 3];
             for (i, [p0, p1]) in box_normals(lin.dir[c]).into_iter().enumerate() {
-                l[first + 4 * c + i] = if self.fixed[c] {
+                let r = first + 4 * c + i;
+                for j in 0..nz {
+                    cm[(r, j)] = t[j] - p0 * a0[j] - p1 * a1[j];
+                }
+                l[r] = if self.fixed[c] {
                     f64::NEG_INFINITY
                 } else {
                     -(kd[0] - p0 * kd[1] - p1 * kd[2])
                 };
-                u[first + 4 * c + i] = f64::INFINITY;
+                u[r] = f64::INFINITY;
             }
         }
     }
