@@ -383,10 +383,12 @@ impl Controller {
             nw_end,
         };
         let _ = nj;
-        let ws = Workspace::new(program, &plan, loads);
+        let mut ws = Workspace::new(program, &plan, loads);
+        let formulation = formulation::select(program, &plan, &ws);
+        ws.full_inequalities = formulation.reads_full_inequalities();
         Ok(Controller {
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
-            formulation: formulation::select(program, &plan, &ws),
+            formulation,
             state: State::new(program),
             ws,
             plan,
@@ -441,6 +443,7 @@ impl Controller {
             program: &self.program,
             plan: &self.plan,
             ws: &self.ws,
+            state: &self.state,
         };
         self.formulation
             .full_problem(parts, k)

@@ -15,6 +15,7 @@ const GRAVITY: f64 = 9.81;
 /// below `m g / MAX_COST_SCALE` is weighed as if it carried that much.
 const MAX_COST_SCALE: f64 = 10.0;
 use crate::program::Program;
+use crate::qp::problem::Worst;
 use crate::qp::QpProblem;
 use faer::{Mat, MatRef};
 
@@ -48,6 +49,16 @@ pub(crate) struct Workspace {
     none: Mat<f64>,
     /// Scratch of the hard-constraint check: `A x`, `C x`, `K x + d`.
     check: (Vec<f64>, Vec<f64>, Vec<f64>),
+    /// The torques `T x + τ₀` of the solution being checked.
+    tau_x: Vec<f64>,
+    /// Whether [`Self::assemble`] writes the hard inequality rows over the full `x` into
+    /// [`Self::hard`] (the formulation reads them, `Formulation::reads_full_inequalities`); else
+    /// [`Self::accept`] checks the blocks from their definitions and
+    /// [`Self::fill_full_inequalities`] writes the rows on demand.
+    pub full_inequalities: bool,
+    /// The state the last tick was assembled at.
+    q: Vec<f64>,
+    v: Vec<f64>,
 }
 
 impl Workspace {
@@ -83,6 +94,10 @@ impl Workspace {
                 vec![0.0; rows.ineq],
                 vec![0.0; 3 * rows.cone_dims.len()],
             ),
+            tau_x: vec![0.0; nj],
+            full_inequalities: true,
+            q: vec![0.0; model.nq()],
+            v: vec![0.0; nv],
         }
     }
 
@@ -141,28 +156,13 @@ impl Workspace {
                 &mut self.hard,
             );
         }
-        // Inequalities over x itself (the position formulation writes its own over its torque
-        // map, docs/method.md §6.8).
-        if program.formulation != crate::program::Formulation::Position {
-            let n = self.hard.n();
-            let p = Param {
-                basis: Basis::Identity,
-                tm: MatRef::from_column_major_slice(&self.tmat, nj, n),
-                tau0: &data.nonlinear[bnv..bnv + nj],
-            };
-            let (c, l, u) = self.hard.ineq_mut();
-            let mut out = IneqRows { c, l, u };
-            block::fill_inequalities(
-                program,
-                plan,
-                state,
-                &self.loads,
-                q,
-                v,
-                &p,
-                &mut out,
-                &mut self.none,
-            );
+        // Inequalities over x itself, if the formulation reads them (the position formulation
+        // writes its own over its torque map, docs/method.md §6.8).
+        self.q.copy_from_slice(q);
+        self.v.copy_from_slice(v);
+        if self.full_inequalities && program.formulation != crate::program::Formulation::Position {
+            let at = (&self.loads, &self.tmat[..], &self.tau0[..], q, v);
+            full_inequalities(program, plan, state, at, &mut self.hard, &mut self.none);
         }
         if !self.hard.cone_dims().is_empty() {
             let mut k = self.hard.cone_k_mut();
@@ -183,6 +183,25 @@ impl Workspace {
         }
     }
 
+    /// The hard inequality rows over the full `x` of the last assembled tick into `qp` (on
+    /// demand when [`Self::full_inequalities`] is off; allocates a little scratch).
+    pub fn fill_full_inequalities(
+        &self,
+        program: &Program,
+        plan: &Plan,
+        state: &State,
+        qp: &mut QpProblem,
+    ) {
+        let at = (
+            &self.loads,
+            &self.tmat[..],
+            &self.tau0[..],
+            &self.q[..],
+            &self.v[..],
+        );
+        full_inequalities(program, plan, state, at, qp, &mut Mat::zeros(0, 0));
+    }
+
     /// The largest violation of a hard row by `x` and where it is (independent of any solver).
     pub fn violation(&mut self, x: &[f64]) -> (f64, Option<crate::qp::ConstraintRef>) {
         let (ax, cx, kx) = &mut self.check;
@@ -195,41 +214,91 @@ impl Workspace {
     }
 
     /// Rejects `x` if it breaks a hard row beyond [`HARD_TOLERANCE`] (NaN counts), else writes it
-    /// into `cmd`; returns the worst violation.
+    /// into `cmd`; returns the worst violation. `state`, `q` and `v` are the tick's.
+    ///
+    /// The rows checked are those of [`Self::hard`] over the full `x`: the equalities and
+    /// second-order cones through their matrices; the inequalities through `C` when
+    /// [`Self::full_inequalities`] (or the position formulation wrote them), else block by block
+    /// from their definitions (the torques `T x + n_a` against their limits, the cone rows on
+    /// each contact's forces, the joint-limit bounds on `v̇`): the same rows without the dense
+    /// `C`, and as independent of the solver and of the condensation.
+    #[allow(clippy::too_many_arguments)]
     pub fn accept(
         &mut self,
         program: &Program,
         plan: &Plan,
+        state: &State,
+        q: &[f64],
+        v: &[f64],
         x: &[f64],
         cmd: &mut Command,
     ) -> Result<f64, StepError> {
-        let (worst, at) = self.violation(x);
+        self.torques(program, plan, x);
+        let (worst, at) = if self.full_inequalities
+            || program.formulation == crate::program::Formulation::Position
+        {
+            self.violation(x)
+        } else {
+            let mut worst = Worst::default();
+            let (ax, _, kx) = &mut self.check;
+            self.hard.equality_violation_with(x, ax, &mut worst);
+            block::inequality_violation(
+                program,
+                plan,
+                state,
+                &self.loads,
+                q,
+                v,
+                x,
+                &self.tau_x,
+                &mut worst,
+            );
+            self.hard.cone_violation_with(x, kx, &mut worst);
+            (worst.value, worst.at)
+        };
         if worst.is_nan() || worst > HARD_TOLERANCE {
             return Err(StepError::ConstraintViolated {
                 at: at.map(|c| plan.rows.locate(c, &[])),
                 violation: worst,
             });
         }
-        self.write_command(program, plan, x, cmd)?;
+        self.write_checked(program, plan, x, cmd)?;
         for (f, c) in self.normal.iter_mut().zip(&plan.contacts) {
             *f = c.normal_force(&x[c.offset..c.offset + c.d]);
         }
         Ok(worst)
     }
 
+    /// `τ = T x + τ₀` into the check's scratch.
+    fn torques(&mut self, program: &Program, plan: &Plan, x: &[f64]) {
+        let nj = program.model.nj();
+        self.tau_x.copy_from_slice(&self.tau0);
+        let t = MatRef::from_column_major_slice(&self.tmat, nj, plan.n);
+        crate::qp::kernels::gemv_n(&mut self.tau_x, t, x, 1.0);
+    }
+
     /// `τ = T x + n_a` and the solution `x` into `cmd`; a non-finite torque is an error.
     pub fn write_command(
+        &mut self,
+        program: &Program,
+        plan: &Plan,
+        x: &[f64],
+        cmd: &mut Command,
+    ) -> Result<(), StepError> {
+        self.torques(program, plan, x);
+        self.write_checked(program, plan, x, cmd)
+    }
+
+    /// [`Self::write_command`] with the torques of `x` already computed.
+    fn write_checked(
         &self,
         program: &Program,
         plan: &Plan,
         x: &[f64],
         cmd: &mut Command,
     ) -> Result<(), StepError> {
-        let model = &program.model;
-        let (nj, nv) = (model.nj(), model.nv());
-        cmd.tau.copy_from_slice(self.na(program));
-        let t = MatRef::from_column_major_slice(&self.tmat, nj, plan.n);
-        crate::qp::kernels::gemv_n(&mut cmd.tau, t, x, 1.0);
+        let nv = program.model.nv();
+        cmd.tau.copy_from_slice(&self.tau_x);
         if let Some(j) = cmd.tau.iter().position(|t| !t.is_finite()) {
             return Err(StepError::NonFiniteOutput { joint: j });
         }
@@ -239,4 +308,27 @@ impl Workspace {
         cmd.safe = false;
         Ok(())
     }
+}
+
+/// The hard inequality rows over the full `x` (the identity basis: only the blocks' entries are
+/// written, the others stay as they are) into `qp`, from the loads, `T`, `τ₀` and the state
+/// `(q, v)` of `at`.
+fn full_inequalities(
+    program: &Program,
+    plan: &Plan,
+    state: &State,
+    at: (&Loads, &[f64], &[f64], &[f64], &[f64]),
+    qp: &mut QpProblem,
+    none: &mut Mat<f64>,
+) {
+    let (loads, tmat, tau0, q, v) = at;
+    let (nj, n) = (program.model.nj(), qp.n());
+    let p = Param {
+        basis: Basis::Identity,
+        tm: MatRef::from_column_major_slice(tmat, nj, n),
+        tau0,
+    };
+    let (c, l, u) = qp.ineq_mut();
+    let mut out = IneqRows { c, l, u };
+    block::fill_inequalities(program, plan, state, loads, q, v, &p, &mut out, none);
 }

@@ -298,38 +298,71 @@ impl QpProblem {
         cx: &mut [f64],
         kx: &mut [f64],
     ) -> (f64, Option<ConstraintRef>) {
-        for (out, m) in [
-            (&mut *ax, &self.a),
-            (&mut *cx, &self.c),
-            (&mut *kx, &self.cone_k),
-        ] {
-            out.fill(0.0);
-            kernels::gemv_n(out, m.as_ref(), x, 1.0);
-        }
-        let mut worst = (0.0, None);
-        let mut see = |v: f64, c: ConstraintRef| {
-            // A NaN violation counts as the worst.
-            if v.is_nan() || v > worst.0 {
-                worst = (v, Some(c));
-            }
-        };
-        for (i, (&v, &b)) in ax.iter().zip(&self.b).enumerate() {
-            see((v - b).abs(), ConstraintRef::Eq(i));
-        }
+        let mut worst = Worst::default();
+        self.equality_violation_with(x, ax, &mut worst);
+        cx.fill(0.0);
+        kernels::gemv_n(cx, self.c.as_ref(), x, 1.0);
         for (i, &v) in cx.iter().enumerate() {
-            see(self.l[i] - v, ConstraintRef::Lower(i));
-            see(v - self.u[i], ConstraintRef::Upper(i));
+            worst.bounds(self.l[i], v, self.u[i], i);
         }
+        self.cone_violation_with(x, kx, &mut worst);
+        (worst.value, worst.at)
+    }
+
+    /// The equality rows' part of [`Self::worst_violation_with`]: `|A x − b|` into `worst`, `A x`
+    /// into `ax`.
+    pub(crate) fn equality_violation_with(&self, x: &[f64], ax: &mut [f64], worst: &mut Worst) {
+        ax.fill(0.0);
+        kernels::gemv_n(ax, self.a.as_ref(), x, 1.0);
+        for (i, (&v, &b)) in ax.iter().zip(&self.b).enumerate() {
+            worst.see((v - b).abs(), ConstraintRef::Eq(i));
+        }
+    }
+
+    /// The second-order cones' part of [`Self::worst_violation_with`]: `‖s₁‖ − s₀` of `s = K x +
+    /// d` into `worst`, `K x + d` into `kx`.
+    pub(crate) fn cone_violation_with(&self, x: &[f64], kx: &mut [f64], worst: &mut Worst) {
+        kx.fill(0.0);
+        kernels::gemv_n(kx, self.cone_k.as_ref(), x, 1.0);
         let mut r0 = 0;
         for (k, &d) in self.cone_dims.iter().enumerate() {
             for (s, &o) in kx[r0..r0 + d].iter_mut().zip(&self.cone_d[r0..r0 + d]) {
                 *s += o;
             }
             let t: f64 = kx[r0 + 1..r0 + d].iter().map(|s| s * s).sum();
-            see(t.sqrt() - kx[r0], ConstraintRef::Cone(k));
+            worst.see(t.sqrt() - kx[r0], ConstraintRef::Cone(k));
             r0 += d;
         }
-        worst
+    }
+}
+
+/// The largest constraint violation seen so far and where it is; a NaN violation counts as the
+/// worst.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Worst {
+    /// The violation (0 if none is positive).
+    pub value: f64,
+    /// Where, if any was positive or NaN.
+    pub at: Option<ConstraintRef>,
+}
+
+impl Worst {
+    /// Keeps `v` at `c` if it is worse (or NaN).
+    #[inline]
+    pub fn see(&mut self, v: f64, c: ConstraintRef) {
+        if v.is_nan() || v > self.value {
+            *self = Worst {
+                value: v,
+                at: Some(c),
+            };
+        }
+    }
+
+    /// Row `i`'s value `v` against its bounds `[l, u]`.
+    #[inline]
+    pub fn bounds(&mut self, l: f64, v: f64, u: f64, i: usize) {
+        self.see(l - v, ConstraintRef::Lower(i));
+        self.see(v - u, ConstraintRef::Upper(i));
     }
 }
 

@@ -21,6 +21,7 @@ use crate::dynamics::{self, Data, Reference};
 use crate::model::Model;
 use crate::program::{Cone, ContactModel, ContactProgram};
 use crate::qp::kernels::{dot, gemm_over, transpose};
+use crate::qp::problem::Worst;
 use crate::qp::{col_slice_mut, QpProblem};
 use crate::spatial::{skew, M3, V3};
 use faer::{Mat, MatMut, MatRef};
@@ -428,6 +429,15 @@ impl ContactRows {
                 scratch.as_ref().subcols(0, nr),
                 out.c.as_mut().subrows_mut(r0, nr),
             );
+        }
+    }
+
+    /// The linear cone rows' violation by `x` (its force columns), rows from `r0`, into `worst`.
+    pub fn cone_violation(&self, s: &ContactState, r0: usize, x: &[f64], worst: &mut Worst) {
+        let w = &x[self.offset..self.offset + self.d];
+        for (r, a) in self.cone.chunks_exact(self.d).enumerate() {
+            let (lo, hi) = self.cone_bounds(s, r);
+            worst.bounds(lo, dot(a, w), hi, r0 + r);
         }
     }
 

@@ -5,6 +5,8 @@
 
 use super::{IneqRows, Param, RowMap};
 use crate::controller::load::Loads;
+use crate::qp::problem::Worst;
+use crate::qp::ConstraintRef;
 
 /// Writes the epigraph rows (if the program has the minimax term).
 pub(crate) fn fill(rows: &RowMap, loads: &Loads, p: &Param<'_>, out: &mut IneqRows<'_>) {
@@ -34,6 +36,18 @@ pub(crate) fn relax(rows: &RowMap, loads: &Loads, k: usize, l: &mut [f64], u: &m
             let r = r0..r0 + loads.epigraph_rows();
             l[r.clone()].fill(f64::NEG_INFINITY);
             u[r].fill(f64::INFINITY);
+        }
+    }
+}
+
+/// The rows' violation `±τ_j/τmct,j − t` by `x` and its torques `tau`, into `worst`.
+pub(crate) fn violation(rows: &RowMap, loads: &Loads, x: &[f64], tau: &[f64], worst: &mut Worst) {
+    let (Some(r0), Some(tc)) = (rows.load, loads.t_col) else {
+        return;
+    };
+    for (i, j, inv) in loads.scaled() {
+        for (row, sign) in [(r0 + 2 * i, 1.0), (r0 + 2 * i + 1, -1.0)] {
+            worst.see(sign * inv * tau[j] - x[tc], ConstraintRef::Upper(row));
         }
     }
 }

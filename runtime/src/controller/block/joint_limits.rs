@@ -6,6 +6,7 @@ use crate::model::Model;
 use crate::program::LimitsProgram;
 use crate::qp::col_slice_mut;
 use crate::qp::kernels::copy;
+use crate::qp::problem::Worst;
 
 /// Writes the joint-limit rows `r0..r0 + nj` at the state `(q, v)`; with `increment = Some(dt)`
 /// (position formulation) `q` is the last command `q^c_prev` and the rows bound `Δq^c` by
@@ -52,14 +53,46 @@ pub(crate) fn fill(
         Basis::Null(ns) => copy(ns.z().subrows(bnv, nj), out.c.as_mut().subrows_mut(r0, nj)),
     }
     for j in 0..nj {
-        let qj = q[model.joint_q_index(j)];
-        let (lo, hi) = match increment {
-            Some(dt) => increment_bounds(lim, j, qj, dt),
-            None => acceleration_bounds(lim, j, qj, v[bnv + j]),
-        };
+        let (lo, hi) = bounds(model, lim, q, v, increment, j);
         let cx = p.x0(bnv + j);
         out.l[r0 + j] = lo - cx;
         out.u[r0 + j] = hi - cx;
+    }
+}
+
+/// The rows' violation by `x` (its `v̇` columns), into `worst`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn violation(
+    r0: usize,
+    model: &Model,
+    lim: &LimitsProgram,
+    q: &[f64],
+    v: &[f64],
+    increment: Option<f64>,
+    x: &[f64],
+    worst: &mut Worst,
+) {
+    let bnv = model.base_nv();
+    for j in 0..model.nj() {
+        let (lo, hi) = bounds(model, lim, q, v, increment, j);
+        worst.bounds(lo, x[bnv + j], hi, r0 + j);
+    }
+}
+
+/// Joint `j`'s row bounds: [`increment_bounds`] with `increment`, else [`acceleration_bounds`].
+#[inline]
+fn bounds(
+    model: &Model,
+    lim: &LimitsProgram,
+    q: &[f64],
+    v: &[f64],
+    increment: Option<f64>,
+    j: usize,
+) -> (f64, f64) {
+    let qj = q[model.joint_q_index(j)];
+    match increment {
+        Some(dt) => increment_bounds(lim, j, qj, dt),
+        None => acceleration_bounds(lim, j, qj, v[model.base_nv() + j]),
     }
 }
 

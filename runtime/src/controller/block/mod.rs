@@ -29,6 +29,7 @@ use super::state::State;
 use super::Plan;
 use crate::model::{Model, Root};
 use crate::program::Program;
+use crate::qp::problem::Worst;
 use crate::qp::ConstraintRef;
 use contact::ContactRows;
 use faer::{Mat, MatMut, MatRef};
@@ -219,4 +220,48 @@ pub(crate) fn fill_inequalities(
         joint_limits::fill(r0, &program.model, &program.limits, q, v, increment, p, out);
     }
     epigraph::fill(rows, loads, p, out);
+}
+
+/// The largest violation by `x` of every hard inequality block, each evaluated from its own
+/// definition instead of through `C` (the final hard-constraint check, docs/method.md §5), in
+/// the row numbering of [`RowMap`]; `tau = T x + n_a`. The same rows as [`fill_inequalities`]
+/// over the identity, at the cost of the blocks' non-zeros only.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn inequality_violation(
+    program: &Program,
+    plan: &Plan,
+    state: &State,
+    loads: &Loads,
+    q: &[f64],
+    v: &[f64],
+    x: &[f64],
+    tau: &[f64],
+    worst: &mut Worst,
+) {
+    let rows = &plan.rows;
+    for (ci, c) in plan.contacts.iter().enumerate() {
+        c.cone_violation(&state.contacts[ci], rows.cone[ci], x, worst);
+    }
+    torque_limits::violation(
+        rows.torque,
+        &state.torque_lower,
+        &state.torque_upper,
+        tau,
+        worst,
+    );
+    if let Some(r0) = rows.joint_limits {
+        let increment =
+            (program.formulation == crate::program::Formulation::Position).then_some(program.dt);
+        joint_limits::violation(
+            r0,
+            &program.model,
+            &program.limits,
+            q,
+            v,
+            increment,
+            x,
+            worst,
+        );
+    }
+    epigraph::violation(rows, loads, x, tau, worst);
 }

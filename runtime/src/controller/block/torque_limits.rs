@@ -5,6 +5,7 @@
 
 use super::{IneqRows, Param};
 use crate::qp::kernels::copy;
+use crate::qp::problem::Worst;
 
 /// Writes the torque-limit rows `r0..r0 + nj` with the bounds `lower`, `upper` (one per joint).
 pub(crate) fn fill(r0: usize, lower: &[f64], upper: &[f64], p: &Param<'_>, out: &mut IneqRows<'_>) {
@@ -13,5 +14,12 @@ pub(crate) fn fill(r0: usize, lower: &[f64], upper: &[f64], p: &Param<'_>, out: 
     for j in 0..nj {
         out.l[r0 + j] = lower[j] - p.tau0[j];
         out.u[r0 + j] = upper[j] - p.tau0[j];
+    }
+}
+
+/// The rows' violation by the torques `tau = T x + n_a` themselves, into `worst`.
+pub(crate) fn violation(r0: usize, lower: &[f64], upper: &[f64], tau: &[f64], worst: &mut Worst) {
+    for (j, ((&lo, &hi), &t)) in lower.iter().zip(upper).zip(tau).enumerate() {
+        worst.bounds(lo, t, hi, r0 + j);
     }
 }

@@ -887,7 +887,8 @@ impl CondensedQp {
             self.ns.expand(&level.z, &mut level.x);
         }
         let x = &self.levels[self.levels.len() - 1].x;
-        info.worst_violation = tick.ws.accept(tick.program, plan, x, cmd)?;
+        let (program, state, q, v) = (tick.program, tick.state, tick.q, tick.v);
+        info.worst_violation = tick.ws.accept(program, plan, state, q, v, x, cmd)?;
         Ok(info)
     }
 }
@@ -902,6 +903,10 @@ impl Formulation for CondensedQp {
             }
             r => r,
         }
+    }
+
+    fn reads_full_inequalities(&self) -> bool {
+        false
     }
 
     fn level_problem(&self, k: usize) -> Option<&QpProblem> {

@@ -3,6 +3,7 @@
 
 use super::super::block::epigraph;
 use super::super::load::{level_rows, Loads, RowSrc, RowView};
+use super::super::state::State;
 use super::super::task::TaskRows;
 use super::super::workspace::Workspace;
 use super::super::{Command, Plan, StepError, TickInfo, MIN_REGULARIZATION};
@@ -40,6 +41,8 @@ pub(crate) struct Parts<'a> {
     pub plan: &'a Plan,
     /// The tick's workspace.
     pub ws: &'a Workspace,
+    /// The settable state (for the hard inequality rows the workspace holds only on demand).
+    pub state: &'a State,
 }
 
 /// `tt = Tᵀ T`.
@@ -79,6 +82,9 @@ fn assemble(
     };
     let eq = tick.plan.rows.eq;
     copy_hard_rows(&ws.hard, qp, eq);
+    if !ws.full_inequalities {
+        ws.fill_full_inequalities(tick.program, tick.plan, tick.state, qp);
+    }
     {
         let (l, u) = qp.bounds_mut();
         epigraph::relax(&tick.plan.rows, &ws.loads, k, l, u);
@@ -112,6 +118,7 @@ impl Formulation for FullQp {
             program: tick.program,
             plan: tick.plan,
             ws: tick.ws,
+            state: tick.state,
         };
         if tick.program.limits.reg_torque > 0.0 {
             t_transpose_t(parts, &mut self.tt);
@@ -131,7 +138,10 @@ impl Formulation for FullQp {
             info.active = si.active_set_size;
         }
         let x = &self.levels[self.levels.len() - 1].x;
-        info.worst_violation = tick.ws.accept(tick.program, tick.plan, x, cmd)?;
+        let (program, plan, state) = (tick.program, tick.plan, tick.state);
+        info.worst_violation = tick
+            .ws
+            .accept(program, plan, state, tick.q, tick.v, x, cmd)?;
         Ok(info)
     }
 

@@ -66,6 +66,13 @@ pub(crate) trait Formulation: Send {
         false
     }
 
+    /// Whether the tick reads the hard inequality rows over the full `x` in the workspace
+    /// (`Workspace::hard`): the condensed formulation writes its own over `z` and checks the
+    /// result block by block ([`Workspace::accept`]), so they are filled only on demand.
+    fn reads_full_inequalities(&self) -> bool {
+        true
+    }
+
     /// The QP of level `k` as last assembled (QP formulations; test hook).
     #[cfg_attr(not(feature = "diagnostics"), allow(dead_code))]
     fn level_problem(&self, _k: usize) -> Option<&QpProblem> {
