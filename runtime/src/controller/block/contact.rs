@@ -285,12 +285,31 @@ impl ContactRows {
             }
             None => dynamics::frame_jacobian(model, data, self.frame, Reference::Local, jac),
         }
-        for col in 0..model.nv() {
-            let jc = &jac[6 * col..6 * col + 6];
-            for f in 0..self.d {
-                let gk = self.g_col(f);
-                k[col * self.d + f] = (0..6).map(|r| gk[r] * jc[r]).sum();
+        if self.other.is_some() {
+            for col in 0..model.nv() {
+                self.k_col(jac, col, k);
             }
+            return;
+        }
+        // J_c is zero outside the columns of the frame's ancestor joints (a foot: its leg and
+        // the base), and so is K = Gᵀ J_c: only those columns are formed.
+        k.fill(0.0);
+        let mut b = Some(model.frames[self.frame].body);
+        while let Some(bi) = b {
+            for col in data.body_dofs(bi) {
+                self.k_col(jac, col, k);
+            }
+            b = model.bodies[bi].parent;
+        }
+    }
+
+    /// Column `col` of `K = Gᵀ J_c` from that of `J_c`.
+    #[inline]
+    fn k_col(&self, jac: &[f64], col: usize, k: &mut [f64]) {
+        let jc = &jac[6 * col..6 * col + 6];
+        for f in 0..self.d {
+            let gk = self.g_col(f);
+            k[col * self.d + f] = (0..6).map(|r| gk[r] * jc[r]).sum();
         }
     }
 
