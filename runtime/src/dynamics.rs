@@ -45,7 +45,8 @@ pub struct Data {
     sin_cos: Vec<(f64, f64)>,
     /// World placement of every body frame.
     pub body_placements: Vec<Se3>,
-    /// World placement of every frame of the model (filled by [`update_frames`]).
+    /// World placement of every frame of the model (filled by [`update_frames`], so by
+    /// [`compute_all`]; not by the controller's tick, [`compute_tick`]).
     pub frame_placements: Vec<Se3>,
     /// Spatial velocity of every body (world axes, at the world origin).
     pub body_velocities: Vec<Motion>,
@@ -578,6 +579,13 @@ pub fn com_jacobian(model: &Model, data: &mut Data, q: &[f64]) {
 /// Everything a control tick needs: kinematics, `M`, `n`, `g`, CoM quantities, centroidal
 /// momentum and drifts, and frame placements.
 pub fn compute_all(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) {
+    compute_tick(model, data, q, v);
+    update_frames(model, data);
+}
+
+/// [`compute_all`] without [`Data::frame_placements`]: what the controller's tick reads (it
+/// places only the frames it uses, with [`frame_placement`]).
+pub fn compute_tick(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) {
     forward_kinematics(model, data, q, v);
     update_world_inertias(model, data);
     data.composite.copy_from_slice(&data.world_inertias);
@@ -624,7 +632,6 @@ pub fn compute_all(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) {
         lin: f0.lin,
         ang: f0.ang - com.cross(&f0.lin),
     };
-    update_frames(model, data);
 }
 
 /// World placements of all frames from the current body placements.

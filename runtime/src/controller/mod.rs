@@ -406,6 +406,8 @@ impl Controller {
 
     /// Dynamics data of the last tick, at the state it was assembled at: the measured one, or
     /// under `formulation = "position"` the commanded configuration (docs/method.md §6.8).
+    /// Filled by [`dynamics::compute_tick`]: the frames' placements are not stored (use
+    /// [`dynamics::frame_placement`]).
     pub fn data(&self) -> &dynamics::Data {
         &self.ws.data
     }
@@ -806,7 +808,7 @@ impl Controller {
         } else {
             (q, v)
         };
-        dynamics::compute_all(model, &mut self.ws.data, qa, va);
+        dynamics::compute_tick(model, &mut self.ws.data, qa, va);
         let dynamics_time = t0.elapsed().as_secs_f64();
         if !self.initialized {
             for (t, r) in self.ws.tasks.iter().zip(&mut self.state.tasks) {
