@@ -146,6 +146,10 @@ pub struct DenseBackend {
     xs: Vec<f64>,
     ax: Vec<f64>,
     cxs: Vec<f64>,
+    /// Whether `dx = L⁻ᵀ ξ` and `cx = C dx` are exact for the current `ξ` (set by
+    /// [`Self::recompute_cx`], cleared by every incremental update): the final residual check
+    /// then reads them instead of repeating the same two products.
+    cx_fresh: bool,
     duals: Duals,
     conflicts: Vec<ConstraintRef>,
 }
@@ -215,6 +219,7 @@ impl DenseBackend {
             xs: vec![0.0; n],
             ax: vec![0.0; m_eq],
             cxs: vec![0.0; m_in],
+            cx_fresh: false,
             duals: Duals::new(m_eq, m_in, 0),
             conflicts: Vec::with_capacity(n + 2),
         }
@@ -406,6 +411,7 @@ impl DenseBackend {
 
     /// `cx += t · C L⁻ᵀ w2` (the change of `C x` for a step `t · w2` in `ξ`).
     fn update_cx(&mut self, qp: &QpProblem, t: f64) {
+        self.cx_fresh = false;
         self.dx.copy_from_slice(&self.w2);
         trsv_lower_t(self.t.as_ref().subrows(0, self.n), &mut self.dx);
         gemv_n(&mut self.cx, qp.c(), &self.dx, t);
@@ -417,6 +423,7 @@ impl DenseBackend {
         trsv_lower_t(self.t.as_ref().subrows(0, self.n), &mut self.dx);
         self.cx.fill(0.0);
         gemv_n(&mut self.cx, qp.c(), &self.dx, 1.0);
+        self.cx_fresh = true;
     }
 
     /// Cholesky of `H + ρI` bordered by the equality rows, and the inequality row scales.
@@ -729,14 +736,23 @@ impl DenseBackend {
             }
         }
 
-        // Back to x = L⁻ᵀ ξ; multipliers in the public sign convention.
-        self.xs.copy_from_slice(&self.xi);
-        trsv_lower_t(self.t.as_ref().subrows(0, self.n), &mut self.xs);
+        // Back to x = L⁻ᵀ ξ; multipliers in the public sign convention. With no step since
+        // `recompute_cx`, x and C x are `dx` and `cx` already (the same products, bit for bit).
+        let fresh = self.cx_fresh;
+        if fresh {
+            self.xs.copy_from_slice(&self.dx);
+        } else {
+            self.xs.copy_from_slice(&self.xi);
+            trsv_lower_t(self.t.as_ref().subrows(0, self.n), &mut self.xs);
+        }
         if self.xs.iter().any(|v| !v.is_finite()) {
             return Err(QpError::Numerical(Numerical::NonFiniteIterate));
         }
-        let (residual, worst) =
-            qp.worst_violation_with(&self.xs, &mut self.ax, &mut self.cxs, &mut []);
+        let (residual, worst) = if fresh {
+            qp.worst_violation_given_cx(&self.xs, &mut self.ax, &self.cx, &mut [])
+        } else {
+            qp.worst_violation_with(&self.xs, &mut self.ax, &mut self.cxs, &mut [])
+        };
         if residual > self.opts.residual_tol {
             return Err(QpError::Numerical(Numerical::ResidualTooLarge {
                 residual,

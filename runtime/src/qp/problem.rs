@@ -298,10 +298,22 @@ impl QpProblem {
         cx: &mut [f64],
         kx: &mut [f64],
     ) -> (f64, Option<ConstraintRef>) {
-        let mut worst = Worst::default();
-        self.equality_violation_with(x, ax, &mut worst);
         cx.fill(0.0);
         kernels::gemv_n(cx, self.c.as_ref(), x, 1.0);
+        self.worst_violation_given_cx(x, ax, cx, kx)
+    }
+
+    /// [`Self::worst_violation_with`] with `C x` given in `cx` (computed by the caller from the
+    /// same `x`).
+    pub(crate) fn worst_violation_given_cx(
+        &self,
+        x: &[f64],
+        ax: &mut [f64],
+        cx: &[f64],
+        kx: &mut [f64],
+    ) -> (f64, Option<ConstraintRef>) {
+        let mut worst = Worst::default();
+        self.equality_violation_with(x, ax, &mut worst);
         for (i, &v) in cx.iter().enumerate() {
             worst.bounds(self.l[i], v, self.u[i], i);
         }
