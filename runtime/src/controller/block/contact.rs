@@ -330,10 +330,10 @@ impl ContactRows {
             let mut a = qp.a_mut();
             for col in 0..a.ncols() {
                 let ac = &mut col_slice_mut(a.as_mut(), col)[r0..r0 + mr];
-                ac.fill(0.0);
+                set_short(ac, None);
                 if col < nv {
                     if s.active && self.path.is_empty() {
-                        ac.copy_from_slice(&jac[6 * col..6 * col + mr]);
+                        set_short(ac, Some(&jac[6 * col..6 * col + mr]));
                     } else if s.active {
                         // Reduced self-contact rows: J_pathᵀ J_rel.
                         let jr = self.jac_rows;
@@ -469,6 +469,18 @@ impl ContactRows {
             k[(r0 + 1, col)] = 1.0;
             k[(r0 + 2, col + 1)] = 1.0;
         }
+    }
+}
+
+/// `dst = src` (zeros for `None`) for the few rows of one contact column: a sole's six written
+/// as one fixed-size block, not through a libc call per column.
+#[inline(always)]
+fn set_short(dst: &mut [f64], src: Option<&[f64]>) {
+    match (<&mut [f64; 6]>::try_from(&mut *dst), src) {
+        (Ok(d), Some(s)) => *d = <[f64; 6]>::try_from(s).expect("six rows"),
+        (Ok(d), None) => *d = [0.0; 6],
+        (Err(_), Some(s)) => dst.copy_from_slice(s),
+        (Err(_), None) => dst.fill(0.0),
     }
 }
 
