@@ -33,7 +33,8 @@ pub(crate) struct Workspace {
     pub kmat: Vec<Vec<f64>>,
     /// `T = [M_a, −K_aᵀ]` (nj × n, column-major): torques as a function of `x`.
     pub tmat: Vec<f64>,
-    /// The hard rows (dynamics, contacts, cones, limits) over the full `x`; `H`, `g` unused.
+    /// The hard rows (dynamics, contacts, cones, limits) over the full `x`; `H`, `g` unused, the
+    /// inequality rows only when [`Self::full_inequalities`].
     pub hard: QpProblem,
     /// Per contact, the scale `m g / max(f̂_n, m g / 100)` of its wrench regularisation this
     /// tick, `f̂_n` its normal force in the last accepted solution (docs/method.md eq. (5.2)).

@@ -12,9 +12,10 @@
 //! The equality blocks are written over the full variables `x` only: the condensed formulation
 //! eliminates them. Every inequality block is written **once**, through a parametrisation
 //! `x = x₀ + M y` ([`Param`]): `C x ∈ [l, u]` becomes `(C M) y ∈ [l − C x₀, u − C x₀]`. With
-//! `M = I`, `x₀ = 0` that is the full QP's row itself (what the conic backend solves and the
-//! final hard-constraint check reads); with `M = Z`, `x₀ = x_p` (the null space of the hard
-//! equalities) it is the condensed row every level of the dense formulation solves.
+//! `M = I`, `x₀ = 0` that is the full QP's row itself (what the conic backend solves); with
+//! `M = Z`, `x₀ = x_p` (the null space of the hard equalities) it is the condensed row every
+//! level of the dense formulation solves. The final hard-constraint check of the dense
+//! formulation evaluates each block from its definition instead ([`inequality_violation`]).
 
 pub(crate) mod contact;
 pub(crate) mod dynamics;
