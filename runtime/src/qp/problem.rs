@@ -167,6 +167,11 @@ impl QpProblem {
         self.matrix_version += 1;
         self.c.as_mut()
     }
+    /// `H` and `g` at once (bumps the matrix version), for writing the objective.
+    pub fn objective_mut(&mut self) -> (MatMut<'_, f64>, &mut [f64]) {
+        self.matrix_version += 1;
+        (self.h.as_mut(), &mut self.g)
+    }
     /// `C`, `l` and `u` at once (bumps the matrix version), for writing inequality rows.
     pub fn ineq_mut(&mut self) -> (MatMut<'_, f64>, &mut [f64], &mut [f64]) {
         self.matrix_version += 1;

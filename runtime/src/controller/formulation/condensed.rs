@@ -606,39 +606,44 @@ impl CondensedQp {
         let reg = |r: f64| r.max(MIN_REGULARIZATION);
         let (dv, dw) = (reg(lim.reg_acceleration), reg(lim.reg_wrench));
         let d = |c: usize| if c < nv { dv } else { dw };
-        self.h.fill(0.0);
-        self.g.fill(0.0);
+        // With one level its QP holds the shared part itself (no copy per tick).
+        let (mut h, g) = match &mut self.levels[..] {
+            [one] => one.qp.objective_mut(),
+            _ => (self.h.as_mut(), &mut self.g[..]),
+        };
+        h.fill(0.0);
+        g.fill(0.0);
         if structured {
             // Zᵀ D Z = D_F + Z_Sᵀ D_S Z_S: the diagonal here, the pivots' part in each level
             // (with the level's single-column rows, `assemble_level`). Zᵀ D x_p = Z_Sᵀ D_S x_p,S.
             for c in 0..n {
                 if let Some(f) = ns.free_index(c) {
-                    self.h[(f, f)] = d(c);
+                    h[(f, f)] = d(c);
                 }
             }
             for (r, &c) in ns.pivots().iter().enumerate() {
                 self.dpiv[r] = d(c);
                 self.beta[r] = d(c) * xp[c];
             }
-            gemv_n(&mut self.g, ns.zs(), &self.beta, 1.0);
+            gemv_n(g, ns.zs(), &self.beta, 1.0);
         } else {
             // Zᵀ D Z with D = diag(d_v on v̇, d_w on w) and Zᵀ Z = I: d_v I + (d_w − d_v) Z_wᵀ Z_w.
             for i in 0..ns.nz() {
-                self.h[(i, i)] = dv;
+                h[(i, i)] = dv;
             }
             if nw > 0 && dw != dv {
                 let zwt = zt.subcols(nv, nw);
-                gemm_lower(self.h.as_mut(), zwt, zwt.transpose(), dw - dv);
+                gemm_lower(h.as_mut(), zwt, zwt.transpose(), dw - dv);
             }
             // Zᵀ D x_p = (d_w − d_v) Z_wᵀ x_p,w: x_p, the minimum-norm solution, is orthogonal
             // to the null space (Zᵀ x_p = 0).
-            gemv_n(&mut self.g, zt.subcols(nv, nw), &xp[nv..], dw - dv);
+            gemv_n(g, zt.subcols(nv, nw), &xp[nv..], dw - dv);
         }
         let et = lim.reg_torque;
         if et > 0.0 {
             let tzt = self.tzt.as_ref();
-            gemm_lower(self.h.as_mut(), tzt, tzt.transpose(), et);
-            gemv_n(&mut self.g, tzt, &self.txp, et);
+            gemm_lower(h.as_mut(), tzt, tzt.transpose(), et);
+            gemv_n(g, tzt, &self.txp, et);
         }
         // The contacts' wrench regularisation, eq. (5.2): rows S_i Z_i and their values S_i x_p,i
         // (added to the lowest level only, see `contact_cost`).
@@ -662,10 +667,21 @@ impl CondensedQp {
             tm: self.tz.as_ref(),
             tau0: &self.txp,
         };
-        let mut out = IneqRows {
-            c: self.cz.as_mut(),
-            l: &mut self.lz,
-            u: &mut self.uz,
+        let m_in = self.lz.len();
+        let mut out = match &mut self.levels[..] {
+            [one] => {
+                let (c, l, u) = one.qp.ineq_mut();
+                IneqRows {
+                    c: c.subrows_mut(0, m_in),
+                    l: &mut l[..m_in],
+                    u: &mut u[..m_in],
+                }
+            }
+            _ => IneqRows {
+                c: self.cz.as_mut(),
+                l: &mut self.lz,
+                u: &mut self.uz,
+            },
         };
         block::fill_inequalities(
             program,
@@ -690,6 +706,8 @@ impl CondensedQp {
     fn assemble_level(&mut self, tick: &Tick<'_>, k: usize) {
         let (program, ws) = (tick.program, &*tick.ws);
         let lowest = k + 1 == self.levels.len();
+        // One level: `condense_hard` wrote the shared part into its QP.
+        let shared = self.levels.len() > 1;
         let (before, rest) = self.levels.split_at_mut(k);
         let level = &mut rest[0];
         let xp = self.ns.xp();
@@ -697,8 +715,10 @@ impl CondensedQp {
         let view = |src| RowView::new(src, &ws.tasks, &ws.loads, &ws.tmat, na);
         let structured = self.ns.structured();
         let qp = &mut level.qp;
-        copy(self.h.as_ref(), qp.h_mut());
-        qp.g_mut().copy_from_slice(&self.g);
+        if shared {
+            copy(self.h.as_ref(), qp.h_mut());
+            qp.g_mut().copy_from_slice(&self.g);
+        }
         if structured {
             self.wpiv.copy_from_slice(&self.dpiv);
             self.beta.fill(0.0);
@@ -810,11 +830,15 @@ impl CondensedQp {
             }
         }
         let m_in = self.lz.len();
-        copy(self.cz.as_ref(), qp.c_mut().subrows_mut(0, m_in));
+        if shared {
+            copy(self.cz.as_ref(), qp.c_mut().subrows_mut(0, m_in));
+        }
         let (l, u) = qp.bounds_mut();
         let (l, u) = (&mut l[..m_in], &mut u[..m_in]);
-        l.copy_from_slice(&self.lz);
-        u.copy_from_slice(&self.uz);
+        if shared {
+            l.copy_from_slice(&self.lz);
+            u.copy_from_slice(&self.uz);
+        }
         epigraph::relax(&tick.plan.rows, &ws.loads, k, l, u);
     }
 
