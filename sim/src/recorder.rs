@@ -65,6 +65,17 @@ pub struct Sample {
     pub com: [f64; 3],
     /// CoM reference of the tick (m).
     pub com_ref: [f64; 3],
+    /// CoM of the configuration the position formulation commands after the tick, `c(q^c)`
+    /// (m); NaN in the other formulations.
+    pub com_cmd: [f64; 3],
+    /// Base position (m) and roll, pitch (rad, of the base frame's z axis in the world) at the
+    /// tick's true state.
+    pub base: [f64; 5],
+    /// The same of the commanded configuration `q^c` (position formulation; NaN otherwise).
+    pub base_cmd: [f64; 5],
+    /// The largest joint-angle error of the servos, `max_j |q^c_j − q_j|` (rad), and the joint
+    /// (our joint order); NaN and 0 in the torque formulations.
+    pub servo_error: (f64, usize),
     /// Per contact (program order).
     pub feet: Vec<FootSample>,
     /// Commanded joint torques (our joint order).
@@ -229,6 +240,12 @@ pub struct Tick<'t> {
     /// Errors of the state the controller ran on against the true state: base orientation
     /// (rad), base velocity (world, m/s), base position (m); NaN without an estimator.
     pub estimate_error: [f64; 3],
+    /// The CoM of the commanded configuration (position formulation; NaN otherwise).
+    pub com_cmd: [f64; 3],
+    /// Base position and roll, pitch, true and commanded ([`Sample::base`]).
+    pub base: [[f64; 5]; 2],
+    /// [`Sample::servo_error`].
+    pub servo_error: (f64, usize),
 }
 
 /// Builds the [`Recording`] of a run, tick by tick.
@@ -417,6 +434,10 @@ impl<'a> Recorder<'a> {
                 t,
                 com: [com.x, com.y, com.z],
                 com_ref: tick.refs.com_ref,
+                com_cmd: tick.com_cmd,
+                base: tick.base[0],
+                base_cmd: tick.base[1],
+                servo_error: tick.servo_error,
                 feet,
                 tau: tick.tau.to_vec(),
                 solve: tick.solve.0,

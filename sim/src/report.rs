@@ -77,6 +77,21 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
         "com_ref_x",
         "com_ref_y",
         "com_ref_z",
+        "com_cmd_x",
+        "com_cmd_y",
+        "com_cmd_z",
+        "base_x",
+        "base_y",
+        "base_z",
+        "base_roll",
+        "base_pitch",
+        "base_cmd_x",
+        "base_cmd_y",
+        "base_cmd_z",
+        "base_cmd_roll",
+        "base_cmd_pitch",
+        "servo_error",
+        "servo_error_joint",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -135,7 +150,23 @@ pub fn write_csv(rec: &Recording, path: &Path) -> Res<()> {
     for s in &rec.samples {
         row.clear();
         row.push(format!("{:.4}", s.t));
-        row.extend(s.com.iter().chain(&s.com_ref).map(|x| format!("{x:.6}")));
+        row.extend(
+            s.com
+                .iter()
+                .chain(&s.com_ref)
+                .chain(&s.com_cmd)
+                .chain(&s.base)
+                .chain(&s.base_cmd)
+                .chain([&s.servo_error.0])
+                .map(|x| format!("{x:.6}")),
+        );
+        row.push(
+            rec.joints
+                .get(s.servo_error.1)
+                .filter(|_| s.servo_error.0.is_finite())
+                .cloned()
+                .unwrap_or_default(),
+        );
         for f in &s.feet {
             row.push((f.active as u8).to_string());
             row.extend(

@@ -254,6 +254,24 @@ pub fn run_observed(
             _ => None,
         };
         let failed = result.is_err();
+        // What the position formulation commands: the CoM and base of `q^c`.
+        let (com_cmd, base_cmd, servo_error) = match controller.position_report() {
+            Some(r) if model.base_nq() == 7 => {
+                let qc = r.configuration;
+                let c = wbc_runtime::dynamics::center_of_mass(model, &mut com_data, qc);
+                let bq = model.nq() - nj;
+                let worst = (0..nj)
+                    .map(|j| ((qc[bq + j] - q_true[bq + j]).abs(), j))
+                    .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+                ([c.x, c.y, c.z], base_pose(qc), worst)
+            }
+            _ => ([f64::NAN; 3], [f64::NAN; 5], (f64::NAN, 0)),
+        };
+        let base_true = if model.base_nq() == 7 {
+            base_pose(&q_true)
+        } else {
+            [f64::NAN; 5]
+        };
         let tick = Tick {
             index,
             t,
@@ -264,6 +282,9 @@ pub fn run_observed(
             refs,
             true_com,
             estimate_error,
+            com_cmd,
+            base: [base_true, base_cmd],
+            servo_error,
         };
         let stop = recorder.record(tick, &plant);
         let hook = match observer.as_deref_mut() {
@@ -386,4 +407,14 @@ pub fn program_summary(p: &Program) -> String {
         p.levels.len(),
         p.tasks.len()
     )
+}
+
+/// A free-flyer configuration's base position and the roll and pitch of its base frame
+/// (x, y, z, roll, pitch; the quaternion stored `x y z w` at `q[3..7]`).
+fn base_pose(q: &[f64]) -> [f64; 5] {
+    let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        q[6], q[3], q[4], q[5],
+    ));
+    let (roll, pitch, _) = r.euler_angles();
+    [q[0], q[1], q[2], roll, pitch]
 }

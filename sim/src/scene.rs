@@ -66,6 +66,10 @@ pub struct SimOptions {
     pub impratio: f64,
     /// MuJoCo's no-slip iterations (0 = off).
     pub noslip_iterations: i32,
+    /// MuJoCo's `solref` `[timeconst, dampratio]` of every contact geom (floor and robot):
+    /// the contact's stiffness. MuJoCo's default `[0.02, 1]` is a soft floor: under G1's 5 cm
+    /// wide sole its roll stiffness is about the robot's `m g h` (docs/method.md §6.8).
+    pub solref: [f64; 2],
     /// Write the MJCF of the model here.
     #[serde(skip)]
     pub save_xml: Option<PathBuf>,
@@ -91,6 +95,7 @@ impl Default for SimOptions {
             elliptic_cones: false,
             impratio: 1.0,
             noslip_iterations: 0,
+            solref: [0.02, 1.0],
             save_xml: None,
             pads: PadOptions::default(),
             visual: false,
@@ -290,6 +295,7 @@ pub fn build_scene_with(
             geom.set_conaffinity(1);
         }
         *geom.friction_mut() = friction;
+        *geom.solref_mut() = options.solref;
     }
 
     let placements = neutral_placements(model);
@@ -371,6 +377,7 @@ pub fn build_scene_with(
                 *g.pos_mut() = [pos.x, pos.y, pos.z];
                 *g.quat_mut() = [q.w, q.i, q.j, q.k];
                 *g.friction_mut() = friction;
+                *g.solref_mut() = options.solref;
                 g.set_contype(0);
                 g.set_conaffinity(1);
                 g.set_name(&format!("{}_sole", c.name)).map_err(edit)?;
