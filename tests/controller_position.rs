@@ -279,3 +279,79 @@ fn measured_wrenches_outside_the_cones_are_carried_into_them() {
         assert!(w[3].abs() <= hy * w[2] + 1e-6, "{name}: CoP {w:?}");
     }
 }
+
+/// Torque limits (6) where the command cannot move the torque: `τ^c = τ^a` on a joint no active
+/// contact's wrench reaches. A measured arm torque 50 % past its limit (a saturated servo, a
+/// transient) leaves the tick solvable, with that joint's implied torque the measured one,
+/// while a leg joint's limit still binds: the same measurement on a knee fails the tick.
+#[test]
+fn torque_limits_bind_only_where_the_command_moves_the_torque() {
+    let (p, q, v) = setup();
+    let model = &p.model;
+    let nj = model.nj();
+    let joint = |name: &str| (0..nj).find(|&j| model.joint(j).name == name).unwrap();
+    let (arm, knee) = (joint("arm_left_5_joint"), joint("leg_left_4_joint"));
+    let wa = rest_wrenches(&q);
+    // The quasi-static torques of the rest wrenches: what the servos of a still robot carry.
+    let mut data = Data::new(model);
+    dynamics::compute_all(model, &mut data, &q, &v);
+    let jw = generalized_force(&p, &q, &wa);
+    let rest: Vec<f64> = (0..nj).map(|j| data.gravity[6 + j] - jw[6 + j]).collect();
+    let run = |j: usize| {
+        let mut c = Controller::new(&p).unwrap();
+        let mut cmd = c.command();
+        for (i, n) in ["left_foot", "right_foot"].iter().enumerate() {
+            c.set_measured_wrench(c.contact(n).unwrap(), &wa[i])
+                .unwrap();
+        }
+        let mut tau = rest.clone();
+        tau[j] = 1.5 * p.limits.torque_upper[j];
+        c.set_measured_torques(&tau).unwrap();
+        let r = c.step(&q, &v, &mut cmd).map(|_| cmd.tau()[j]);
+        (r, tau[j])
+    };
+    let (arm_tau, measured) = run(arm);
+    let arm_tau = arm_tau.expect("an arm torque past its limit fails the tick");
+    assert!(
+        (arm_tau - measured).abs() < 1e-9,
+        "arm: τ^c {arm_tau} against τ^a {measured}"
+    );
+    // A knee the feet's wrenches reach keeps its limit: 150 % of it cannot be redistributed
+    // within the cones, so the tick fails (the safe command holds the angles).
+    let (knee_tau, _) = run(knee);
+    assert!(
+        knee_tau.is_err(),
+        "a knee torque past its limit was accepted: {knee_tau:?}"
+    );
+}
+
+/// A measured wrench on a contact the QP does not see (the hand touching before its contact is
+/// switched on) is left out of eq. 4: the feet's commanded wrenches are those of the same tick
+/// without it.
+#[test]
+fn a_released_contacts_measured_wrench_is_not_redistributed() {
+    let (p, q, v) = setup();
+    let wa = rest_wrenches(&q);
+    let feet = |hand: Option<[f64; 3]>| {
+        let mut c = Controller::new(&p).unwrap();
+        let mut cmd = c.command();
+        for (i, n) in ["left_foot", "right_foot"].iter().enumerate() {
+            c.set_measured_wrench(c.contact(n).unwrap(), &wa[i])
+                .unwrap();
+        }
+        if let Some(f) = hand {
+            c.set_measured_wrench(c.contact("right_hand").unwrap(), &f)
+                .unwrap();
+        }
+        c.step(&q, &v, &mut cmd).unwrap();
+        ["left_foot", "right_foot"].map(|n| c.contact_wrench(c.contact(n).unwrap(), &cmd))
+    };
+    let without = feet(None);
+    let with = feet(Some([5.0, -3.0, 40.0]));
+    let diff = without
+        .iter()
+        .flatten()
+        .zip(with.iter().flatten())
+        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff < 1e-9, "the feet's command moved by {diff:e} N");
+}

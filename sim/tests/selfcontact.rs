@@ -54,6 +54,33 @@ fn thighs_resting_on_calves_unload_the_knees() {
     assert!(with.max_ratio.0 < 0.5 * without.max_ratio.0);
 }
 
+/// Issue #15: the same squat position-controlled (`scenarios/position/talos_squat{,_pads}.toml`,
+/// the task file of the torque runs with `formulation = "position"`, stiff position servos). No
+/// sensor measures a self-contact, so its damping runs open loop and the pads carry load only
+/// through the paper's gain switching (`[contact.relieve]`: knee gains at 10 % while the pad is
+/// commanded more than 20 N). Asserted: neither run falls or fails a tick, the pads carry more
+/// than 100 N each in MuJoCo, and the knee torques drop by more than half (measured, full
+/// length: 118–119 N m without, 18–19 N m with).
+#[test]
+fn position_gain_switching_rests_the_thighs_on_the_calves() {
+    let (without, mw) = go("position/talos_squat");
+    let (with, mp) = go("position/talos_squat_pads");
+    for (l, m) in [(&without, &mw), (&with, &mp)] {
+        assert!(!l.fell && !m.fell, "fell: {:?}", m.fall);
+        assert_eq!(m.failures, 0);
+    }
+    for (name, measured, _) in &with.pads {
+        assert!(*measured > 100.0, "{name}: {measured} N");
+    }
+    for ((j, tw), (_, tp)) in without.torque.iter().zip(&with.torque) {
+        assert!(*tw > 60.0, "{j}: the squat loads the knee ({tw} N m)");
+        assert!(
+            *tp < 0.5 * tw,
+            "{j}: {tp} N m with the pads, {tw} N m without"
+        );
+    }
+}
+
 /// The same on G1 (knee 2.5 rad, pads 0.12 m from the knee): the knee torques drop by more
 /// than 40 % (measured 60 %), the hip pitch then limits the load ratio (41 % lower).
 #[test]

@@ -646,6 +646,25 @@ fn run_all(
         for (t, f) in rec.failures.iter().take(3) {
             println!("failure at {t:.3} s: {f}");
         }
+        if rec.failures.len() > 3 {
+            // The rest by cause (the message less its amount), with the first time of each.
+            let mut causes: Vec<(&str, usize, f64)> = Vec::new();
+            for (t, f) in &rec.failures {
+                let cause = f.split(" by ").next().unwrap_or(f);
+                match causes.iter_mut().find(|c| c.0 == cause) {
+                    Some(c) => c.1 += 1,
+                    None => causes.push((cause, 1, *t)),
+                }
+            }
+            causes.sort_by_key(|c| std::cmp::Reverse(c.1));
+            println!(
+                "failures by cause (of the first {} kept):",
+                rec.failures.len()
+            );
+            for (cause, count, t) in causes.iter().take(8) {
+                println!("  {count} × {cause} (first at {t:.3} s)");
+            }
+        }
         let landings = metrics::landing_table(rec);
         if !landings.is_empty() {
             print!("\n{landings}");

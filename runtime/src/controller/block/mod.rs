@@ -206,16 +206,17 @@ pub(crate) fn fill_inequalities(
     for (ci, c) in plan.contacts.iter().enumerate() {
         c.fill_cone(&state.contacts[ci], rows.cone[ci], p, out, scratch);
     }
+    let position = program.formulation == crate::program::Formulation::Position;
     torque_limits::fill(
         rows.torque,
         &state.torque_lower,
         &state.torque_upper,
+        position,
         p,
         out,
     );
     if let Some(r0) = rows.joint_limits {
-        let increment =
-            (program.formulation == crate::program::Formulation::Position).then_some(program.dt);
+        let increment = position.then_some(program.dt);
         joint_limits::fill(r0, &program.model, &program.limits, q, v, increment, p, out);
     }
     epigraph::fill(rows, loads, p, out);

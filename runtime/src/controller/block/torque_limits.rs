@@ -7,11 +7,29 @@ use super::{IneqRows, Param};
 use crate::qp::kernels::copy;
 
 /// Writes the torque-limit rows `r0..r0 + nj` with the bounds `lower`, `upper` (one per joint).
-pub(crate) fn fill(r0: usize, lower: &[f64], upper: &[f64], p: &Param<'_>, out: &mut IneqRows<'_>) {
+///
+/// `free_constant`: a row of `T` that is zero (the joint's torque does not depend on the
+/// variables) is left unbounded. The position formulation's `τ^c = τ₀ − K_aᵀ w^c` (§6.8) has
+/// such rows for every joint no active contact's wrench reaches, where `τ^c = τ^a` is the
+/// measured torque: past a limit (a saturated servo, an arm's transient), it would make the QP
+/// infeasible while nothing in it can change that torque, and the command is angles, not that
+/// torque. Torque-controlled formulations keep every row: their `τ` is the command.
+pub(crate) fn fill(
+    r0: usize,
+    lower: &[f64],
+    upper: &[f64],
+    free_constant: bool,
+    p: &Param<'_>,
+    out: &mut IneqRows<'_>,
+) {
     let nj = lower.len();
     copy(p.tm, out.c.as_mut().subrows_mut(r0, nj));
     for j in 0..nj {
-        out.l[r0 + j] = lower[j] - p.tau0[j];
-        out.u[r0 + j] = upper[j] - p.tau0[j];
+        let constant = free_constant && (0..p.tm.ncols()).all(|c| p.tm[(j, c)] == 0.0);
+        (out.l[r0 + j], out.u[r0 + j]) = if constant {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (lower[j] - p.tau0[j], upper[j] - p.tau0[j])
+        };
     }
 }

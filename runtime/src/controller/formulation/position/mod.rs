@@ -177,8 +177,15 @@ impl PositionQp {
             if s.active && !self.was_active[ci] {
                 self.e[ci] = [0.0; 6];
             }
+            // A contact the QP does not see (released, approaching) is left out of eq. 4: a
+            // measured wrench on it (a hand touching before its contact is switched on) is a
+            // disturbance the commanded contacts cannot change, not a wrench to redistribute.
             let rows = &plan.contacts[ci];
-            self.wt[ci] = redistribution::carried(rows, self.is_wrench[ci], s, &self.wa[ci]);
+            self.wt[ci] = if s.active {
+                redistribution::carried(rows, self.is_wrench[ci], s, &self.wa[ci])
+            } else {
+                [0.0; 6]
+            };
         }
         open_loop
     }
@@ -200,8 +207,10 @@ impl PositionQp {
         let m = &state.measured;
         if m.torque_set {
             ws.tau0.copy_from_slice(&m.torque);
-            for (jac, w) in ws.cjac.iter().zip(&self.wa) {
-                redistribution::jt_w(jac, w, bnv..bnv + nj, &mut ws.tau0);
+            for ((jac, w), s) in ws.cjac.iter().zip(&self.wa).zip(&self.eff.contacts) {
+                if s.active {
+                    redistribution::jt_w(jac, w, bnv..bnv + nj, &mut ws.tau0);
+                }
             }
         } else {
             ws.tau0.copy_from_slice(&ws.data.gravity[bnv..bnv + nj]);
