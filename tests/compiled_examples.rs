@@ -53,3 +53,48 @@ fn example_specs_run_a_standing_tick() {
         }
     }
 }
+
+/// Each `examples/NAME_position.toml` that is the position twin of a torque example is that file
+/// plus `formulation = "position"` and the position formulation's own tables: the torque runs of
+/// NAME.toml are then the position runs' torque twins (scenarios/README.md, Hiraoka et al.'s
+/// experiments). Compared line by line, comments and blank lines left out.
+#[test]
+fn position_twins_only_add_the_position_tables() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let lines = |name: &str| -> Vec<String> {
+        std::fs::read_to_string(dir.join(name))
+            .unwrap()
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+            .map(String::from)
+            .collect()
+    };
+    for name in ["talos_squat_pads", "talos_table_hold", "talos_table_reach"] {
+        let (torque, position) = (
+            lines(&format!("{name}.toml")),
+            lines(&format!("{name}_position.toml")),
+        );
+        // Walk the position file: every torque line in order, the rest position-only.
+        let mut t = torque.iter().peekable();
+        let mut in_position_table = false;
+        for l in &position {
+            if t.peek() == Some(&l) {
+                t.next();
+                in_position_table = false;
+                continue;
+            }
+            let table_head = matches!(l.as_str(), "[contact.damping]" | "[contact.relieve]");
+            in_position_table |= table_head;
+            assert!(
+                table_head || in_position_table || l == "formulation = \"position\"",
+                "{name}_position.toml: `{l}` is not in {name}.toml"
+            );
+        }
+        assert!(
+            t.peek().is_none(),
+            "{name}.toml: `{}` missing from the twin",
+            t.next().unwrap()
+        );
+    }
+}
