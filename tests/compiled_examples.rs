@@ -84,7 +84,10 @@ fn position_twins_only_add_the_position_tables() {
                 in_position_table = false;
                 continue;
             }
-            let table_head = matches!(l.as_str(), "[contact.damping]" | "[contact.relieve]");
+            let table_head = matches!(
+                l.as_str(),
+                "[contact.damping]" | "[contact.relieve]" | "[contact.approach]"
+            );
             in_position_table |= table_head;
             assert!(
                 table_head || in_position_table || l == "formulation = \"position\"",

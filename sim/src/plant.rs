@@ -444,9 +444,14 @@ impl<'a> Plant<'a> {
                 sole: [o.x, o.y, o.z],
                 yaw: rot[(1, 0)].atan2(rot[(0, 0)]),
                 tilt: rot[(2, 2)].clamp(-1.0, 1.0).acos(),
-                wrench: (!table_foot).then(|| {
-                    let n = rot.transpose() * (moment[f] - o.cross(&force[f]));
-                    [fl.x, fl.y, fl.z, n.x, n.y, n.z]
+                // What a force/torque sensor at the contact frame reads (the sole's, or the
+                // wrist's of a table contact), in the frame's axes, about its origin.
+                wrench: Some({
+                    let (f_local, n) = (
+                        rot.transpose() * force[f],
+                        rot.transpose() * (moment[f] - o.cross(&force[f])),
+                    );
+                    [f_local.x, f_local.y, f_local.z, n.x, n.y, n.z]
                 }),
                 ..FootSample::default()
             });

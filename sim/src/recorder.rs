@@ -50,9 +50,9 @@ pub struct FootSample {
     pub yaw: f64,
     /// Angle between the contact normal (sole frame z) and world z (rad).
     pub tilt: f64,
-    /// What a force/torque sensor at the sole would read: the floor's wrench `(f, n)` on the
-    /// foot in the sole frame's axes, the moment about its origin; `None` for self-contacts
-    /// and table contacts.
+    /// What a force/torque sensor at the contact frame would read: the floor's (a table
+    /// contact's: the table's) wrench `(f, n)` on the robot in the frame's axes, the moment
+    /// about its origin; `None` for self-contacts.
     pub wrench: Option<[f64; 6]>,
 }
 

@@ -99,9 +99,9 @@ pub fn run_with_pushes(
     run_observed(scenario, program, pushes, None)
 }
 
-/// Position formulation: each floor contact's wrench as its sole's force/torque sensor read it
-/// after the last tick (`wrenches`, per contact), and the torques the servos applied.
-/// Self-contacts and table contacts have no sensor: they stay on their commanded wrench.
+/// Position formulation: each floor or table contact's wrench as a force/torque sensor at its
+/// frame read it after the last tick (`wrenches`, per contact: the sole's, the wrist's), and the
+/// torques the servos applied. Self-contacts have no sensor: they stay on their commanded wrench.
 fn feed_measurements(
     controller: &mut Controller,
     contacts: &[(ContactHandle, usize)],

@@ -47,3 +47,21 @@ fn talos_single_support_in_both_formulations() {
 fn g1_stand_sway_in_both_formulations() {
     both_formulations("g1", "stand_sway");
 }
+
+/// Hiraoka et al.'s hold, position-controlled (CI-short, 8.5 s): TALOS reaches over the table,
+/// its hand contact switched on 7 mm above the top comes down by the approach rule (eq. 23)
+/// and is then under damping control on its wrist force/torque sensor; every criterion of the
+/// file (no fall, hand slip ≤ 1 cm, hand friction use < 1, pressed force > 5 N, feet slip, no
+/// robot geom on the table) holds.
+#[test]
+fn talos_table_hold_position_controlled() {
+    let (_, m) = passes(
+        "position/talos_table_hold",
+        &[
+            "no fall",
+            "max hand slip on the table",
+            "min hand normal force (pressed)",
+        ],
+    );
+    println!("table hold, position: {} failed ticks", m.failures);
+}
