@@ -28,9 +28,8 @@ pub(crate) fn fill(
         let (l, u) = (lower[j] - p.tau0[j], upper[j] - p.tau0[j]);
         // Only a violated row can matter (a zero row within its bounds holds at any x): the
         // scan of its coefficients is skipped for the others.
-        let constant = free_constant
-            && (l > 0.0 || u < 0.0)
-            && (0..p.tm.ncols()).all(|c| p.tm[(j, c)] == 0.0);
+        let constant =
+            free_constant && (l > 0.0 || u < 0.0) && (0..p.tm.ncols()).all(|c| p.tm[(j, c)] == 0.0);
         (out.l[r0 + j], out.u[r0 + j]) = if constant {
             (f64::NEG_INFINITY, f64::INFINITY)
         } else {
