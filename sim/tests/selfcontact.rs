@@ -26,14 +26,29 @@ fn go(name: &str) -> (JointLoad, metrics::Metrics) {
     (l, metrics::compute(&rec))
 }
 
+/// Neither run fell nor failed a tick.
+fn both_stood(runs: [(&JointLoad, &metrics::Metrics); 2]) {
+    for (l, m) in runs {
+        assert!(!l.fell && !m.fell, "fell: {:?}", m.fall);
+        assert_eq!(m.failures, 0);
+    }
+}
+
+/// Each knee's applied torque with the pads is below `factor` of the torque without them.
+fn knees_drop(without: &JointLoad, with: &JointLoad, factor: f64) {
+    for ((j, tw), (_, tp)) in without.torque.iter().zip(&with.torque) {
+        assert!(
+            *tp < factor * tw,
+            "{j}: {tp} N m with the pads, {tw} N m without"
+        );
+    }
+}
+
 #[test]
 fn thighs_resting_on_calves_unload_the_knees() {
     let (without, mw) = go("talos_squat");
     let (with, mp) = go("talos_squat_pads");
-    for (l, m) in [(&without, &mw), (&with, &mp)] {
-        assert!(!l.fell && !m.fell, "fell: {:?}", m.fall);
-        assert_eq!(m.failures, 0);
-    }
+    both_stood([(&without, &mw), (&with, &mp)]);
     // Without pads nothing touches; with them each pair carries hundreds of newtons, near plan.
     assert!(without.pads.iter().all(|p| p.1.abs() < 1e-9));
     assert_eq!(with.pads.len(), 2);
@@ -44,18 +59,16 @@ fn thighs_resting_on_calves_unload_the_knees() {
             "{name}: {measured} vs {planned} N"
         );
     }
-    for ((j, tw), (_, tp)) in without.torque.iter().zip(&with.torque) {
+    for (j, tw) in &without.torque {
         assert!(*tw > 60.0, "{j}: the squat loads the knee ({tw} N m)");
-        assert!(
-            *tp < 0.5 * tw,
-            "{j}: {tp} N m with the pads, {tw} N m without"
-        );
     }
+    knees_drop(&without, &with, 0.5);
     assert!(with.max_ratio.0 < 0.5 * without.max_ratio.0);
 }
 
 /// Issue #15: the same squat position-controlled (`scenarios/position/talos_squat{,_pads}.toml`,
-/// the task file of the torque runs with `formulation = "position"`, stiff position servos). No
+/// `examples/talos_squat_pads_position.toml`: the torque runs' task file with `formulation =
+/// "position"` and the position tables, on stiff position servos). No
 /// sensor measures a self-contact, so its damping runs open loop and the pads carry load only
 /// through the paper's gain switching (`[contact.relieve]`: knee gains at 10 % while the pad is
 /// commanded more than 20 N). Asserted: neither run falls or fails a tick, the pads carry more
@@ -65,20 +78,14 @@ fn thighs_resting_on_calves_unload_the_knees() {
 fn position_gain_switching_rests_the_thighs_on_the_calves() {
     let (without, mw) = go("position/talos_squat");
     let (with, mp) = go("position/talos_squat_pads");
-    for (l, m) in [(&without, &mw), (&with, &mp)] {
-        assert!(!l.fell && !m.fell, "fell: {:?}", m.fall);
-        assert_eq!(m.failures, 0);
-    }
+    both_stood([(&without, &mw), (&with, &mp)]);
     for (name, measured, _) in &with.pads {
         assert!(*measured > 100.0, "{name}: {measured} N");
     }
-    for ((j, tw), (_, tp)) in without.torque.iter().zip(&with.torque) {
+    for (j, tw) in &without.torque {
         assert!(*tw > 60.0, "{j}: the squat loads the knee ({tw} N m)");
-        assert!(
-            *tp < 0.5 * tw,
-            "{j}: {tp} N m with the pads, {tw} N m without"
-        );
     }
+    knees_drop(&without, &with, 0.5);
 }
 
 /// The same on G1 (knee 2.5 rad, pads 0.12 m from the knee): the knee torques drop by more
@@ -87,10 +94,7 @@ fn position_gain_switching_rests_the_thighs_on_the_calves() {
 fn g1_thighs_resting_on_calves_unload_the_knees() {
     let (without, mw) = go("g1_squat");
     let (with, mp) = go("g1_squat_pads");
-    for (l, m) in [(&without, &mw), (&with, &mp)] {
-        assert!(!l.fell && !m.fell, "fell: {:?}", m.fall);
-        assert_eq!(m.failures, 0);
-    }
+    both_stood([(&without, &mw), (&with, &mp)]);
     for (name, measured, planned) in &with.pads {
         assert!(*measured > 50.0, "{name}: {measured} N");
         assert!(
@@ -98,12 +102,7 @@ fn g1_thighs_resting_on_calves_unload_the_knees() {
             "{name}: {measured} vs {planned} N"
         );
     }
-    for ((j, tw), (_, tp)) in without.torque.iter().zip(&with.torque) {
-        assert!(
-            *tp < 0.6 * tw,
-            "{j}: {tp} N m with the pads, {tw} N m without"
-        );
-    }
+    knees_drop(&without, &with, 0.6);
     assert!(with.max_ratio.0 < 0.8 * without.max_ratio.0);
 }
 
