@@ -5,7 +5,8 @@
 //! controller measures the torque solution's wrenches and torques and its own commanded
 //! configuration (stiff servos tracking).
 //!
-//! `cargo run --release --example position_tick`
+//! `cargo run --release --example position_tick`; `WBC_BLOCKS`, `WBC_ROBOT` and
+//! `WBC_FORMULATION=torque|position` (one side only) shorten it for callgrind.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -28,6 +29,12 @@ fn main() {
         .unwrap_or(40);
     const TICKS: usize = 1000;
     let only = std::env::var("WBC_ROBOT").ok();
+    // `WBC_FORMULATION=torque|position` ticks one side only (for callgrind's instruction counts).
+    let side = std::env::var("WBC_FORMULATION").ok();
+    let (run_torque, run_position) = (
+        side.as_deref() != Some("position"),
+        side.as_deref() != Some("torque"),
+    );
     for robot in Robot::ALL {
         if only.as_deref().is_some_and(|o| o != robot.name()) {
             continue;
@@ -37,12 +44,12 @@ fn main() {
         let (mut ts, mut ps, mut ratios) = (vec![], vec![], vec![]);
         for _ in 0..blocks {
             let start = Instant::now();
-            for _ in 0..TICKS {
+            for _ in 0..TICKS * usize::from(run_torque) {
                 black_box(twins.torque_tick());
             }
             let a = start.elapsed().as_secs_f64() / TICKS as f64;
             let start = Instant::now();
-            for _ in 0..TICKS {
+            for _ in 0..TICKS * usize::from(run_position) {
                 black_box(twins.position_tick(&mut qm));
             }
             let b = start.elapsed().as_secs_f64() / TICKS as f64;
