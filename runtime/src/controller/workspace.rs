@@ -219,7 +219,7 @@ impl Workspace {
     ///
     /// The rows checked are those of [`Self::hard`] over the full `x`: the equalities and
     /// second-order cones through their matrices; the inequalities through `C` when
-    /// [`Self::full_inequalities`] (or the position formulation wrote them), else block by block
+    /// [`Self::full_inequalities`], else block by block
     /// from their definitions (the torques `T x + n_a` against their limits, the cone rows on
     /// each contact's forces, the joint-limit bounds on `v̇`): the same rows without the dense
     /// `C`, and as independent of the solver and of the condensation.
@@ -235,9 +235,7 @@ impl Workspace {
         cmd: &mut Command,
     ) -> Result<f64, StepError> {
         self.torques(program, plan, x);
-        let (worst, at) = if self.full_inequalities
-            || program.formulation == crate::program::Formulation::Position
-        {
+        let (worst, at) = if self.full_inequalities {
             self.violation(x)
         } else {
             let mut worst = Worst::default();
@@ -251,7 +249,10 @@ impl Workspace {
                 q,
                 v,
                 x,
-                &self.tau_x,
+                (
+                    MatRef::from_column_major_slice(&self.tmat, program.model.nj(), plan.n),
+                    &self.tau_x,
+                ),
                 &mut worst,
             );
             self.hard.cone_violation_with(x, kx, &mut worst);

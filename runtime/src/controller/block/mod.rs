@@ -226,7 +226,7 @@ pub(crate) fn fill_inequalities(
 
 /// The largest violation by `x` of every hard inequality block, each evaluated from its own
 /// definition instead of through `C` (the final hard-constraint check, docs/method.md §5), in
-/// the row numbering of [`RowMap`]; `tau = T x + n_a`. The same rows as [`fill_inequalities`]
+/// the row numbering of [`RowMap`]; `tau = T x + n_a` with `T = tm`. The same rows as [`fill_inequalities`]
 /// over the identity, at the cost of the blocks' non-zeros only.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn inequality_violation(
@@ -237,23 +237,24 @@ pub(crate) fn inequality_violation(
     q: &[f64],
     v: &[f64],
     x: &[f64],
-    tau: &[f64],
+    (tm, tau): (MatRef<'_, f64>, &[f64]),
     worst: &mut Worst,
 ) {
     let rows = &plan.rows;
     for (ci, c) in plan.contacts.iter().enumerate() {
         c.cone_violation(&state.contacts[ci], rows.cone[ci], x, worst);
     }
+    let position = program.formulation == crate::program::Formulation::Position;
     torque_limits::violation(
         rows.torque,
         &state.torque_lower,
         &state.torque_upper,
         tau,
+        position.then_some(tm),
         worst,
     );
     if let Some(r0) = rows.joint_limits {
-        let increment =
-            (program.formulation == crate::program::Formulation::Position).then_some(program.dt);
+        let increment = position.then_some(program.dt);
         joint_limits::violation(
             r0,
             &program.model,

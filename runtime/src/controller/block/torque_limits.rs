@@ -6,6 +6,7 @@
 use super::{IneqRows, Param};
 use crate::qp::kernels::copy;
 use crate::qp::problem::Worst;
+use faer::MatRef;
 
 /// Writes the torque-limit rows `r0..r0 + nj` with the bounds `lower`, `upper` (one per joint).
 ///
@@ -39,9 +40,22 @@ pub(crate) fn fill(
     }
 }
 
-/// The rows' violation by the torques `tau = T x + n_a` themselves, into `worst`.
-pub(crate) fn violation(r0: usize, lower: &[f64], upper: &[f64], tau: &[f64], worst: &mut Worst) {
+/// The rows' violation by the torques `tau = T x + n_a` themselves, into `worst`; with
+/// `free_constant = Some(T)` a violated row whose `T` row is zero is no constraint, as in
+/// [`fill`].
+pub(crate) fn violation(
+    r0: usize,
+    lower: &[f64],
+    upper: &[f64],
+    tau: &[f64],
+    free_constant: Option<MatRef<'_, f64>>,
+    worst: &mut Worst,
+) {
     for (j, ((&lo, &hi), &t)) in lower.iter().zip(upper).zip(tau).enumerate() {
+        let constant = |tm: MatRef<'_, f64>| (0..tm.ncols()).all(|c| tm[(j, c)] == 0.0);
+        if (t < lo || t > hi) && free_constant.is_some_and(constant) {
+            continue;
+        }
         worst.bounds(lo, t, hi, r0 + j);
     }
 }

@@ -295,25 +295,30 @@ impl PositionQp {
         };
         targets::fill(program, state, com_offset, &mut ws.tasks);
         // Inequalities over x: cones on w^c (5), torque limits on τ^c (6), joint limits (7)–(8)
-        // from q^c_prev, the epigraph rows on τ^c.
-        let p = Param {
-            basis: Basis::Identity,
-            tm: MatRef::from_column_major_slice(&ws.tmat, nj, n),
-            tau0: &ws.tau0,
-        };
-        let (c, l, u) = ws.hard.ineq_mut();
-        let mut out = IneqRows { c, l, u };
-        block::fill_inequalities(
-            program,
-            plan,
-            &self.eff,
-            &ws.loads,
-            &self.qc,
-            &self.qc,
-            &p,
-            &mut out,
-            &mut self.none,
-        );
+        // from q^c_prev, the epigraph rows on τ^c. The condensed QP writes its own over z and
+        // the final check reads the blocks from their definitions: the rows over x are written
+        // only where a formulation reads them (`Workspace::fill_full_inequalities`, on demand,
+        // gives the same rows from T, τ₀ and q^c).
+        if ws.full_inequalities {
+            let p = Param {
+                basis: Basis::Identity,
+                tm: MatRef::from_column_major_slice(&ws.tmat, nj, n),
+                tau0: &ws.tau0,
+            };
+            let (c, l, u) = ws.hard.ineq_mut();
+            let mut out = IneqRows { c, l, u };
+            block::fill_inequalities(
+                program,
+                plan,
+                &self.eff,
+                &ws.loads,
+                &self.qc,
+                &self.qc,
+                &p,
+                &mut out,
+                &mut self.none,
+            );
+        }
     }
 }
 
@@ -415,6 +420,10 @@ impl Formulation for PositionQp {
             }
         }
         Ok(info)
+    }
+
+    fn reads_full_inequalities(&self) -> bool {
+        false
     }
 
     fn level_problem(&self, k: usize) -> Option<&QpProblem> {
