@@ -157,11 +157,11 @@ impl Workspace {
                 &mut self.hard,
             );
         }
-        // Inequalities over x itself, if the formulation reads them (the position formulation
-        // writes its own over its torque map, docs/method.md §6.8).
+        // Inequalities over x itself, if the formulation reads them (neither the condensed nor
+        // the position formulation does: on demand, `fill_full_inequalities`).
         self.q.copy_from_slice(q);
         self.v.copy_from_slice(v);
-        if self.full_inequalities && program.formulation != crate::program::Formulation::Position {
+        if self.full_inequalities {
             let at = (&self.loads, &self.tmat[..], &self.tau0[..], q, v);
             full_inequalities(program, plan, state, at, &mut self.hard, &mut self.none);
         }

@@ -226,8 +226,8 @@ pub(crate) fn fill_inequalities(
 
 /// The largest violation by `x` of every hard inequality block, each evaluated from its own
 /// definition instead of through `C` (the final hard-constraint check, docs/method.md §5), in
-/// the row numbering of [`RowMap`]; `tau = T x + n_a` with `T = tm`. The same rows as [`fill_inequalities`]
-/// over the identity, at the cost of the blocks' non-zeros only.
+/// the row numbering of [`RowMap`]; `tau = T x + n_a` with `T = tm`. The same rows as
+/// [`fill_inequalities`] over the identity, at the cost of the blocks' non-zeros only.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn inequality_violation(
     program: &Program,

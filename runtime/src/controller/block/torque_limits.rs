@@ -30,8 +30,7 @@ pub(crate) fn fill(
         let (l, u) = (lower[j] - p.tau0[j], upper[j] - p.tau0[j]);
         // Only a violated row can matter (a zero row within its bounds holds at any x): the
         // scan of its coefficients is skipped for the others.
-        let constant =
-            free_constant && (l > 0.0 || u < 0.0) && (0..p.tm.ncols()).all(|c| p.tm[(j, c)] == 0.0);
+        let constant = free_constant && (l > 0.0 || u < 0.0) && zero_row(p.tm, j);
         (out.l[r0 + j], out.u[r0 + j]) = if constant {
             (f64::NEG_INFINITY, f64::INFINITY)
         } else {
@@ -52,10 +51,14 @@ pub(crate) fn violation(
     worst: &mut Worst,
 ) {
     for (j, ((&lo, &hi), &t)) in lower.iter().zip(upper).zip(tau).enumerate() {
-        let constant = |tm: MatRef<'_, f64>| (0..tm.ncols()).all(|c| tm[(j, c)] == 0.0);
-        if (t < lo || t > hi) && free_constant.is_some_and(constant) {
+        if (t < lo || t > hi) && free_constant.is_some_and(|tm| zero_row(tm, j)) {
             continue;
         }
         worst.bounds(lo, t, hi, r0 + j);
     }
+}
+
+/// Whether joint `j`'s torque does not depend on the variables (row `j` of `tm` is zero).
+fn zero_row(tm: MatRef<'_, f64>, j: usize) -> bool {
+    (0..tm.ncols()).all(|c| tm[(j, c)] == 0.0)
 }

@@ -16,8 +16,9 @@
 //! torque map `τ^c = τ₀ + T x`: torque limits (6), the minimax and weighted load terms (eq. 2,
 //! first two terms, eq. 17), the wrench regularisation (third term) and the strict levels. This
 //! file rewrites, after the shared assembly, the rows whose meaning changes (the base rows,
-//! the contact rows, the task right-hand sides, the joint limits (7)–(8), the contact objective
-//! rows) and hands the tick to the condensed dense QP of `condensed.rs`. Then
+//! the contact rows, the task right-hand sides, the contact objective rows, the torque map
+//! `T`, `τ₀`) and hands the tick to the condensed dense QP of `condensed.rs`, whose inequality
+//! blocks read the position formulation's joint limits (7)–(8) from `q^c`. Then
 //! `q^c ← q^c ⊕ dt q̇^c` (eq. 9, base included): every tick is assembled at the commanded
 //! configuration ([`Formulation::assembly_state`]); the measured state enters through the
 //! sensed wrenches and torques and eq. 21's measured CoM (docs/method.md §6.8).
@@ -30,12 +31,10 @@ pub(crate) mod targets;
 
 use super::condensed::CondensedQp;
 use super::{Formulation, Tick};
-use crate::controller::block::{self, Basis, IneqRows, Param};
 use crate::controller::state::State;
 use crate::controller::{Command, Plan, StepError, TickInfo};
 use crate::program::{ContactModel, Program};
 use crate::qp::QpProblem;
-use faer::{Mat, MatRef};
 use line::LineState;
 
 /// The position formulation's state across ticks, sized once.
@@ -82,7 +81,6 @@ pub(crate) struct PositionQp {
     net_fallbacks: u64,
     /// Scratch: 6 base entries.
     base: Vec<f64>,
-    none: Mat<f64>,
 }
 
 impl PositionQp {
@@ -140,7 +138,6 @@ impl PositionQp {
             normal,
             net_fallbacks: 0,
             base: vec![0.0; 6],
-            none: Mat::zeros(0, 0),
         }
     }
 
@@ -200,7 +197,7 @@ impl PositionQp {
         open_loop: bool,
     ) {
         let model = &program.model;
-        let (nv, nj, bnv, n) = (model.nv(), model.nj(), model.base_nv(), plan.n);
+        let (nv, nj, bnv) = (model.nv(), model.nj(), model.base_nv());
         // Eq. 4, joint rows: T = [0, −K_aᵀ], τ₀ = τ^a + Σ J_aᵀ w^a with τ^a measured or, without
         // torque sensing, the quasi-static g_a − Σ J_aᵀ w^a.
         ws.tmat[..nv * nj].fill(0.0);
@@ -294,31 +291,10 @@ impl PositionQp {
             crate::spatial::V3::zeros()
         };
         targets::fill(program, state, com_offset, &mut ws.tasks);
-        // Inequalities over x: cones on w^c (5), torque limits on τ^c (6), joint limits (7)–(8)
-        // from q^c_prev, the epigraph rows on τ^c. The condensed QP writes its own over z and
-        // the final check reads the blocks from their definitions: the rows over x are written
-        // only where a formulation reads them (`Workspace::fill_full_inequalities`, on demand,
-        // gives the same rows from T, τ₀ and q^c).
-        if ws.full_inequalities {
-            let p = Param {
-                basis: Basis::Identity,
-                tm: MatRef::from_column_major_slice(&ws.tmat, nj, n),
-                tau0: &ws.tau0,
-            };
-            let (c, l, u) = ws.hard.ineq_mut();
-            let mut out = IneqRows { c, l, u };
-            block::fill_inequalities(
-                program,
-                plan,
-                &self.eff,
-                &ws.loads,
-                &self.qc,
-                &self.qc,
-                &p,
-                &mut out,
-                &mut self.none,
-            );
-        }
+        // The inequalities over x (cones on w^c (5), torque limits on τ^c (6), joint limits
+        // (7)–(8) from q^c_prev, the epigraph rows on τ^c) are not written: the condensed QP
+        // writes its own over z from T and τ₀, the final check reads the blocks from their
+        // definitions, and `Workspace::fill_full_inequalities` gives the rows over x on demand.
     }
 }
 
