@@ -501,19 +501,29 @@ fn row_times_z(
     (ax, a2)
 }
 
-/// `(T Z)ᵀ` (`nz × nj`) for the structured basis from the column-major `T` (`nj × n`): a free
-/// column of `T` is a row of the result, a pivot column `c` adds `T_jc · Z_S` row to the columns
-/// `j` where it is non-zero (a leg's columns touch its own joints only).
-fn tz_structured(ns: &NullSpace, tmat: &[f64], nj: usize, mut tzt: faer::MatMut<'_, f64>) {
-    for j in 0..nj {
-        let out = col_slice_mut(tzt.as_mut(), j);
-        for (o, &c) in out.iter_mut().zip(ns.free_cols()) {
-            *o = tmat[c * nj + j];
+/// `(T Z)ᵀ` (`nz × nj`) for the structured basis from the column-major `T` (`nj × n`): the free
+/// columns of `T` are rows of the result (transposed run by run: free columns come in a few
+/// contiguous runs), and a pivot column `c` adds `T_jc · Z_S` row to the columns `j` where it is
+/// non-zero (a leg's columns touch its own joints only), read down the contiguous column of `T`.
+/// Each output column receives the pivots in their order, as a row-by-row loop would.
+fn tz_structured(ns: &NullSpace, tm: MatRef<'_, f64>, mut tzt: faer::MatMut<'_, f64>) {
+    let free = ns.free_cols();
+    let mut f0 = 0;
+    while f0 < free.len() {
+        let mut len = 1;
+        while f0 + len < free.len() && free[f0 + len] == free[f0] + len {
+            len += 1;
         }
-        for &c in ns.pivots() {
-            let t = tmat[c * nj + j];
+        let src = tm.subcols(free[f0], len);
+        transpose(src, tzt.as_mut().subrows_mut(f0, len));
+        f0 += len;
+    }
+    for &c in ns.pivots() {
+        let tc = col_ref(tm, c);
+        let zc = ns.z_row(c);
+        for (j, &t) in tc.iter().enumerate() {
             if t != 0.0 {
-                axpy(t, ns.z_row(c), out);
+                axpy(t, zc, col_slice_mut(tzt.as_mut(), j));
             }
         }
     }
@@ -594,7 +604,7 @@ impl CondensedQp {
         let tm = MatRef::from_column_major_slice(&ws.tmat, nj, n);
         self.txp.copy_from_slice(ws.na(program));
         if structured {
-            tz_structured(ns, &ws.tmat, nj, self.tzt.as_mut());
+            tz_structured(ns, tm, self.tzt.as_mut());
             for &c in ns.pivots() {
                 axpy(xp[c], &ws.tmat[c * nj..(c + 1) * nj], &mut self.txp);
             }
