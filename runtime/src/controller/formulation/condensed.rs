@@ -229,12 +229,19 @@ impl NullSpace {
         }
         // E_F is zero outside a few rows (the floating-base ones for feet): Z_Sᵀ = −E_Fᵀ P_Rᵀ
         // with P_R = E_S⁻¹ restricted to those rows' unit vectors.
+        // The scan stops once every row is found (with an anchor, the first free column, a
+        // base acceleration, reaches them all).
         self.y.fill(0.0);
+        let mut found = 0;
         for c in 0..n {
+            if found == m {
+                break;
+            }
             if self.free[c] != NONE {
                 for (y, &v) in self.y.iter_mut().zip(col_ref(e_mat, c)) {
-                    if v != 0.0 {
+                    if v != 0.0 && *y == 0.0 {
                         *y = 1.0;
+                        found += 1;
                     }
                 }
             }
@@ -242,17 +249,23 @@ impl NullSpace {
         self.rows.clear();
         self.rows.extend((0..m).filter(|&i| self.y[i] != 0.0));
         self.free_cols.clear();
-        for c in 0..n {
-            let f = self.free[c];
-            if f != NONE {
-                self.free_cols.push(c);
+        self.free_cols
+            .extend((0..n).filter(|&c| self.free[c] != NONE));
+        let nr = self.rows.len();
+        if nr == m {
+            // Every row: E_Fᵀ, transposed run by run of consecutive free columns.
+            for_free_runs(&self.free_cols, |f0, c0, len| {
+                let dst = self.eft.as_mut().subrows_mut(f0, len);
+                transpose(e_mat.subcols(c0, len), dst);
+            });
+        } else {
+            for (f, &c) in self.free_cols.iter().enumerate() {
                 let src = col_ref(e_mat, c);
                 for (rho, &i) in self.rows.iter().enumerate() {
                     self.eft[(f, rho)] = src[i];
                 }
             }
         }
-        let nr = self.rows.len();
         for rho in 0..nr {
             let i = self.rows[rho];
             self.lu.solve_unit(i, col_slice_mut(self.p.as_mut(), rho));
@@ -399,6 +412,20 @@ impl NullSpace {
     }
 }
 
+/// Calls `f(f0, c0, len)` for each run of consecutive columns `c0..c0 + len` in `free` (sorted),
+/// `f0` the run's first index in `free`.
+fn for_free_runs(free: &[usize], mut f: impl FnMut(usize, usize, usize)) {
+    let mut f0 = 0;
+    while f0 < free.len() {
+        let mut len = 1;
+        while f0 + len < free.len() && free[f0 + len] == free[f0] + len {
+            len += 1;
+        }
+        f(f0, free[f0], len);
+        f0 += len;
+    }
+}
+
 /// Column `j` of a column-major view.
 #[inline(always)]
 fn col_ref<'a>(m: MatRef<'a, f64>, j: usize) -> &'a [f64] {
@@ -507,17 +534,9 @@ fn row_times_z(
 /// non-zero (a leg's columns touch its own joints only), read down the contiguous column of `T`.
 /// Each output column receives the pivots in their order, as a row-by-row loop would.
 fn tz_structured(ns: &NullSpace, tm: MatRef<'_, f64>, mut tzt: faer::MatMut<'_, f64>) {
-    let free = ns.free_cols();
-    let mut f0 = 0;
-    while f0 < free.len() {
-        let mut len = 1;
-        while f0 + len < free.len() && free[f0 + len] == free[f0] + len {
-            len += 1;
-        }
-        let src = tm.subcols(free[f0], len);
-        transpose(src, tzt.as_mut().subrows_mut(f0, len));
-        f0 += len;
-    }
+    for_free_runs(ns.free_cols(), |f0, c0, len| {
+        transpose(tm.subcols(c0, len), tzt.as_mut().subrows_mut(f0, len));
+    });
     for &c in ns.pivots() {
         let tc = col_ref(tm, c);
         let zc = ns.z_row(c);
