@@ -426,7 +426,8 @@ impl DenseBackend {
         self.cx_fresh = true;
     }
 
-    /// Cholesky of `H + ρI` bordered by the equality rows, and the inequality row scales.
+    /// Cholesky of `H + ρI` bordered by the equality rows (the inequality row scales are
+    /// [`Self::row_scales`], computed with the finiteness check before).
     ///
     /// Left-looking Cholesky over the first `n` columns of the tall matrix `T = [H; A]`:
     /// column `j` gets `T[j.., j] −= T[j.., ..j] · L[j, ..j]ᵀ` (one SIMD matrix-vector product)
@@ -441,13 +442,20 @@ impl DenseBackend {
         copy(qp.a(), self.t.as_mut().subrows_mut(n, me));
         bordered_cholesky(self.t.as_mut(), n, self.opts.regularization, &mut self.lrow)
             .map_err(|pivot| QpError::Numerical(Numerical::NotPositiveDefinite { pivot }))?;
+        self.fact_key = Some((qp.id(), qp.matrix_version()));
+        Ok(())
+    }
+
+    /// The inequality row scales `1 / ‖C[i, :]‖` (1 for zero rows); `false` if some squared
+    /// norm is not finite, which every non-finite entry of `C` makes its row's (and overflow).
+    fn row_scales(&mut self, qp: &QpProblem) -> bool {
         self.inv_cnorm.fill(0.0);
         add_row_squares(qp.c(), &mut self.inv_cnorm);
+        let finite = self.inv_cnorm.iter().all(|s| s.is_finite());
         for s in &mut self.inv_cnorm {
             *s = if *s > 0.0 { 1.0 / s.sqrt() } else { 1.0 };
         }
-        self.fact_key = Some((qp.id(), qp.matrix_version()));
-        Ok(())
+        finite
     }
 
     /// Adds constraint `k` as an equality (full step, any multiplier sign). Returns `false` if
@@ -814,7 +822,15 @@ impl QpBackend for DenseBackend {
                 "second-order cones: use the clarabel backend, or linearise them (the controller's exact cones)",
             ));
         }
-        qp.check_finite()?;
+        if self.fact_key == Some((qp.id(), qp.matrix_version())) {
+            qp.check_finite()?;
+        } else {
+            // New matrices: the row scales the solve needs read all of C, and check it.
+            qp.check_finite_but_c()?;
+            if !self.row_scales(qp) {
+                qp.check_finite()?;
+            }
+        }
         for i in 0..self.m_in {
             if qp.l()[i] > qp.u()[i] {
                 self.conflicts.push(ConstraintRef::Lower(i));

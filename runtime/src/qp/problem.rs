@@ -217,6 +217,17 @@ impl QpProblem {
 
     /// Checks every entry: matrices, `g`, `b`, `d` finite; `l` finite or `-∞`; `u` finite or `+∞`.
     pub fn check_finite(&self) -> Result<(), QpError> {
+        self.check_entries(true)
+    }
+
+    /// [`Self::check_finite`] but for `C`, for a caller that reads every entry of `C` anyway
+    /// (the dense backend's row norms) and calls [`Self::check_finite`] when one is not finite.
+    /// On a failure the error is [`Self::check_finite`]'s (the fields in the same order).
+    pub(crate) fn check_finite_but_c(&self) -> Result<(), QpError> {
+        self.check_entries(false).or_else(|_| self.check_finite())
+    }
+
+    fn check_entries(&self, with_c: bool) -> Result<(), QpError> {
         fn mat(m: &Mat<f64>, field: QpField) -> Result<(), QpError> {
             // Branch-free scan first; locate the entry only on failure.
             match kernels::first_non_finite_col(m.as_ref()) {
@@ -238,7 +249,9 @@ impl QpProblem {
         vec(&self.g, QpField::G, f64::is_finite)?;
         mat(&self.a, QpField::A)?;
         vec(&self.b, QpField::B, f64::is_finite)?;
-        mat(&self.c, QpField::C)?;
+        if with_c {
+            mat(&self.c, QpField::C)?;
+        }
         vec(&self.l, QpField::L, |x| {
             x.is_finite() || x == f64::NEG_INFINITY
         })?;
