@@ -92,6 +92,10 @@ pub(crate) struct NullSpace {
     p: Mat<f64>,
     /// The pivot rows of `Z` as columns, `Z_Sᵀ = −E_Fᵀ E_S⁻ᵀ` (`nz × m`, eq. (5.5)).
     zs: Mat<f64>,
+    /// Per pivot, the length of its row of `Z_S` up to the last non-zero: a foot's leg joints
+    /// move with the base accelerations only, the first free columns (eq. (5.6): `x_i` solves
+    /// the foot's own rows, which touch the base and the leg).
+    zs_len: Vec<usize>,
 }
 
 /// "Not a free column" / "not a pivot column".
@@ -132,6 +136,7 @@ impl NullSpace {
             eft: Mat::zeros(nz, m),
             p: Mat::zeros(m, m),
             zs: Mat::zeros(nz, m),
+            zs_len: vec![nz; m],
         }
     }
 
@@ -291,6 +296,9 @@ impl NullSpace {
             self.pivot.fill(NONE);
             return false;
         }
+        for (r, len) in self.zs_len.iter_mut().enumerate() {
+            *len = nonzero_len(col(&self.zs, r));
+        }
         // x_p: x_S = E_S⁻¹ e, x_F = 0.
         self.y.copy_from_slice(e);
         if m > 0 {
@@ -363,13 +371,33 @@ impl NullSpace {
         self.zs.as_ref()
     }
 
-    /// `out += alpha · (row c of Z)`: one entry for a free column of the structured basis.
-    #[inline]
+    /// `out += alpha · (row c of Z)`: one entry for a free column of the structured basis, the
+    /// leading non-zeros for a pivot ([`Self::z_row_lead`]).
+    #[inline(always)]
     pub fn add_z_row(&self, c: usize, alpha: f64, out: &mut [f64]) {
         match self.free[c] {
-            NONE => axpy(alpha, self.z_row(c), out),
+            NONE => {
+                let z = self.z_row_lead(c);
+                axpy(alpha, z, &mut out[..z.len()]);
+            }
             f => out[f] += alpha,
         }
+    }
+
+    /// Row `c` of `Z` up to its last non-zero for a pivot of the structured basis (the rest is
+    /// zero), else the whole row.
+    #[inline]
+    pub fn z_row_lead(&self, c: usize) -> &[f64] {
+        let z = self.z_row(c);
+        match self.pivot[c] {
+            NONE => z,
+            r => &z[..self.zs_len[r]],
+        }
+    }
+
+    /// Per pivot, the length of its row of `Z_S` up to the last non-zero (structured basis).
+    pub fn zs_len(&self) -> &[usize] {
+        &self.zs_len
     }
 
     /// The basis `Z` (`n × (n − m)`; the QR basis only).
@@ -423,6 +451,38 @@ fn for_free_runs(free: &[usize], mut f: impl FnMut(usize, usize, usize)) {
         }
         f(f0, free[f0], len);
         f0 += len;
+    }
+}
+
+/// One past the last non-zero of `z` (0 if none); four entries a test (`±0` have no bits but the
+/// sign's).
+#[inline]
+fn nonzero_len(z: &[f64]) -> usize {
+    let nz = |v: &f64| v.to_bits() << 1 != 0;
+    let mut end = z.len();
+    while end >= 4 {
+        let c = &z[end - 4..end];
+        if (c[0].to_bits() | c[1].to_bits() | c[2].to_bits() | c[3].to_bits()) << 1 != 0 {
+            break;
+        }
+        end -= 4;
+    }
+    z[..end].iter().rposition(nz).map_or(0, |i| i + 1)
+}
+
+/// `dst[..rows, at] = s · src[..rows, r]`.
+#[inline(always)]
+fn scaled_col(
+    src: MatRef<'_, f64>,
+    r: usize,
+    s: f64,
+    rows: usize,
+    dst: faer::MatMut<'_, f64>,
+    at: usize,
+) {
+    let d = &mut col_slice_mut(dst, at)[..rows];
+    for (o, &z) in d.iter_mut().zip(col_ref(src, r)) {
+        *o = s * z;
     }
 }
 
@@ -539,10 +599,10 @@ fn tz_structured(ns: &NullSpace, tm: MatRef<'_, f64>, mut tzt: faer::MatMut<'_, 
     });
     for &c in ns.pivots() {
         let tc = col_ref(tm, c);
-        let zc = ns.z_row(c);
+        let zc = ns.z_row_lead(c);
         for (j, &t) in tc.iter().enumerate() {
             if t != 0.0 {
-                axpy(t, zc, col_slice_mut(tzt.as_mut(), j));
+                axpy(t, zc, &mut col_slice_mut(tzt.as_mut(), j)[..zc.len()]);
             }
         }
     }
@@ -813,17 +873,32 @@ impl CondensedQp {
                     let f = self.zsw.as_ref().subcols(0, nr);
                     gemm_lower(h.as_mut(), f, eft.transpose(), 1.0);
                 } else {
-                    // |R| near m (the base accelerations free): (√W_S Z_S)ᵀ (√W_S Z_S).
-                    let zs = self.ns.zs();
-                    for (r, &w) in self.wpiv.iter().enumerate() {
-                        let sw = w.sqrt();
-                        let dst = col_slice_mut(self.zsw.as_mut(), r);
-                        for (o, &z) in dst.iter_mut().zip(col_ref(zs, r)) {
-                            *o = sw * z;
-                        }
+                    // |R| near m (the base accelerations free): (√W_S Z_S)ᵀ (√W_S Z_S), the
+                    // rows of Z_S that end early (a foot's leg joints) on the leading block.
+                    let (zs, len) = (self.ns.zs(), self.ns.zs_len());
+                    let nz = zs.nrows();
+                    let short = |r: usize| 2 * len[r] <= nz;
+                    let mut k = 0;
+                    for r in (0..len.len()).filter(|&r| !short(r)) {
+                        scaled_col(zs, r, self.wpiv[r].sqrt(), nz, self.zsw.as_mut(), k);
+                        k += 1;
                     }
-                    let zsw = self.zsw.as_ref();
-                    gemm_lower(h.as_mut(), zsw, zsw.transpose(), 1.0);
+                    let long = k;
+                    let lead = (0..len.len()).filter(|&r| short(r)).map(|r| len[r]).max();
+                    let lead = lead.unwrap_or(0);
+                    for r in (0..len.len()).filter(|&r| short(r)) {
+                        scaled_col(zs, r, self.wpiv[r].sqrt(), lead, self.zsw.as_mut(), k);
+                        k += 1;
+                    }
+                    if long > 0 {
+                        let a = self.zsw.as_ref().subcols(0, long);
+                        gemm_lower(h.as_mut(), a, a.transpose(), 1.0);
+                    }
+                    if lead > 0 {
+                        let a = self.zsw.as_ref().submatrix(0, long, lead, k - long);
+                        let hl = h.as_mut().submatrix_mut(0, 0, lead, lead);
+                        gemm_lower(hl, a, a.transpose(), 1.0);
+                    }
                 }
             }
             gemm_lower(h.as_mut(), yt, yt.transpose(), 1.0);
