@@ -268,6 +268,7 @@ enum View<'a> {
 
 impl<'a> RowView<'a> {
     /// The row of `src`; `tmat` is `T` (`nj × n`), `na` the actuated nonlinear terms.
+    #[inline]
     pub fn new(
         src: RowSrc,
         tasks: &'a [TaskRows],

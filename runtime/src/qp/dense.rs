@@ -756,12 +756,16 @@ impl DenseBackend {
         if self.xs.iter().any(|v| !v.is_finite()) {
             return Err(QpError::Numerical(Numerical::NonFiniteIterate));
         }
-        let (residual, worst) = if fresh {
-            qp.worst_violation_given_cx(&self.xs, &mut self.ax, &self.cx, &mut [])
-        } else {
-            qp.worst_violation_with(&self.xs, &mut self.ax, &mut self.cxs, &mut [])
-        };
+        if !fresh {
+            self.cxs.fill(0.0);
+            gemv_n(&mut self.cxs, qp.c(), &self.xs, 1.0);
+        }
+        let cx = if fresh { &self.cx } else { &self.cxs };
+        let residual = qp.residual_given_cx(&self.xs, &mut self.ax, cx, &mut []);
         if residual > self.opts.residual_tol {
+            // Located only now (the same value).
+            let (residual, worst) =
+                qp.worst_violation_given_cx(&self.xs, &mut self.ax, cx, &mut []);
             return Err(QpError::Numerical(Numerical::ResidualTooLarge {
                 residual,
                 worst: worst.unwrap_or(ConstraintRef::Eq(0)),

@@ -339,6 +339,30 @@ impl QpProblem {
         (worst.value, worst.at)
     }
 
+    /// The value of [`Self::worst_violation_given_cx`] without its location, the bound rows in
+    /// one branch-free pass (a caller that needs the location only above a tolerance asks the
+    /// located form then). The same value: the largest violation, at least 0, NaN if one is.
+    pub(crate) fn residual_given_cx(
+        &self,
+        x: &[f64],
+        ax: &mut [f64],
+        cx: &[f64],
+        kx: &mut [f64],
+    ) -> f64 {
+        let mut worst = Worst::default();
+        self.equality_violation_with(x, ax, &mut worst);
+        let (mut most, mut nan) = (worst.value, worst.value.is_nan());
+        for ((&l, &v), &u) in self.l.iter().zip(cx).zip(&self.u) {
+            let (a, b) = (l - v, v - u);
+            nan |= a.is_nan() | b.is_nan();
+            most = if a > most { a } else { most };
+            most = if b > most { b } else { most };
+        }
+        worst.value = if nan { f64::NAN } else { most };
+        self.cone_violation_with(x, kx, &mut worst);
+        worst.value
+    }
+
     /// The equality rows' part of [`Self::worst_violation_with`]: `|A x − b|` into `worst`, `A x`
     /// into `ax`.
     pub(crate) fn equality_violation_with(&self, x: &[f64], ax: &mut [f64], worst: &mut Worst) {
