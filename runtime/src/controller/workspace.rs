@@ -137,12 +137,17 @@ impl Workspace {
                 .copy_from_slice(&data.mass_matrix[col * nv + bnv..col * nv + bnv + nj]);
         }
         for (ci, c) in plan.contacts.iter().enumerate() {
-            let k = &self.kmat[ci];
-            for f in 0..c.d {
-                for j in 0..nj {
-                    self.tmat[(c.offset + f) * nj + j] = -k[(bnv + j) * c.d + f];
+            // Only where K may be non-zero: the other entries of these columns of T keep the
+            // zeros they were built with (K is zero there in every tick).
+            let (k, tmat) = (&self.kmat[ci], &mut self.tmat);
+            c.k_support(model, data, |col| {
+                if col >= bnv {
+                    let j = col - bnv;
+                    for f in 0..c.d {
+                        tmat[(c.offset + f) * nj + j] = -k[col * c.d + f];
+                    }
                 }
-            }
+            });
         }
         // Equalities (full x only): floating-base rows, contact kinematics.
         let rows = &plan.rows;

@@ -294,10 +294,21 @@ impl ContactRows {
         // J_c is zero outside the columns of the frame's ancestor joints (a foot: its leg and
         // the base), and so is K = Gᵀ J_c: only those columns are formed.
         k.fill(0.0);
+        self.k_support(model, data, |col| self.k_col(jac, col, k));
+    }
+
+    /// Calls `f` on every column where `K` may be non-zero: the frame's ancestor joints', or
+    /// every column for a self-contact.
+    #[inline]
+    pub fn k_support(&self, model: &Model, data: &Data, mut f: impl FnMut(usize)) {
+        if self.other.is_some() {
+            (0..model.nv()).for_each(f);
+            return;
+        }
         let mut b = Some(model.frames[self.frame].body);
         while let Some(bi) = b {
             for col in data.body_dofs(bi) {
-                self.k_col(jac, col, k);
+                f(col);
             }
             b = model.bodies[bi].parent;
         }
