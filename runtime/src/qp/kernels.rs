@@ -548,6 +548,11 @@ pub(crate) fn copy(src: MatRef<'_, f64>, mut dst: MatMut<'_, f64>) {
         dst.nrows() == src.nrows() && dst.ncols() == src.ncols(),
         "copy dimensions"
     );
+    if src.row_stride() != 1 && src.col_stride() == 1 && dst.row_stride() == 1 {
+        // The transpose of a column-major matrix (rows contiguous).
+        transpose(src.transpose(), dst);
+        return;
+    }
     if src.row_stride() != 1 || dst.row_stride() != 1 {
         dst.copy_from(src);
         return;

@@ -506,8 +506,8 @@ pub(crate) fn col(m: &Mat<f64>, j: usize) -> &[f64] {
 pub(crate) struct CondensedQp {
     /// `x = x_p + Z z`.
     ns: NullSpace,
-    /// `T Z` (`nj × nz`) and its transpose: the torques' dependence on `z`.
-    tz: Mat<f64>,
+    /// `(T Z)ᵀ` (`nz × nj`): the torques' dependence on `z`, a joint's row contiguous (the
+    /// torque-limit rows read it transposed).
     tzt: Mat<f64>,
     /// `T x_p + n_a`: the torques at `z = 0`.
     txp: Vec<f64>,
@@ -622,7 +622,6 @@ impl CondensedQp {
         let pivots = Pivots::new(program, plan);
         CondensedQp {
             ns: NullSpace::with_blocks(n, m, Some((plan.rows.fb, &pivots.blocks))),
-            tz: Mat::zeros(nj, nz),
             tzt: Mat::zeros(nz, nj),
             txp: vec![0.0; nj],
             h: Mat::zeros(nz, nz),
@@ -691,7 +690,6 @@ impl CondensedQp {
             sparse_rows_times(self.tzt.as_mut(), tm, zt, &mut self.sparse);
             gemv_n(&mut self.txp, tm, xp, 1.0);
         }
-        transpose(self.tzt.as_ref(), self.tz.as_mut());
         let reg = |r: f64| r.max(MIN_REGULARIZATION);
         let (dv, dw) = (reg(lim.reg_acceleration), reg(lim.reg_wrench));
         let d = |c: usize| if c < nv { dv } else { dw };
@@ -753,7 +751,7 @@ impl CondensedQp {
         // The inequality blocks over z: C Z and the bounds shifted by C x_p.
         let p = Param {
             basis: Basis::Null(&self.ns),
-            tm: self.tz.as_ref(),
+            tm: self.tzt.as_ref().transpose(),
             tau0: &self.txp,
         };
         let m_in = self.lz.len();
