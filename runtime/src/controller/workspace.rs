@@ -2,7 +2,7 @@
 //! hard rows over the full variables, the task rows and the load weights. Sized once in
 //! [`Workspace::new`]; [`Workspace::assemble`] fills it each tick without allocating.
 
-use super::block::{self, dynamics as dyn_rows, Basis, IneqRows, Param};
+use super::block::{self, dynamics as dyn_rows, joint_limits, Basis, IneqRows, Param};
 use super::load::Loads;
 use super::state::State;
 use super::task::{TaskInput, TaskRows};
@@ -57,9 +57,9 @@ pub(crate) struct Workspace {
     /// [`Self::accept`] checks the blocks from their definitions and
     /// [`Self::fill_full_inequalities`] writes the rows on demand.
     pub full_inequalities: bool,
-    /// The state the last tick was assembled at.
-    q: Vec<f64>,
-    v: Vec<f64>,
+    /// Each joint's limit-row bounds at the state the last tick was assembled at (when the
+    /// program has joint limits), for the rows and the final check.
+    pub joint_bounds: Vec<(f64, f64)>,
 }
 
 impl Workspace {
@@ -97,8 +97,7 @@ impl Workspace {
             ),
             tau_x: vec![0.0; nj],
             full_inequalities: true,
-            q: vec![0.0; model.nq()],
-            v: vec![0.0; nv],
+            joint_bounds: vec![(0.0, 0.0); nj],
         }
     }
 
@@ -164,10 +163,19 @@ impl Workspace {
         }
         // Inequalities over x itself, if the formulation reads them (neither the condensed nor
         // the position formulation does: on demand, `fill_full_inequalities`).
-        self.q.copy_from_slice(q);
-        self.v.copy_from_slice(v);
+        if rows.joint_limits.is_some() {
+            let position = program.formulation == crate::program::Formulation::Position;
+            let increment = position.then_some(program.dt);
+            let (lim, out) = (&program.limits, &mut self.joint_bounds);
+            joint_limits::all_bounds(model, lim, q, v, increment, out);
+        }
         if self.full_inequalities {
-            let at = (&self.loads, &self.tmat[..], &self.tau0[..], q, v);
+            let at = (
+                &self.loads,
+                &self.tmat[..],
+                &self.tau0[..],
+                &self.joint_bounds[..],
+            );
             full_inequalities(program, plan, state, at, &mut self.hard, &mut self.none);
         }
         if !self.hard.cone_dims().is_empty() {
@@ -202,8 +210,7 @@ impl Workspace {
             &self.loads,
             &self.tmat[..],
             &self.tau0[..],
-            &self.q[..],
-            &self.v[..],
+            &self.joint_bounds[..],
         );
         full_inequalities(program, plan, state, at, qp, &mut Mat::zeros(0, 0));
     }
@@ -227,15 +234,13 @@ impl Workspace {
     /// [`Self::full_inequalities`], else block by block
     /// from their definitions (the torques `T x + n_a` against their limits, the cone rows on
     /// each contact's forces, the joint-limit bounds on `v̇`): the same rows without the dense
-    /// `C`, and as independent of the solver and of the condensation.
-    #[allow(clippy::too_many_arguments)]
+    /// `C`, and as independent of the solver and of the condensation. The state is the one of
+    /// the last [`Self::assemble`].
     pub fn accept(
         &mut self,
         program: &Program,
         plan: &Plan,
         state: &State,
-        q: &[f64],
-        v: &[f64],
         x: &[f64],
         cmd: &mut Command,
     ) -> Result<f64, StepError> {
@@ -251,8 +256,7 @@ impl Workspace {
                 plan,
                 state,
                 &self.loads,
-                q,
-                v,
+                &self.joint_bounds,
                 x,
                 (
                     MatRef::from_column_major_slice(&self.tmat, program.model.nj(), plan.n),
@@ -318,17 +322,17 @@ impl Workspace {
 }
 
 /// The hard inequality rows over the full `x` (the identity basis: only the blocks' entries are
-/// written, the others stay as they are) into `qp`, from the loads, `T`, `τ₀` and the state
-/// `(q, v)` of `at`.
+/// written, the others stay as they are) into `qp`, from the loads, `T`, `τ₀` and the joint-limit
+/// bounds of `at`.
 fn full_inequalities(
     program: &Program,
     plan: &Plan,
     state: &State,
-    at: (&Loads, &[f64], &[f64], &[f64], &[f64]),
+    at: (&Loads, &[f64], &[f64], &[(f64, f64)]),
     qp: &mut QpProblem,
     none: &mut Mat<f64>,
 ) {
-    let (loads, tmat, tau0, q, v) = at;
+    let (loads, tmat, tau0, joint_bounds) = at;
     let (nj, n) = (program.model.nj(), qp.n());
     let p = Param {
         basis: Basis::Identity,
@@ -337,5 +341,14 @@ fn full_inequalities(
     };
     let (c, l, u) = qp.ineq_mut();
     let mut out = IneqRows { c, l, u };
-    block::fill_inequalities(program, plan, state, loads, q, v, &p, &mut out, none);
+    block::fill_inequalities(
+        program,
+        plan,
+        state,
+        loads,
+        joint_bounds,
+        &p,
+        &mut out,
+        none,
+    );
 }

@@ -8,17 +8,28 @@ use crate::qp::col_slice_mut;
 use crate::qp::kernels::copy;
 use crate::qp::problem::Worst;
 
-/// Writes the joint-limit rows `r0..r0 + nj` at the state `(q, v)`; with `increment = Some(dt)`
+/// Every joint's row bounds at the state `(q, v)` into `out` ([`bounds`]), once per tick for
+/// both the rows ([`fill`]) and the final check ([`violation`]); with `increment = Some(dt)`
 /// (position formulation) `q` is the last command `q^c_prev` and the rows bound `Δq^c` by
 /// eqs. 7–8 ([`increment_bounds`]).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn fill(
-    r0: usize,
+pub(crate) fn all_bounds(
     model: &Model,
     lim: &LimitsProgram,
     q: &[f64],
     v: &[f64],
     increment: Option<f64>,
+    out: &mut [(f64, f64)],
+) {
+    for (j, b) in out.iter_mut().enumerate() {
+        *b = bounds(model, lim, q, v, increment, j);
+    }
+}
+
+/// Writes the joint-limit rows `r0..r0 + nj` with the bounds of [`all_bounds`].
+pub(crate) fn fill(
+    r0: usize,
+    model: &Model,
+    bounds: &[(f64, f64)],
     p: &Param<'_>,
     out: &mut IneqRows<'_>,
 ) {
@@ -52,29 +63,24 @@ pub(crate) fn fill(
         }
         Basis::Null(ns) => copy(ns.z().subrows(bnv, nj), out.c.as_mut().subrows_mut(r0, nj)),
     }
-    for j in 0..nj {
-        let (lo, hi) = bounds(model, lim, q, v, increment, j);
+    for (j, &(lo, hi)) in bounds.iter().enumerate() {
         let cx = p.x0(bnv + j);
         out.l[r0 + j] = lo - cx;
         out.u[r0 + j] = hi - cx;
     }
 }
 
-/// The rows' violation by `x` (its `v̇` columns), into `worst`.
-#[allow(clippy::too_many_arguments)]
+/// The rows' violation by `x` (its `v̇` columns) against the bounds of [`all_bounds`], into
+/// `worst`.
 pub(crate) fn violation(
     r0: usize,
     model: &Model,
-    lim: &LimitsProgram,
-    q: &[f64],
-    v: &[f64],
-    increment: Option<f64>,
+    bounds: &[(f64, f64)],
     x: &[f64],
     worst: &mut Worst,
 ) {
     let bnv = model.base_nv();
-    for j in 0..model.nj() {
-        let (lo, hi) = bounds(model, lim, q, v, increment, j);
+    for (j, &(lo, hi)) in bounds.iter().enumerate() {
         worst.bounds(lo, x[bnv + j], hi, r0 + j);
     }
 }

@@ -190,16 +190,16 @@ pub(crate) struct IneqRows<'a> {
 }
 
 /// Every hard inequality block over `p`, in row order: the contacts' cones, the torque limits,
-/// the joint limits and the epigraph rows. `scratch` (`k × max cone rows`) serves the cone
-/// products in the null space (unused for the identity).
+/// the joint limits (their bounds `joint_bounds` from [`joint_limits::all_bounds`]) and the
+/// epigraph rows. `scratch` (`k × max cone rows`) serves the cone products in the null space
+/// (unused for the identity).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn fill_inequalities(
     program: &Program,
     plan: &Plan,
     state: &State,
     loads: &Loads,
-    q: &[f64],
-    v: &[f64],
+    joint_bounds: &[(f64, f64)],
     p: &Param<'_>,
     out: &mut IneqRows<'_>,
     scratch: &mut Mat<f64>,
@@ -218,8 +218,7 @@ pub(crate) fn fill_inequalities(
         out,
     );
     if let Some(r0) = rows.joint_limits {
-        let increment = position.then_some(program.dt);
-        joint_limits::fill(r0, &program.model, &program.limits, q, v, increment, p, out);
+        joint_limits::fill(r0, &program.model, joint_bounds, p, out);
     }
     epigraph::fill(rows, loads, p, out);
 }
@@ -234,8 +233,7 @@ pub(crate) fn inequality_violation(
     plan: &Plan,
     state: &State,
     loads: &Loads,
-    q: &[f64],
-    v: &[f64],
+    joint_bounds: &[(f64, f64)],
     x: &[f64],
     (tm, tau): (MatRef<'_, f64>, &[f64]),
     worst: &mut Worst,
@@ -254,17 +252,7 @@ pub(crate) fn inequality_violation(
         worst,
     );
     if let Some(r0) = rows.joint_limits {
-        let increment = position.then_some(program.dt);
-        joint_limits::violation(
-            r0,
-            &program.model,
-            &program.limits,
-            q,
-            v,
-            increment,
-            x,
-            worst,
-        );
+        joint_limits::violation(r0, &program.model, joint_bounds, x, worst);
     }
     epigraph::violation(rows, loads, x, tau, worst);
 }

@@ -775,8 +775,7 @@ impl CondensedQp {
             tick.plan,
             tick.state,
             &ws.loads,
-            tick.q,
-            tick.v,
+            &ws.joint_bounds,
             &p,
             &mut out,
             &mut self.czt,
@@ -1013,8 +1012,8 @@ impl CondensedQp {
             self.ns.expand(&level.z, &mut level.x);
         }
         let x = &self.levels[self.levels.len() - 1].x;
-        let (program, state, q, v) = (tick.program, tick.state, tick.q, tick.v);
-        info.worst_violation = tick.ws.accept(program, plan, state, q, v, x, cmd)?;
+        let (program, state) = (tick.program, tick.state);
+        info.worst_violation = tick.ws.accept(program, plan, state, x, cmd)?;
         Ok(info)
     }
 }

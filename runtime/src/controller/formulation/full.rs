@@ -139,9 +139,7 @@ impl Formulation for FullQp {
         }
         let x = &self.levels[self.levels.len() - 1].x;
         let (program, plan, state) = (tick.program, tick.plan, tick.state);
-        info.worst_violation = tick
-            .ws
-            .accept(program, plan, state, tick.q, tick.v, x, cmd)?;
+        info.worst_violation = tick.ws.accept(program, plan, state, x, cmd)?;
         Ok(info)
     }
 
