@@ -275,15 +275,46 @@ impl NullSpace {
             let i = self.rows[rho];
             self.lu.solve_unit(i, col_slice_mut(self.p.as_mut(), rho));
         }
-        if nr > 0 {
-            gemm_over(
+        self.zs_len.fill(nz);
+        match self.lu.decoupled().filter(|_| nr == m && nr > 0) {
+            Some((nb, zero)) => {
+                // Z_Sᵀ = −E_Fᵀ E_S⁻ᵀ by the blocks of E_S: a contact block with W_i = 0 only
+                // reads its own rows of E_F, which end early (a foot's rows touch v̇_b among the
+                // free columns): a 6 × 6 product on their leading rows. The others in full.
+                let (eft, p) = (self.eft.as_ref(), self.p.as_ref());
+                gemm_over(
+                    self.zs.as_mut().subcols_mut(0, nb),
+                    eft,
+                    p.submatrix(0, 0, nb, nr).transpose(),
+                    -1.0,
+                );
+                for (i, &z) in zero.iter().enumerate() {
+                    let r0 = nb + 6 * i;
+                    let lead = if z {
+                        (r0..r0 + 6).map(|c| nonzero_len(col(&self.eft, c))).max()
+                    } else {
+                        None
+                    };
+                    let lead = lead.unwrap_or(nz);
+                    let b = p.submatrix(r0, 0, 6, nr).transpose();
+                    let (a, b) = if lead < nz {
+                        (eft.submatrix(0, r0, lead, 6), b.subrows(r0, 6))
+                    } else {
+                        (eft.subrows(0, lead), b)
+                    };
+                    let mut dst = self.zs.as_mut().subcols_mut(r0, 6);
+                    gemm_over(dst.as_mut().subrows_mut(0, lead), a, b, -1.0);
+                    dst.subrows_mut(lead, nz - lead).fill(0.0);
+                    self.zs_len[r0..r0 + 6].fill(lead);
+                }
+            }
+            None if nr > 0 => gemm_over(
                 self.zs.as_mut(),
                 self.eft.as_ref().subcols(0, nr),
                 self.p.as_ref().subcols(0, nr).transpose(),
                 -1.0,
-            );
-        } else {
-            self.zs.fill(0.0);
+            ),
+            None => self.zs.fill(0.0),
         }
         // Each row of Z_S within Z_MAX in norm (one vectorised dot a row; NaN and ∞ fail too).
         let too_large = |r: usize| {
@@ -297,7 +328,7 @@ impl NullSpace {
             return false;
         }
         for (r, len) in self.zs_len.iter_mut().enumerate() {
-            *len = nonzero_len(col(&self.zs, r));
+            *len = nonzero_len(&col(&self.zs, r)[..*len]);
         }
         // x_p: x_S = E_S⁻¹ e, x_F = 0.
         self.y.copy_from_slice(e);

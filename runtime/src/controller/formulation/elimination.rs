@@ -733,6 +733,16 @@ impl PivotLu {
         }
     }
 
+    /// With the block factorisation of the last [`Self::factor`]: the base rows `nb` and, per
+    /// contact block, whether `W_i = 0` — its rows of `E_S⁻¹` are then zero outside its own
+    /// six columns (`x_i = E_ii⁻¹ b_i`, eq. (5.6)), exactly (the unit solves skip `W_i`).
+    pub fn decoupled(&self) -> Option<(usize, &[bool])> {
+        match &self.block {
+            Some(b) if self.blocked => Some((b.nb, &b.w_zero)),
+            _ => None,
+        }
+    }
+
     /// `E_S⁻¹ e_i` into `out`.
     pub fn solve_unit(&mut self, i: usize, out: &mut [f64]) {
         match &mut self.block {
