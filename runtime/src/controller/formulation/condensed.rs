@@ -501,6 +501,29 @@ fn nonzero_len(z: &[f64]) -> usize {
     z[..end].iter().rposition(nz).map_or(0, |i| i + 1)
 }
 
+/// Calls `f(i, v[i])` for the non-zeros of `v` in order, four entries a test where all are zero
+/// (a pivot's column of `T` holds its leg's joints only).
+#[inline]
+fn for_nonzeros(v: &[f64], mut f: impl FnMut(usize, f64)) {
+    let mut chunks = v.chunks_exact(4);
+    let mut i = 0;
+    for c in chunks.by_ref() {
+        if (c[0].to_bits() | c[1].to_bits() | c[2].to_bits() | c[3].to_bits()) << 1 != 0 {
+            for (k, &t) in c.iter().enumerate() {
+                if t != 0.0 {
+                    f(i + k, t);
+                }
+            }
+        }
+        i += 4;
+    }
+    for (k, &t) in chunks.remainder().iter().enumerate() {
+        if t != 0.0 {
+            f(i + k, t);
+        }
+    }
+}
+
 /// `dst[..rows, at] = s · src[..rows, r]`.
 #[inline(always)]
 fn scaled_col(
@@ -631,11 +654,9 @@ fn tz_structured(ns: &NullSpace, tm: MatRef<'_, f64>, mut tzt: faer::MatMut<'_, 
     for &c in ns.pivots() {
         let tc = col_ref(tm, c);
         let zc = ns.z_row_lead(c);
-        for (j, &t) in tc.iter().enumerate() {
-            if t != 0.0 {
-                axpy(t, zc, &mut col_slice_mut(tzt.as_mut(), j)[..zc.len()]);
-            }
-        }
+        for_nonzeros(tc, |j, t| {
+            axpy(t, zc, &mut col_slice_mut(tzt.as_mut(), j)[..zc.len()]);
+        });
     }
 }
 
