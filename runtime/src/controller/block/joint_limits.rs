@@ -5,7 +5,7 @@ use super::{Basis, IneqRows, Param};
 use crate::model::Model;
 use crate::program::LimitsProgram;
 use crate::qp::col_slice_mut;
-use crate::qp::kernels::copy;
+use crate::qp::kernels::{copy, transpose};
 use crate::qp::problem::Worst;
 
 /// Every joint's row bounds at the state `(q, v)` into `out` ([`bounds`]), once per tick for
@@ -52,13 +52,28 @@ pub(crate) fn fill(
                     dst[c - bnv] = 1.0;
                 }
             }
-            for (r, &c) in pivots.iter().enumerate() {
-                if (bnv..bnv + nj).contains(&c) {
-                    out.c
-                        .as_mut()
-                        .row_mut(r0 + c - bnv)
-                        .copy_from(zs.col(r).transpose());
+            // Runs of pivots on consecutive joints (a leg's) as one transposed block.
+            let joint = |c: usize| (bnv..bnv + nj).contains(&c);
+            let mut r = 0;
+            while r < pivots.len() {
+                let mut len = 1;
+                while r + len < pivots.len() && pivots[r + len] == pivots[r] + len {
+                    len += 1;
                 }
+                if (pivots[r]..pivots[r] + len).all(joint) {
+                    let dst = out.c.as_mut().subrows_mut(r0 + pivots[r] - bnv, len);
+                    transpose(zs.subcols(r, len), dst);
+                } else {
+                    for (k, &c) in pivots[r..r + len].iter().enumerate() {
+                        if joint(c) {
+                            out.c
+                                .as_mut()
+                                .row_mut(r0 + c - bnv)
+                                .copy_from(zs.col(r + k).transpose());
+                        }
+                    }
+                }
+                r += len;
             }
         }
         Basis::Null(ns) => copy(ns.z().subrows(bnv, nj), out.c.as_mut().subrows_mut(r0, nj)),
