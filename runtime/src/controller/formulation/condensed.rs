@@ -862,7 +862,10 @@ impl CondensedQp {
             self.beta.fill(0.0);
         }
         let mut p = 0;
-        for (src, w) in level_rows(program, &ws.loads, k) {
+        // Internal iteration (the chained row iterator folds without a state check per row).
+        let (ns, tzt, yt, yr) = (&self.ns, &self.tzt, &mut self.yt, &mut self.yr);
+        let (wpiv, beta) = (&mut self.wpiv, &mut self.beta);
+        level_rows(program, &ws.loads, k).for_each(|(src, w)| {
             let row = view(src);
             let s = w.max(0.0).sqrt();
             if structured && row.support.len() == 1 && row.torque_joint().is_none() {
@@ -871,30 +874,23 @@ impl CondensedQp {
                 let c = row.support[0];
                 let a = row.a(c);
                 let (wa2, lin) = (s * s * a * a, s * s * a * (a * xp[c] - row.b()));
-                match (self.ns.free_index(c), self.ns.pivot_index(c)) {
+                match (ns.free_index(c), ns.pivot_index(c)) {
                     (Some(f), _) => {
                         qp.h_mut()[(f, f)] += wa2;
                         qp.g_mut()[f] += lin;
                     }
                     (None, Some(r)) => {
-                        self.wpiv[r] += wa2;
-                        self.beta[r] += lin;
+                        wpiv[r] += wa2;
+                        beta[r] += lin;
                     }
                     (None, None) => unreachable!("a structured column is free or a pivot"),
                 }
-                continue;
+                return;
             }
-            let (ax, _) = row_times_z(
-                &self.ns,
-                &self.tzt,
-                &row,
-                s,
-                xp,
-                col_slice_mut(self.yt.as_mut(), p),
-            );
-            self.yr[p] = s * (ax - row.b());
+            let (ax, _) = row_times_z(ns, tzt, &row, s, xp, col_slice_mut(yt.as_mut(), p));
+            yr[p] = s * (ax - row.b());
             p += 1;
-        }
+        });
         {
             // H = shared + Z_Sᵀ W Z_S (structured) + Yᵀ Y (Y = the weighted task rows times Z).
             let yt = self.yt.as_ref().subcols(0, p);
