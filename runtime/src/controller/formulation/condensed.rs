@@ -96,6 +96,10 @@ pub(crate) struct NullSpace {
     /// move with the base accelerations only, the first free columns (eq. (5.6): `x_i` solves
     /// the foot's own rows, which touch the base and the leg).
     zs_len: Vec<usize>,
+    /// Whether `zt`'s free columns hold the unit vectors of the pivots `zt_pivots` (not before
+    /// the first structured basis, nor after a QR one).
+    zt_units: bool,
+    zt_pivots: Vec<usize>,
 }
 
 /// "Not a free column" / "not a pivot column".
@@ -137,6 +141,8 @@ impl NullSpace {
             p: Mat::zeros(m, m),
             zs: Mat::zeros(nz, m),
             zs_len: vec![nz; m],
+            zt_units: false,
+            zt_pivots: Vec::with_capacity(m),
         }
     }
 
@@ -203,6 +209,7 @@ impl NullSpace {
             self.z[(m + j, j)] += 1.0;
         }
         transpose(self.z.as_ref(), self.zt.as_mut());
+        self.zt_units = false;
         Ok(())
     }
 
@@ -339,16 +346,24 @@ impl NullSpace {
         for (r, &c) in cols.iter().enumerate() {
             self.xp[c] = self.y[r];
         }
-        // Zᵀ: unit columns for the free variables, Z_S's rows for the pivots.
+        // Zᵀ: unit columns for the free variables (in place from the last tick when it had the
+        // same pivots), Z_S's rows for the pivots.
+        let units = !self.zt_units || self.zt_pivots != cols;
         for c in 0..n {
             let dst = col_slice_mut(self.zt.as_mut(), c);
             match (self.free[c], self.pivot[c]) {
                 (NONE, r) => dst.copy_from_slice(col(&self.zs, r)),
-                (f, _) => {
+                (f, _) if units => {
                     dst.fill(0.0);
                     dst[f] = 1.0;
                 }
+                _ => {}
             }
+        }
+        if units {
+            self.zt_pivots.clear();
+            self.zt_pivots.extend_from_slice(cols);
+            self.zt_units = true;
         }
         debug_assert_eq!(k, nz);
         self.structured = true;
