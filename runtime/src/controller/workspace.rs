@@ -321,6 +321,10 @@ impl Workspace {
     }
 }
 
+/// What the full inequality rows are written from: the loads, `T`, `τ₀` and the joint-limit
+/// bounds.
+type FullRowsAt<'a> = (&'a Loads, &'a [f64], &'a [f64], &'a [(f64, f64)]);
+
 /// The hard inequality rows over the full `x` (the identity basis: only the blocks' entries are
 /// written, the others stay as they are) into `qp`, from the loads, `T`, `τ₀` and the joint-limit
 /// bounds of `at`.
@@ -328,7 +332,7 @@ fn full_inequalities(
     program: &Program,
     plan: &Plan,
     state: &State,
-    at: (&Loads, &[f64], &[f64], &[(f64, f64)]),
+    at: FullRowsAt<'_>,
     qp: &mut QpProblem,
     none: &mut Mat<f64>,
 ) {
