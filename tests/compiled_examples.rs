@@ -101,3 +101,37 @@ fn position_twins_only_add_the_position_tables() {
         );
     }
 }
+
+/// `examples/talos_line_contact_no_line_position.toml` is `talos_line_contact_position.toml`
+/// without its `[contact.line]` tables, nothing else: the with/without runs of the slope and
+/// ledge scenarios (scenarios/position/talos_{wedge,ledge}{,_no_line}.toml) differ only there.
+#[test]
+fn the_line_contact_twin_only_drops_the_line_tables() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let lines = |name: &str| -> Vec<String> {
+        std::fs::read_to_string(dir.join(name))
+            .unwrap()
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+            .map(String::from)
+            .collect()
+    };
+    let with = lines("talos_line_contact_position.toml");
+    let without = lines("talos_line_contact_no_line_position.toml");
+    // Drop each `[contact.line]` table (its head and keys up to the next table) from `with`.
+    let mut dropped = Vec::new();
+    let mut in_line = false;
+    let mut tables = 0;
+    for l in &with {
+        if l.starts_with('[') {
+            in_line = l == "[contact.line]";
+            tables += usize::from(in_line);
+        }
+        if !in_line {
+            dropped.push(l.clone());
+        }
+    }
+    assert_eq!(tables, 2, "a line table per sole");
+    assert_eq!(dropped, without);
+}

@@ -129,8 +129,9 @@ fn eq4_net_base_wrench_unchanged_and_torque_follows_the_wrench_change() {
 }
 
 /// Eq. 18: the left sole measuring its CoP at 95 % of its half-length toward the toe becomes a
-/// line contact; the command then puts its CoP on the toe edge (`n_y + d_x f_z = 0`) and turns
-/// the sole heel-down; back at the centre, it is flat again.
+/// line contact; the command then puts its CoP on the line at the threshold toward the toe
+/// (`n_y + θ d_x f_z = 0`, θ = 0.9) and turns the sole heel-down; back at the centre, it is flat
+/// again.
 #[test]
 fn line_contact_switch_statics_and_recovery() {
     let (p, q, v) = setup();
@@ -150,8 +151,8 @@ fn line_contact_switch_statics_and_recovery() {
     assert_eq!(c.position_report().unwrap().line[0], [1, 0]);
     let w = c.contact_wrench(left, &cmd);
     assert!(
-        (w[4] + 0.1 * w[2]).abs() < 1e-6,
-        "CoP not on the toe edge: {w:?}"
+        (w[4] + 0.9 * 0.1 * w[2]).abs() < 1e-6,
+        "CoP not on the toe line: {w:?}"
     );
     // The sole's commanded rotation rate about y is toward heel-down.
     let model = &p.model;

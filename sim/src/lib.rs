@@ -33,6 +33,7 @@
 //! * walking: the `[walk]` section is a [`wbc_gait::walker::WalkSpec`], driven by
 //!   [`wbc_gait::walker::Walker`].
 //! * [`table`]: the `[table]` section (a table top, hand pads) and its contact metrics;
+//!   [`terrain`]: `[sim.terrain]`, ground blocks (a ledge, a beam) below a lowered floor;
 //!   [`endurance`]: time until a motor reaches `t_max` (simulated, else predicted).
 //!
 //! The robot files come from [`wbc_compiler::robots`] (provisioned by `scripts/setup.sh`).
@@ -65,6 +66,7 @@ pub mod scene;
 pub mod schedule;
 pub mod sensors;
 pub mod table;
+pub mod terrain;
 pub mod video;
 #[cfg(feature = "viewer")]
 pub mod viewer;

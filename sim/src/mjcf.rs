@@ -407,6 +407,7 @@ pub fn build_mjcf_scene(
         model: mj,
         feet,
         floor,
+        ground: Vec::new(),
         table: None,
         passive_joints,
         mjcf: Some(p()),

@@ -16,10 +16,11 @@ pub const PAGE: &str = "report.html";
 /// Videos larger than this are linked (relative path), not inlined (bytes).
 const INLINE_VIDEO_MAX: u64 = 24 << 20;
 /// Plots in display order (those present are shown).
-const PLOTS: [&str; 9] = [
+const PLOTS: [&str; 10] = [
     "com.svg",
     "cop.svg",
     "forces.svg",
+    "tilt.svg",
     "walk.svg",
     "gait.svg",
     "torques.svg",

@@ -328,9 +328,9 @@ impl<'a> Plant<'a> {
             let c = &data.contact()[i];
             let (g1, g2) = (c.geom1 as usize, c.geom2 as usize);
             let table_geom = scene.table.as_ref().map(|tb| tb.geom);
-            let (other, on_table) = if g1 == scene.floor {
+            let (other, on_table) = if scene.is_ground(g1) {
                 (g2, false)
-            } else if g2 == scene.floor {
+            } else if scene.is_ground(g2) {
                 (g1, false)
             } else if Some(g1) == table_geom {
                 (g2, true)

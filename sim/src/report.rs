@@ -1,7 +1,7 @@
 //! Files of a run: `samples.csv` (one row per tick), `metrics.md` and SVG plots (plotters, SVG
 //! backend only): `com.svg` (CoM vs reference), `cop.svg` (measured CoP inside the soles, top
 //! view), `forces.svg` (normal forces), `torques.svg` (joint torques against their limits),
-//! `solve_time.svg` (histogram); walks add `walk.svg` (footprints planned and landed, ZMP
+//! `tilt.svg` (each sole's tilt from level), `solve_time.svg` (histogram); walks add `walk.svg` (footprints planned and landed, ZMP
 //! reference, measured CoP, CoM planned and measured, on the ground plane) and `gait.svg` (foot
 //! heights and normal forces with their bounds through the contact switches); programs with
 //! thermal data add `temperatures.svg` (motor core temperatures against `t_max`).
@@ -31,10 +31,11 @@ pub fn write_all(rec: &Recording, metrics: &Metrics, table: &str, dir: &Path) ->
     let md = dir.join("metrics.md");
     std::fs::write(&md, table)?;
     files.push(md);
-    let plots: [(&str, PlotFn); 5] = [
+    let plots: [(&str, PlotFn); 6] = [
         ("com.svg", plot_com),
         ("cop.svg", plot_cop),
         ("forces.svg", plot_forces),
+        ("tilt.svg", plot_tilt),
         ("torques.svg", plot_torques),
         ("solve_time.svg", plot_solve_time),
     ];
@@ -481,6 +482,51 @@ pub fn plot_forces(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
         .label("weight")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
     legend(&mut chart, SeriesLabelPosition::MiddleRight)?;
+    root.present()?;
+    Ok(())
+}
+
+/// The tilt of each sole (the angle between its normal and world z, deg) over time: how far a
+/// sole turned to meet ground that is not level ([`crate::terrain`]), or rolled over an edge.
+/// Table and self-contacts are left out.
+pub fn plot_tilt(rec: &Recording, _: &Metrics, path: &Path) -> Res<()> {
+    let root = SVGBackend::new(path, (900, 450)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let t1 = rec.samples.last().map_or(1.0, |s| s.t);
+    let on_table = |f: usize| rec.table.as_ref().is_some_and(|tb| tb.contacts[f]);
+    let soles: Vec<usize> = (0..rec.feet.len())
+        .filter(|&f| !on_table(f))
+        .filter(|&f| rec.samples.iter().any(|s| s.feet[f].tilt > 0.0))
+        .collect();
+    let deg = |s: &Sample, f: usize| s.feet[f].tilt.to_degrees();
+    let (_, hi) = range(
+        rec.samples
+            .iter()
+            .flat_map(|s| soles.iter().map(move |&f| deg(s, f))),
+        0.05,
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title(rec, "sole tilt from level"), ("sans-serif", 16))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t1, 0.0..hi.clamp(1.0, 90.0))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("tilt (deg)")
+        .draw()?;
+    for &f in &soles {
+        let c = COLORS[f % 8];
+        chart
+            .draw_series(LineSeries::new(
+                rec.samples.iter().map(|s| (s.t, deg(s, f))),
+                c.stroke_width(2),
+            ))?
+            .label(rec.feet[f].clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present()?;
     Ok(())
 }

@@ -155,6 +155,17 @@ impl Scenario {
         }
         self.plant.actuator.validate()?;
         self.plant.error.validate()?;
+        self.sim
+            .terrain
+            .validate()
+            .map_err(ScenarioError::Invalid)?;
+        if self.plant.model.is_some() && !self.sim.terrain.is_flat() {
+            return Err(ScenarioError::Invalid(
+                "[plant] model: an MJCF plant brings its own ground; [sim.terrain] is for the \
+                 generated scene"
+                    .into(),
+            ));
+        }
         if self.plant.model.is_some() && self.table.is_some() {
             return Err(ScenarioError::Invalid(
                 "[plant] model: an MJCF plant has no [table] support yet".into(),

@@ -25,6 +25,7 @@ use wbc_runtime::spatial::{Se3, V3};
 use crate::load::{urdf_spec, LoadError, LoadOptions, FLOOR};
 use crate::pads::{PadOptions, PadPair};
 use crate::table::{TableScene, TableSpec};
+use crate::terrain::TerrainSpec;
 
 /// Geom group of the URDF's visual meshes (MuJoCo's URDF parser).
 pub const VISUAL_GROUP: i32 = 1;
@@ -83,6 +84,9 @@ pub struct SimOptions {
     /// Let MuJoCo make unphysical URDF inertias physical ([`LoadOptions::balance_inertia`]):
     /// needed for Romeo, whose URDF MuJoCo refuses otherwise.
     pub balance_inertia: bool,
+    /// `[sim.terrain]`: ground blocks and the floor plane's height ([`crate::terrain`]);
+    /// default the flat floor at `z = 0`.
+    pub terrain: TerrainSpec,
 }
 
 impl Default for SimOptions {
@@ -100,6 +104,7 @@ impl Default for SimOptions {
             pads: PadOptions::default(),
             visual: false,
             balance_inertia: false,
+            terrain: TerrainSpec::default(),
         }
     }
 }
@@ -140,6 +145,8 @@ pub struct Scene {
     pub feet: Vec<Foot>,
     /// Floor geom id.
     pub floor: usize,
+    /// Geom ids of the `[sim.terrain]` blocks: ground, as the floor is.
+    pub ground: Vec<usize>,
     /// The `[table]` and the pads of its contacts, if the scenario has one.
     pub table: Option<TableScene>,
     /// The body of the free joint (the robot's root).
@@ -150,6 +157,13 @@ pub struct Scene {
     pub mjcf: Option<PathBuf>,
     /// What `[plant.error]` changed, one line each (for reports).
     pub notes: Vec<String>,
+}
+
+impl Scene {
+    /// Whether geom `g` is ground: the floor or a terrain block.
+    pub fn is_ground(&self, g: usize) -> bool {
+        g == self.floor || self.ground.contains(&g)
+    }
 }
 
 /// Placement of each frame at the neutral configuration (world = root).
@@ -424,6 +438,9 @@ pub fn build_scene_with(
     if let Some(tb) = table {
         crate::table::add_table(&mut spec, tb)?;
     }
+    if !options.terrain.is_flat() {
+        crate::terrain::add_terrain(&mut spec, &options.terrain, friction, options.solref)?;
+    }
     if options.visual {
         crate::video::look::dress(&mut spec);
     }
@@ -454,10 +471,12 @@ pub fn build_scene_with(
         None => None,
     };
     let root_body = crate::mjcf::root_body(&mj);
+    let ground = crate::terrain::block_geoms(&mj, &options.terrain)?;
     Ok(Scene {
         model: mj,
         feet,
         floor,
+        ground,
         table,
         root_body,
         passive_joints: Vec::new(),

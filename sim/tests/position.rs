@@ -65,3 +65,29 @@ fn talos_table_hold_position_controlled() {
     );
     println!("table hold, position: {} failed ticks", m.failures);
 }
+
+/// Issue #15's line-contact scenario (CI-short, 6 s): the left foot on a 3° slope the
+/// controller does not know, so that its sole first touches along the heel edge; the CoM then
+/// moves 5 cm toward that foot. With line-contact handling (eq. 18) the sole turns onto the slope
+/// and every criterion of the file holds; the same task file without its `[contact.line]`
+/// tables rocks on the edge and falls.
+#[test]
+fn line_contacts_keep_talos_up_on_an_unknown_slope() {
+    let (rec, m) = passes(
+        "position/talos_wedge",
+        &["no fall", "solver failures", "CoM RMS error"],
+    );
+    // The sole lies on the slope at the end (3° within 0.5°).
+    let tilt = rec.samples.last().unwrap().feet[0].tilt.to_degrees();
+    assert!((tilt - 3.0).abs() < 0.5, "left sole tilt {tilt:.2}°");
+    let without = common::scenario("position/talos_wedge_no_line");
+    let program = without.build_program().expect("program");
+    let rec_without = wbc_sim::run::run(&without, &program).expect("closed loop");
+    let m_without = wbc_sim::metrics::compute(&rec_without);
+    assert!(m_without.fell, "without line-contact handling it stood");
+    println!(
+        "slope: with line contacts CoM RMS {:.2} mm, tilt {tilt:.2}°; without, fell at {:?}",
+        1e3 * m.com_rms,
+        m_without.fall
+    );
+}

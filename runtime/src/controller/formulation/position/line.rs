@@ -6,12 +6,14 @@
 //! statics of a line contact on the edge,
 //!
 //! ```text
-//! CoP along x at the edge s_x d_x (line about y):   n_y + s_x d_x f_z = 0
-//! CoP along y at the edge s_y d_y (line about x):   n_x − s_y d_y f_z = 0
+//! CoP along x on the line x = s_x θ d_x (about y):   n_y + s_x θ d_x f_z = 0
+//! CoP along y on the line y = s_y θ d_y (about x):   n_x − s_y θ d_y f_z = 0
 //! ```
 //!
-//! (by eq. (4.2), `x_cop = −n_y/f_z`, `y_cop = n_x/f_z`), which puts the commanded CoP on the
-//! edge — on the boundary of (5), so the sole's cone rows need no change — and the target
+//! (by eq. (4.2), `x_cop = −n_y/f_z`, `y_cop = n_x/f_z`; `θ` the threshold), which puts the
+//! commanded CoP where the measured one was found to be at least, inside the sole: on its edge
+//! (`θ = 1`) the yaw rows of (5) leave the yaw moment no room and the first ticks on an edge
+//! were infeasible (scenarios/position/talos_wedge.toml, 2026-12-25). The target
 //! rotates the sole back toward a plane contact at the angular velocity `v_r`, in the direction
 //! of the measured moment (eq. 18): `ω_y = −s_x v_r`, `ω_x = +s_y v_r`. The contact is a plane
 //! contact again once the CoP is back within `release · d`.
@@ -33,13 +35,23 @@ pub(crate) fn update(s: &mut LineState, l: &LineContact, half: [f64; 2], w: &[f6
         return;
     }
     let cop = [-w[4] / fz, w[3] / fz];
+    let r = [cop[0] / half[0], cop[1] / half[1]];
     for a in 0..2 {
-        let r = cop[a] / half[a];
+        let r = r[a];
         if r.abs() > l.threshold {
             s[a] = if r > 0.0 { 1 } else { -1 };
-        } else if r.abs() < l.release {
+        } else if r.abs() < l.release || r * f64::from(s[a]) < 0.0 {
+            // Within the release band, or on the other side of the sole: not on that edge.
             s[a] = 0;
         }
+    }
+    // On a corner (a line state on both axes) the sole is held by a point, not a line: the
+    // line is the one along the axis the CoP is further out on. Both statics rows at once pin
+    // the commanded CoP on the corner, where the yaw rows of (5) leave no room (infeasible
+    // ticks while the soles settle at start, measured).
+    if s[0] != 0 && s[1] != 0 {
+        let drop = usize::from(r[0].abs() >= r[1].abs());
+        s[drop] = 0;
     }
 }
 
@@ -57,10 +69,11 @@ pub(crate) fn keep(s: &LineState) -> [bool; 6] {
 }
 
 /// Writes the line statics rows in place of the dropped moment rows of contact block `r0`
-/// (force variables at `offset..offset + d`, wrench map `g(f)`): every `Δq` column zero.
+/// (force variables at `offset..offset + d`, wrench map `g(f)`), the line at `edge` (`θ d`)
+/// from the sole centre: every `Δq` column zero.
 pub(crate) fn fill_statics(
     s: &LineState,
-    half: [f64; 2],
+    edge: [f64; 2],
     d: usize,
     offset: usize,
     g: impl Fn(usize) -> [f64; 6],
@@ -72,7 +85,7 @@ pub(crate) fn fill_statics(
             continue;
         }
         let (row, sign) = if a == 0 { (4, 1.0) } else { (3, -1.0) };
-        let arm = sign * f64::from(side) * half[a];
+        let arm = sign * f64::from(side) * edge[a];
         let mut am = qp.a_mut();
         for col in 0..am.ncols() {
             let v = if (offset..offset + d).contains(&col) {
@@ -132,10 +145,26 @@ mod tests {
         assert_eq!(s, [1, 0], "hysteresis keeps the line contact above release");
         update(&mut s, &l, half, &at(0.04, 0.0));
         assert_eq!(s, [0, 0]);
+        // A CoP that jumps to the other side of the sole leaves the edge it was on, even while
+        // beyond the release level there.
+        update(&mut s, &l, half, &at(-0.095, 0.0));
+        assert_eq!(s, [-1, 0]);
+        update(&mut s, &l, half, &at(0.07, 0.0));
+        assert_eq!(
+            s,
+            [0, 0],
+            "the heel's line state does not survive a CoP at the toe"
+        );
         // The outer edge in y: a line about x, rotated back with ω_x < 0 for the −y edge.
         update(&mut s, &l, half, &at(0.0, -0.048));
         assert_eq!(s, [0, -1]);
         assert!(recovery(&s, &l, 0).unwrap() < 0.0);
+        // On a corner the line is along the axis the CoP is further out on (here y: 0.98 of
+        // the half-width against 0.95 of the half-length).
+        update(&mut s, &l, half, &at(0.095, 0.049));
+        assert_eq!(s, [0, 1]);
+        update(&mut s, &l, half, &at(0.099, 0.046));
+        assert_eq!(s, [1, 0]);
         // Unloaded: no CoP, flat.
         update(&mut s, &l, half, &[0.0, 0.0, 5.0, 0.0, 1.0, 0.0]);
         assert_eq!(s, [0, 0]);

@@ -240,9 +240,13 @@ impl PositionQp {
                     r0,
                     &mut ws.hard,
                 );
+                // The commanded CoP on the line at `threshold · d`, inside the sole: on its edge
+                // the yaw rows of (5) leave `n_z` no room (infeasible ticks, measured).
+                let h = self.half[ci];
+                let edge = pc.line.as_ref().map_or(h, |l| h.map(|d| l.threshold * d));
                 line::fill_statics(
                     &self.line[ci],
-                    self.half[ci],
+                    edge,
                     c.d,
                     c.offset,
                     |f| {
