@@ -57,6 +57,9 @@ pub(crate) struct Workspace {
     /// [`Self::accept`] checks the blocks from their definitions and
     /// [`Self::fill_full_inequalities`] writes the rows on demand.
     pub full_inequalities: bool,
+    /// Whether [`Self::tmat`]'s `v̇` columns are `M_a`, written by [`Self::assemble`]
+    /// (`Formulation::torque_map_has_mass`); else they stay zero.
+    pub torque_map_mass: bool,
     /// The state the last tick was assembled at.
     q: Vec<f64>,
     v: Vec<f64>,
@@ -97,6 +100,7 @@ impl Workspace {
             ),
             tau_x: vec![0.0; nj],
             full_inequalities: true,
+            torque_map_mass: true,
             q: vec![0.0; model.nq()],
             v: vec![0.0; nv],
         }
@@ -132,7 +136,7 @@ impl Workspace {
         // T = [M_a, −K_aᵀ] (torques as a function of x, docs/method.md §1 eq. (1.4)).
         let data = &self.data;
         self.tau0.copy_from_slice(&data.nonlinear[bnv..bnv + nj]);
-        for col in 0..nv {
+        for col in (0..nv).filter(|_| self.torque_map_mass) {
             self.tmat[col * nj..(col + 1) * nj]
                 .copy_from_slice(&data.mass_matrix[col * nv + bnv..col * nv + bnv + nj]);
         }

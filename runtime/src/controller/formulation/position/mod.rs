@@ -198,9 +198,9 @@ impl PositionQp {
     ) {
         let model = &program.model;
         let (nv, nj, bnv) = (model.nv(), model.nj(), model.base_nv());
-        // Eq. 4, joint rows: T = [0, −K_aᵀ], τ₀ = τ^a + Σ J_aᵀ w^a with τ^a measured or, without
+        // Eq. 4, joint rows: T = [0, −K_aᵀ] (the shared assembly leaves the zero `q̇^c` columns
+        // alone, `torque_map_has_mass`), τ₀ = τ^a + Σ J_aᵀ w^a with τ^a measured or, without
         // torque sensing, the quasi-static g_a − Σ J_aᵀ w^a.
-        ws.tmat[..nv * nj].fill(0.0);
         let m = &state.measured;
         if m.torque_set {
             ws.tau0.copy_from_slice(&m.torque);
@@ -403,6 +403,10 @@ impl Formulation for PositionQp {
     }
 
     fn reads_full_inequalities(&self) -> bool {
+        false
+    }
+
+    fn torque_map_has_mass(&self) -> bool {
         false
     }
 
