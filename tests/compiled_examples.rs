@@ -70,7 +70,12 @@ fn position_twins_only_add_the_position_tables() {
             .map(String::from)
             .collect()
     };
-    for name in ["talos_squat_pads", "talos_table_hold", "talos_table_reach"] {
+    for name in [
+        "talos_squat_pads",
+        "g1_squat_pads",
+        "talos_table_hold",
+        "talos_table_reach",
+    ] {
         let (torque, position) = (
             lines(&format!("{name}.toml")),
             lines(&format!("{name}_position.toml")),

@@ -3,8 +3,9 @@
 //!
 //! The initial state is the spec's initial posture and references: every posture task's
 //! reference joint angles (later tasks override earlier ones), the other joints at neutral
-//! clamped into their limits, zero velocity, and for a floating base an upright base placed so
-//! that the lowest point of the active ground contacts touches `z = 0`.
+//! clamped into their limits, zero velocity, and for a floating base a base turned so that the
+//! first active ground contact is level (upright for a standing posture) and placed so that the
+//! lowest point of the active ground contacts touches `z = 0`.
 //!
 //! At rest (`v = 0`, `v̇ = 0`) three facts are exact and need no solver:
 //! - the ground contacts carry exactly the weight `m g` between them, so their `fmin` (and
@@ -57,6 +58,7 @@ pub fn initial_state(spec: &Spec, program: &Program) -> InitialState {
         }
     }
     if model.root == Root::FreeFlyer {
+        level_first_ground_contact(model, program, &mut q);
         let bodies = model.body_placements(&q);
         let lowest = program
             .contacts
@@ -81,6 +83,31 @@ pub fn initial_state(spec: &Spec, program: &Program) -> InitialState {
         v: vec![0.0; model.nv()],
         set_by,
     }
+}
+
+/// Turns the (upright) base of `q` so that the first active ground contact's frame is level,
+/// keeping its heading: a posture whose soles are not parallel to the pelvis (a squat with the
+/// pelvis pitched forward) then starts with its feet flat on the ground, as the robot stands
+/// there. Only the base's orientation changes; standing postures, feet already level, stay as
+/// they are.
+fn level_first_ground_contact(model: &Model, program: &Program, q: &mut [f64]) {
+    let Some(c) = program
+        .contacts
+        .iter()
+        .find(|c| c.active && c.other_frame.is_none())
+    else {
+        return;
+    };
+    let bodies = model.body_placements(q);
+    let f = &model.frames[c.frame];
+    // The frame's rotation relative to the (identity-oriented) base.
+    let base = bodies[0].rot;
+    let rel = base.transpose() * bodies[f.body].compose(&f.placement).rot;
+    let yaw = rel[(1, 0)].atan2(rel[(0, 0)]);
+    let heading = *nalgebra::Rotation3::from_axis_angle(&V3::z_axis(), yaw).matrix();
+    let r = nalgebra::Rotation3::from_matrix_unchecked(heading * rel.transpose());
+    let u = nalgebra::UnitQuaternion::from_rotation_matrix(&r);
+    q[3..7].copy_from_slice(&[u.i, u.j, u.k, u.w]);
 }
 
 /// The generalized gravity force of every joint at `q` (N m or N): the torque that holds the

@@ -88,6 +88,22 @@ fn position_gain_switching_rests_the_thighs_on_the_calves() {
     knees_drop(&without, &with, 0.5);
 }
 
+/// The same position-controlled on G1 (`scenarios/position/g1_squat{,_pads}.toml`,
+/// `examples/g1_squat_pads_position.toml`; stiff servos kp 10000, kd 30): the pads carry more
+/// than 50 N each in MuJoCo and the knee torques drop by more than 30 % over the short run's
+/// last second (measured: 28.3 → 17.9 N m; the load is still moving onto the pads 1.3 s after the
+/// short run's 0.9 s ramp; full length, 8 s: 28.2 → 10.0 N m, torque-controlled 11.3 N m).
+#[test]
+fn g1_position_gain_switching_rests_the_thighs_on_the_calves() {
+    let (without, mw) = go("position/g1_squat");
+    let (with, mp) = go("position/g1_squat_pads");
+    both_stood([(&without, &mw), (&with, &mp)]);
+    for (name, measured, _) in &with.pads {
+        assert!(*measured > 50.0, "{name}: {measured} N");
+    }
+    knees_drop(&without, &with, 0.7);
+}
+
 /// The same on G1 (knee 2.5 rad, pads 0.12 m from the knee): the knee torques drop by more
 /// than 40 % (measured 60 %), the hip pitch then limits the load ratio (41 % lower).
 #[test]
