@@ -54,22 +54,24 @@ fn example_specs_run_a_standing_tick() {
     }
 }
 
+/// The lines of `examples/<name>`, trimmed, comments and blank lines left out.
+fn lines(name: &str) -> Vec<String> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    std::fs::read_to_string(dir.join(name))
+        .unwrap()
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(String::from)
+        .collect()
+}
+
 /// Each `examples/NAME_position.toml` that is the position twin of a torque example is that file
 /// plus `formulation = "position"` and the position formulation's own tables: the torque runs of
 /// NAME.toml are then the position runs' torque twins (scenarios/README.md, Hiraoka et al.'s
 /// experiments). Compared line by line, comments and blank lines left out.
 #[test]
 fn position_twins_only_add_the_position_tables() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let lines = |name: &str| -> Vec<String> {
-        std::fs::read_to_string(dir.join(name))
-            .unwrap()
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty() && !l.starts_with('#'))
-            .map(String::from)
-            .collect()
-    };
     for name in [
         "talos_squat_pads",
         "g1_squat_pads",
@@ -112,16 +114,6 @@ fn position_twins_only_add_the_position_tables() {
 /// ledge scenarios (scenarios/position/talos_{wedge,ledge}{,_no_line}.toml) differ only there.
 #[test]
 fn the_line_contact_twin_only_drops_the_line_tables() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let lines = |name: &str| -> Vec<String> {
-        std::fs::read_to_string(dir.join(name))
-            .unwrap()
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty() && !l.starts_with('#'))
-            .map(String::from)
-            .collect()
-    };
     let with = lines("talos_line_contact_position.toml");
     let without = lines("talos_line_contact_no_line_position.toml");
     // Drop each `[contact.line]` table (its head and keys up to the next table) from `with`.
