@@ -57,6 +57,9 @@ pub(crate) struct Workspace {
     /// [`Self::accept`] checks the blocks from their definitions and
     /// [`Self::fill_full_inequalities`] writes the rows on demand.
     pub full_inequalities: bool,
+    /// Whether [`Self::tmat`]'s `v̇` columns are `M_a`, written by [`Self::assemble`]
+    /// (`Formulation::torque_map_has_mass`); else they stay zero.
+    pub torque_map_mass: bool,
     /// Each joint's limit-row bounds at the state the last tick was assembled at (when the
     /// program has joint limits), for the rows and the final check.
     pub joint_bounds: Vec<(f64, f64)>,
@@ -97,6 +100,7 @@ impl Workspace {
             ),
             tau_x: vec![0.0; nj],
             full_inequalities: true,
+            torque_map_mass: true,
             joint_bounds: vec![(0.0, 0.0); nj],
         }
     }
@@ -131,7 +135,7 @@ impl Workspace {
         // T = [M_a, −K_aᵀ] (torques as a function of x, docs/method.md §1 eq. (1.4)).
         let data = &self.data;
         self.tau0.copy_from_slice(&data.nonlinear[bnv..bnv + nj]);
-        for col in 0..nv {
+        for col in (0..nv).filter(|_| self.torque_map_mass) {
             self.tmat[col * nj..(col + 1) * nj]
                 .copy_from_slice(&data.mass_matrix[col * nv + bnv..col * nv + bnv + nj]);
         }

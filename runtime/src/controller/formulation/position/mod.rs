@@ -198,9 +198,9 @@ impl PositionQp {
     ) {
         let model = &program.model;
         let (nv, nj, bnv) = (model.nv(), model.nj(), model.base_nv());
-        // Eq. 4, joint rows: T = [0, −K_aᵀ], τ₀ = τ^a + Σ J_aᵀ w^a with τ^a measured or, without
+        // Eq. 4, joint rows: T = [0, −K_aᵀ] (the shared assembly leaves the zero `q̇^c` columns
+        // alone, `torque_map_has_mass`), τ₀ = τ^a + Σ J_aᵀ w^a with τ^a measured or, without
         // torque sensing, the quasi-static g_a − Σ J_aᵀ w^a.
-        ws.tmat[..nv * nj].fill(0.0);
         let m = &state.measured;
         if m.torque_set {
             ws.tau0.copy_from_slice(&m.torque);
@@ -240,9 +240,13 @@ impl PositionQp {
                     r0,
                     &mut ws.hard,
                 );
+                // The commanded CoP on the line at `threshold · d`, inside the sole: on its edge
+                // the yaw rows of (5) leave `n_z` no room (infeasible ticks, measured).
+                let h = self.half[ci];
+                let edge = pc.line.as_ref().map_or(h, |l| h.map(|d| l.threshold * d));
                 line::fill_statics(
                     &self.line[ci],
-                    self.half[ci],
+                    edge,
                     c.d,
                     c.offset,
                     |f| {
@@ -399,6 +403,10 @@ impl Formulation for PositionQp {
     }
 
     fn reads_full_inequalities(&self) -> bool {
+        false
+    }
+
+    fn torque_map_has_mass(&self) -> bool {
         false
     }
 
