@@ -386,7 +386,6 @@ impl Controller {
         let mut ws = Workspace::new(program, &plan, loads);
         let formulation = formulation::select(program, &plan, &ws);
         ws.full_inequalities = formulation.reads_full_inequalities();
-        ws.torque_map_mass = formulation.torque_map_has_mass();
         Ok(Controller {
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             formulation,

@@ -57,9 +57,6 @@ pub(crate) struct Workspace {
     /// [`Self::accept`] checks the blocks from their definitions and
     /// [`Self::fill_full_inequalities`] writes the rows on demand.
     pub full_inequalities: bool,
-    /// Whether [`Self::tmat`]'s `v̇` columns are `M_a`, written by [`Self::assemble`]
-    /// (`Formulation::torque_map_has_mass`); else they stay zero.
-    pub torque_map_mass: bool,
     /// Each joint's limit-row bounds at the state the last tick was assembled at (when the
     /// program has joint limits), for the rows and the final check.
     pub joint_bounds: Vec<(f64, f64)>,
@@ -100,7 +97,6 @@ impl Workspace {
             ),
             tau_x: vec![0.0; nj],
             full_inequalities: true,
-            torque_map_mass: true,
             joint_bounds: vec![(0.0, 0.0); nj],
         }
     }
@@ -132,12 +128,17 @@ impl Workspace {
         for (ci, c) in plan.contacts.iter().enumerate() {
             c.jacobians(model, &self.data, &mut self.cjac[ci], &mut self.kmat[ci]);
         }
-        // T = [M_a, −K_aᵀ] (torques as a function of x, docs/method.md §1 eq. (1.4)).
+        // T = [M_a, −K_aᵀ] (torques as a function of x, docs/method.md §1 eq. (1.4)); the
+        // position formulation's T = [0, −K_aᵀ] (eq. (6.8.2)) keeps the zero `v̇` columns it was
+        // built with.
+        let position = program.formulation == crate::program::Formulation::Position;
         let data = &self.data;
         self.tau0.copy_from_slice(&data.nonlinear[bnv..bnv + nj]);
-        for col in (0..nv).filter(|_| self.torque_map_mass) {
-            self.tmat[col * nj..(col + 1) * nj]
-                .copy_from_slice(&data.mass_matrix[col * nv + bnv..col * nv + bnv + nj]);
+        if !position {
+            for col in 0..nv {
+                self.tmat[col * nj..(col + 1) * nj]
+                    .copy_from_slice(&data.mass_matrix[col * nv + bnv..col * nv + bnv + nj]);
+            }
         }
         for (ci, c) in plan.contacts.iter().enumerate() {
             // Only where K may be non-zero: the other entries of these columns of T keep the
@@ -168,7 +169,6 @@ impl Workspace {
         // Inequalities over x itself, if the formulation reads them (neither the condensed nor
         // the position formulation does: on demand, `fill_full_inequalities`).
         if rows.joint_limits.is_some() {
-            let position = program.formulation == crate::program::Formulation::Position;
             let increment = position.then_some(program.dt);
             let (lim, out) = (&program.limits, &mut self.joint_bounds);
             joint_limits::all_bounds(model, lim, q, v, increment, out);

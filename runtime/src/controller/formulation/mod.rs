@@ -73,13 +73,6 @@ pub(crate) trait Formulation: Send {
         true
     }
 
-    /// Whether the torque map's `v̇` columns are `M_a` (eq. (1.4)), which the shared assembly
-    /// then writes each tick: not in the position formulation, whose torques follow the
-    /// wrenches alone (`T = [0, −K_aᵀ]`, eq. (6.8.2)).
-    fn torque_map_has_mass(&self) -> bool {
-        true
-    }
-
     /// The QP of level `k` as last assembled (QP formulations; test hook).
     #[cfg_attr(not(feature = "diagnostics"), allow(dead_code))]
     fn level_problem(&self, _k: usize) -> Option<&QpProblem> {

@@ -199,7 +199,7 @@ impl PositionQp {
         let model = &program.model;
         let (nv, nj, bnv) = (model.nv(), model.nj(), model.base_nv());
         // Eq. 4, joint rows: T = [0, −K_aᵀ] (the shared assembly leaves the zero `q̇^c` columns
-        // alone, `torque_map_has_mass`), τ₀ = τ^a + Σ J_aᵀ w^a with τ^a measured or, without
+        // alone for this formulation), τ₀ = τ^a + Σ J_aᵀ w^a with τ^a measured or, without
         // torque sensing, the quasi-static g_a − Σ J_aᵀ w^a.
         let m = &state.measured;
         if m.torque_set {
@@ -403,10 +403,6 @@ impl Formulation for PositionQp {
     }
 
     fn reads_full_inequalities(&self) -> bool {
-        false
-    }
-
-    fn torque_map_has_mass(&self) -> bool {
         false
     }
 
